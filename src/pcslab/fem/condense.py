@@ -1,0 +1,204 @@
+"""Exact static condensation of strut-interior nodes.
+
+A strut divided into m collinear elements has ``6 (m - 1)`` interior dofs that only its own
+elements touch. Eliminating them (a Schur complement per strut) is exact:
+
+    S   = K_bb - K_bi K_ii^-1 K_ib          strut stiffness on its two end nodes (12 x 12)
+    f_b'= f_b  - X^T f_i,   X = K_ii^-1 K_ib   loads on interior nodes moved to the ends
+    u_i = K_ii^-1 f_i - X u_b               interior displacements recovered afterwards
+
+In the strut's own axes all its elements share one frame, so ``S``, ``X`` and ``K_ii^-1`` are
+the same for every strut with the same length, section and divisions: they are computed once
+per distinct strut (usually one or two per lattice) and rotated per strut in batch.
+Struts with a constrained interior node are not condensed; their elements stay in the system.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pcslab.fem.assemble import assemble_matrix
+from pcslab.fem.beam import ElementProperties, global_stiffness, local_stiffness, to_global
+from pcslab.fem.dofs import DOFS_PER_NODE
+from pcslab.fem.frames import element_frames
+
+
+def _rotate_nodal(v: np.ndarray, R: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """Rotate ``(s, n_nodes, 6, k)`` nodal vectors into (or back from) strut axes ``R (s, 3, 3)``."""
+    s, n, _, k = v.shape
+    sub = "sji,snjk->snik" if inverse else "sij,snjk->snik"
+    return np.einsum(sub, R, v.reshape(s, 2 * n, 3, k)).reshape(s, n, 6, k)
+
+
+def _per_label(label: np.ndarray, matrices: np.ndarray, vectors: np.ndarray, transpose: bool = False) -> np.ndarray:
+    """``matrices[label[s]] @ vectors[s]`` for every strut s, as one GEMM per distinct matrix.
+
+    ``vectors`` is ``(s, n, k)``; struts that share a matrix are stacked side by side.
+    """
+    s, n, k = vectors.shape
+    out_rows = matrices.shape[2] if transpose else matrices.shape[1]
+    out = np.empty((s, out_rows, k))
+    for g in np.unique(label):  # one per distinct strut: usually one or two
+        M = matrices[g].T if transpose else matrices[g]
+        if len(label) and np.all(label == g):  # the common case: no gather/scatter copies
+            out = np.matmul(M, vectors.transpose(1, 0, 2).reshape(n, -1)).reshape(out_rows, s, k)
+            return out.transpose(1, 0, 2)
+        idx = np.flatnonzero(label == g)
+        block = vectors[idx].transpose(1, 0, 2).reshape(n, -1)
+        out[idx] = (M @ block).reshape(out_rows, len(idx), k).transpose(1, 0, 2)
+    return out
+
+
+def _chain_matrices(p: ElementProperties, m: int, n_groups: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Condensed ``S (g, 12, 12)``, ``X (g, 6(m-1), 12)``, ``K_ii^-1 (g, 6(m-1), 6(m-1))``.
+
+    ``p`` holds ``g * m`` element property rows in local strut axes (``R = I``), group-major.
+    """
+    k = local_stiffness(p).reshape(n_groups, m, 12, 12)
+    n = DOFS_PER_NODE * (m + 1)
+    chain = np.zeros((n_groups, n, n))
+    for j in range(m):  # over the divisions of one strut, not over elements of the mesh
+        chain[:, 6 * j:6 * j + 12, 6 * j:6 * j + 12] += k[:, j]
+    b = np.r_[0:6, n - 6:n]
+    i = np.r_[6:n - 6]
+    K_bb, K_bi, K_ii = chain[:, b][:, :, b], chain[:, b][:, :, i], chain[:, i][:, :, i]
+    K_ii_inv = np.linalg.inv(K_ii)
+    K_ii_inv = 0.5 * (K_ii_inv + K_ii_inv.transpose(0, 2, 1))
+    X = K_ii_inv @ K_bi.transpose(0, 2, 1)
+    S = K_bb - K_bi @ X
+    return 0.5 * (S + S.transpose(0, 2, 1)), X, K_ii_inv
+
+
+class StrutCondensation:
+    """The model reduced to its vertices and the nodes of struts that cannot be condensed."""
+
+    def __init__(self, model, constrained_dofs: np.ndarray):
+        mesh, p = model.mesh, model.properties
+        n_nodes = mesh.n_nodes
+        m = mesh.strut_divisions
+        held = np.zeros(n_nodes, dtype=bool)
+        held[constrained_dofs // DOFS_PER_NODE] = True
+        strut_held = np.zeros(mesh.lattice.n_struts, dtype=bool)
+        inner = ~mesh.node_is_vertex
+        strut_held[mesh.node_strut[inner & held]] = True
+        condensed = (m > 1) & ~strut_held
+        self.n_nodes = n_nodes
+
+        keep_node = ~(inner & condensed[np.maximum(mesh.node_strut, 0)])
+        self.retained = np.flatnonzero(keep_node)
+        self.new_index = np.full(n_nodes, -1)
+        self.new_index[self.retained] = np.arange(len(self.retained))
+
+        keep_elem = ~condensed[mesh.element_strut]
+        el = mesh.elements[keep_elem]
+        first_elem = np.concatenate([[0], np.cumsum(m)[:-1]])
+        sel = np.flatnonzero(keep_elem)
+        k_elem = global_stiffness(_take(p, sel)) if len(sel) else np.zeros((0, 12, 12))
+
+        lat = mesh.lattice
+        self.groups = []
+        blocks, block_elems = [k_elem], [self.new_index[el]]
+        for mm in np.unique(m[condensed]):
+            struts = np.flatnonzero(condensed & (m == mm))
+            e0 = first_elem[struts]  # the first element stands for the strut's (equal) elements
+            key = np.column_stack([p.E[e0], p.G[e0], p.A[e0], p.Iy[e0], p.Iz[e0], p.J[e0], p.Asy[e0],
+                                   p.Asz[e0], p.L[e0]])
+            scale = np.abs(key).max(axis=0)
+            _, rep, label = np.unique(np.round(key / scale, 12), axis=0, return_index=True, return_inverse=True)
+            rep_elems = (e0[rep][:, None] + np.arange(mm)[None, :]).reshape(-1)
+            rep_p = _take(p, rep_elems, local=True)
+            S, X, K_ii_inv = _chain_matrices(rep_p, int(mm), len(rep))
+            ends = lat.struts[struts]
+            R, _ = element_frames(lat.vertices[ends[:, 0]], lat.vertices[ends[:, 1]])
+            label = label.reshape(-1)
+            blocks.append(to_global(S[label], R))
+            block_elems.append(self.new_index[ends])
+            inner_nodes = mesh.strut_inner_start[struts][:, None] + np.arange(mm - 1)[None, :]
+            flat = inner_nodes.reshape(-1)
+            span = slice(flat[0], flat[-1] + 1) if np.array_equal(flat, np.arange(flat[0], flat[-1] + 1)) else None
+            self.groups.append(dict(ends=ends, R=R, label=label, X=X, K_ii_inv=K_ii_inv, inner=inner_nodes,
+                                    span=span))
+
+        self.K = assemble_matrix(np.vstack(block_elems), np.concatenate(blocks), DOFS_PER_NODE * len(self.retained))
+        self.n_condensed_struts = int(condensed.sum())
+
+    def reduced_dofs(self, dofs: np.ndarray) -> np.ndarray:
+        """Full-model dofs (all on retained nodes) -> reduced-system dofs."""
+        node = self.new_index[dofs // DOFS_PER_NODE]
+        if np.any(node < 0):
+            raise ValueError("a constrained dof lies on a condensed node")
+        return DOFS_PER_NODE * node + dofs % DOFS_PER_NODE
+
+    def condense_loads(self, F: np.ndarray) -> np.ndarray:
+        """Full load matrix ``(n_dofs, k)`` -> reduced ``(n_reduced_dofs, k)``."""
+        k = F.shape[1]
+        F_nodes = F.reshape(self.n_nodes, DOFS_PER_NODE, k)
+        F_r = F_nodes[self.retained]
+        node_loaded = np.any(F_nodes != 0.0, axis=(1, 2))
+        for g in self.groups:
+            loaded = np.flatnonzero(node_loaded[g["inner"]].any(axis=1))
+            if not len(loaded):
+                continue
+            R = g["R"][loaded]
+            f_loc = _rotate_nodal(F_nodes[g["inner"][loaded]], R).reshape(len(loaded), -1, k)
+            moved = -_per_label(g["label"][loaded], g["X"], f_loc, transpose=True)
+            moved = _rotate_nodal(moved.reshape(len(loaded), 2, 6, k), R, inverse=True)
+            ends = self.new_index[g["ends"][loaded]]
+            np.add.at(F_r, ends.reshape(-1), moved.reshape(-1, 6, k))
+        return F_r.reshape(-1, k)
+
+    def expand(self, U_r: np.ndarray, F: np.ndarray) -> np.ndarray:
+        """Reduced displacements ``(n_reduced_dofs, k)`` -> full ``(n_dofs, k)``."""
+        k = U_r.shape[1]
+        U = np.empty((self.n_nodes, DOFS_PER_NODE, k))
+        U_r_nodes = U_r.reshape(-1, DOFS_PER_NODE, k)
+        U[self.retained] = U_r_nodes
+        F_nodes = F.reshape(self.n_nodes, DOFS_PER_NODE, k)
+        node_loaded = np.any(F_nodes != 0.0, axis=(1, 2))
+        for g in self.groups:
+            R = g["R"]
+            u_b = _rotate_nodal(U_r_nodes[self.new_index[g["ends"]]], R).reshape(len(R), 12, k)
+            u_i = -_per_label(g["label"], g["X"], u_b)
+            loaded = np.flatnonzero(node_loaded[g["inner"]].any(axis=1))
+            if len(loaded):
+                f_loc = _rotate_nodal(F_nodes[g["inner"][loaded]], R[loaded]).reshape(len(loaded), -1, k)
+                u_i[loaded] += _per_label(g["label"][loaded], g["K_ii_inv"], f_loc)
+            u_i = _rotate_nodal(u_i.reshape(len(R), -1, 6, k), R, inverse=True)
+            if g["span"] is not None:  # interior nodes numbered consecutively: write a slice
+                U[g["span"]] = u_i.reshape(-1, DOFS_PER_NODE, k)
+            else:
+                U[g["inner"]] = u_i
+        return U.reshape(-1, k)
+
+
+class NoCondensation:
+    """The full model, for comparison and for models with nothing to condense."""
+
+    def __init__(self, model, constrained_dofs: np.ndarray):
+        from pcslab.fem.assemble import stiffness_matrix
+
+        self.K = stiffness_matrix(model)
+        self.n_condensed_struts = 0
+
+    def reduced_dofs(self, dofs):
+        return dofs
+
+    def condense_loads(self, F):
+        return F
+
+    def expand(self, U_r, F):
+        return U_r
+
+
+def _take(p: ElementProperties, idx: np.ndarray, local: bool = False) -> ElementProperties:
+    """Rows ``idx`` of element properties (with identity frames if ``local``)."""
+    R = np.broadcast_to(np.eye(3), (len(idx), 3, 3)) if local else p.R[idx]
+    return ElementProperties(E=p.E[idx], G=p.G[idx], A=p.A[idx], Iy=p.Iy[idx], Iz=p.Iz[idx], J=p.J[idx],
+                             Asy=p.Asy[idx], Asz=p.Asz[idx], L=p.L[idx], R=R, c=p.c[idx],
+                             shear_deformable=p.shear_deformable)
+
+
+def reduction(model, constrained_dofs: np.ndarray, condense: bool = True):
+    """The exact reduction to use for this model and its supports."""
+    return StrutCondensation(model, constrained_dofs) if condense else NoCondensation(model, constrained_dofs)
+

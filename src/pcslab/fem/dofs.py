@@ -1,0 +1,38 @@
+"""Degrees of freedom: 6 per node, ``dof = 6 * node + k`` with k in (ux, uy, uz, rx, ry, rz)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pcslab.errors import InputError
+
+DOFS_PER_NODE = 6
+DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
+TRANSLATIONS = ("ux", "uy", "uz")
+ROTATIONS = ("rx", "ry", "rz")
+
+
+def dof_components(dofs) -> list[int]:
+    """``"all"``, ``"translations"``, ``"rotations"``, one name or a list of names -> indices k."""
+    if isinstance(dofs, str):
+        named = {"all": DOF_NAMES, "translations": TRANSLATIONS, "rotations": ROTATIONS}
+        dofs = named.get(dofs, (dofs,))
+    out = []
+    for d in dofs:
+        if d not in DOF_NAMES:
+            raise InputError(f"unknown dof {d!r}; choose from {DOF_NAMES}, 'all', 'translations', 'rotations'")
+        out.append(DOF_NAMES.index(d))
+    return out
+
+
+def node_dofs(nodes, dofs="all") -> np.ndarray:
+    """Global dof indices of ``dofs`` components at ``nodes``, ``(len(nodes) * len(dofs),)``."""
+    nodes = np.asarray(nodes, dtype=np.int64).reshape(-1)
+    comps = np.asarray(dof_components(dofs), dtype=np.int64)
+    return (DOFS_PER_NODE * nodes[:, None] + comps[None, :]).reshape(-1)
+
+
+def element_dofs(elements: np.ndarray) -> np.ndarray:
+    """Dofs of two-node elements, ``(e, 12)``: node i's six, then node j's six."""
+    k = np.arange(DOFS_PER_NODE)
+    return np.concatenate([DOFS_PER_NODE * elements[:, :1] + k, DOFS_PER_NODE * elements[:, 1:2] + k], axis=1)

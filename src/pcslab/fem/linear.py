@@ -1,0 +1,121 @@
+"""Linear static analysis: check supports, reduce exactly, factor once, solve many load cases.
+
+With constrained dofs ``p`` (values ``u_p``) and free dofs ``f`` of the reduced system::
+
+    K_ff u_f = f_f - K_fp u_p,        reactions r_p = K_pf u_f + K_pp u_p - f_p
+
+Strut-interior nodes without supports are condensed out first (:mod:`pcslab.fem.condense`),
+which is exact; ``condense=False`` solves the fully meshed system instead.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from pcslab.errors import InputError
+from pcslab.fem.checks import check_supports
+from pcslab.fem.condense import reduction
+from pcslab.fem.constraints import Constraints, Loads
+from pcslab.fem.factor import factorize
+from pcslab.fem.solution import Solution
+
+log = logging.getLogger(__name__)
+
+
+class LinearSystem:
+    """A supported model, factorised once; :meth:`solve_many` takes any number of load cases.
+
+    Parameters
+    ----------
+    model : Model
+    constraints : Constraints
+        Fixed and prescribed dofs. Rigid-body modes they leave free raise
+        :class:`~pcslab.errors.ModelError` before anything is factorised.
+    backend : {"auto", "cholmod", "splu"}
+    condense : bool
+        Condense unsupported strut-interior nodes exactly (default).
+    """
+
+    def __init__(self, model, constraints: Constraints, backend: str = "auto", condense: bool = True):
+        self.model = model
+        self.timings: dict[str, float] = {}
+        self.fixed, self.fixed_values = constraints.resolved(model.n_dofs)
+        t0 = time.perf_counter()
+        check_supports(model.nodes, model.elements, self.fixed)
+        t1 = time.perf_counter()
+        self.reduction = reduction(model, self.fixed, condense)
+        K = self.reduction.K
+        n = K.shape[0]
+        self._fixed_r = self.reduction.reduced_dofs(self.fixed)
+        free_mask = np.ones(n, dtype=bool)
+        free_mask[self._fixed_r] = False
+        self._free_r = np.flatnonzero(free_mask)
+        K_f = K[self._free_r]
+        self.K_ff = K_f[:, self._free_r]
+        self.K_fp = K_f[:, self._fixed_r]
+        self.K_p = K[self._fixed_r]
+        t2 = time.perf_counter()
+        self.factor = factorize(self.K_ff, backend)
+        t3 = time.perf_counter()
+        self.timings.update(check_s=t1 - t0, assembly_s=t2 - t1, factor_s=t3 - t2)
+        log.debug("linear system: %d free dofs of %d, %d nonzeros, %s", len(self._free_r), model.n_dofs,
+                  self.K_ff.nnz, self.factor.name)
+
+    @property
+    def n_free(self) -> int:
+        """Unknowns in the factorised (reduced) system."""
+        return len(self._free_r)
+
+    def load_matrix(self, loads) -> np.ndarray:
+        """``Loads``, ``(n_dofs,)`` or ``(n_dofs, k)`` -> ``(n_dofs, k)`` float array."""
+        if isinstance(loads, Loads):
+            loads = loads.vector(self.model.n_dofs)
+        f = np.asarray(loads, dtype=float)
+        f = f.reshape(-1, 1) if f.ndim == 1 else f
+        if f.shape[0] != self.model.n_dofs:
+            raise InputError(f"load vector has {f.shape[0]} rows; the model has {self.model.n_dofs} dofs")
+        return f
+
+    def solve_many(self, loads, prescribed_scale=1.0) -> tuple[np.ndarray, np.ndarray]:
+        """Displacements and reactions, each ``(n_dofs, k)``, for ``k`` load cases.
+
+        ``prescribed_scale`` (scalar or ``(k,)``) scales the prescribed displacements per case.
+        """
+        F = self.load_matrix(loads)
+        k = F.shape[1]
+        scale = np.broadcast_to(np.asarray(prescribed_scale, dtype=float), (k,))
+        u_p = self.fixed_values[:, None] * scale[None, :]
+        t0 = time.perf_counter()
+        F_r = self.reduction.condense_loads(F)
+        rhs = F_r[self._free_r] - self.K_fp @ u_p
+        u_f = self.factor.solve(np.ascontiguousarray(rhs)).reshape(len(self._free_r), k)
+        U_r = np.zeros_like(F_r)
+        U_r[self._free_r] = u_f
+        U_r[self._fixed_r] = u_p
+        reactions = np.zeros_like(F)
+        reactions[self.fixed] = self.K_p @ U_r - F_r[self._fixed_r]
+        U = self.reduction.expand(U_r, F)
+        self.timings["solve_s"] = time.perf_counter() - t0
+        return U, reactions
+
+    def solve(self, loads=None, prescribed_scale: float = 1.0) -> Solution:
+        """Solve one load case (default: no loads, only the prescribed displacements)."""
+        F = self.load_matrix(np.zeros(self.model.n_dofs) if loads is None else loads)
+        if F.shape[1] != 1:
+            raise InputError("solve() takes one load case; use solve_many() for several")
+        U, R = self.solve_many(F, prescribed_scale)
+        return Solution(model=self.model, u=U[:, 0], f=F[:, 0], r=R[:, 0])
+
+    def solutions(self, loads, prescribed_scale=1.0) -> list[Solution]:
+        """:meth:`solve_many` wrapped as one :class:`Solution` per load case."""
+        F = self.load_matrix(loads)
+        U, R = self.solve_many(F, prescribed_scale)
+        return [Solution(model=self.model, u=U[:, j], f=F[:, j], r=R[:, j]) for j in range(F.shape[1])]
+
+
+def solve_linear(model, constraints: Constraints, loads=None, backend: str = "auto", condense: bool = True) -> Solution:
+    """Check, reduce, factor and solve one load case."""
+    return LinearSystem(model, constraints, backend, condense).solve(loads)

@@ -1,0 +1,111 @@
+"""Relative density and porosity of a lattice of circular struts, and their inverses.
+
+Two definitions are kept side by side, because they disagree for the same strut thickness:
+
+* ``exact``: strut volume / volume of the lattice's box, each strut a cylinder of diameter t
+  and its full length. Node overlap is **not** corrected (cylinders meeting at a vertex are
+  counted in full), which overestimates by a relative O(t / l), under 1 % for the thesis'
+  scaffolds (t / l ~ 0.05). This is the geometry pcslab actually simulates.
+* ``eq13``: the thesis' Eq. 1.3, ``rho = 8.19 (t / Ps)^2`` (from Harley et al. 2007a for
+  tetrakaidecahedra), used by the thesis for its porosity constraint (sections 1.3, 2.8).
+
+For a periodic Kelvin lattice (AR = 1) the exact value is ``(3 pi / sqrt 2) (t / Ps)^2
+= 6.66 (t / Ps)^2``, 0.81 of Eq. 1.3; for a periodic cubic lattice ``(3 pi / 4) (t / Ps)^2``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pcslab.errors import InputError
+from pcslab.geometry.lattice import Lattice
+
+#: Coefficient of Eq. 1.3 (thesis; Harley et al. 2007a).
+EQ13_COEFFICIENT = 8.19
+
+#: Struts per unit cell in an infinite (periodic) lattice: cubic 3; Kelvin 12 connecting
+#: struts + 24 square-face struts each shared by two cells.
+PERIODIC_STRUTS_PER_CELL = {"cubic": 3, "kelvin": 24}
+
+DEFINITIONS = ("exact", "eq13")
+
+
+def check_strut_thickness(lattice: Lattice, strut_thickness_um: float) -> float:
+    """Validate ``t``: positive, finite and smaller than the shortest strut."""
+    t = float(strut_thickness_um)
+    if not math.isfinite(t) or t <= 0:
+        raise InputError(f"strut_thickness_um must be positive, got {strut_thickness_um}")
+    shortest = float(lattice.strut_lengths_um.min())
+    if t >= shortest:
+        raise InputError(f"strut thickness {t} um must be smaller than the strut length {shortest:.4g} um")
+    return t
+
+
+def relative_density(lattice: Lattice, strut_thickness_um: float) -> float:
+    """Exact relative density: ``sum(l_i) * pi t^2 / 4 / V_box`` (no node-overlap correction)."""
+    t = check_strut_thickness(lattice, strut_thickness_um)
+    return float(lattice.strut_lengths_um.sum() * math.pi * t**2 / 4.0 / lattice.volume_um3)
+
+
+def relative_density_eq13(pore_size_um: float, strut_thickness_um: float) -> float:
+    """Thesis Eq. 1.3: ``rho* / rho_s = 8.19 (t / Ps)^2``."""
+    return EQ13_COEFFICIENT * (float(strut_thickness_um) / float(pore_size_um)) ** 2
+
+
+def periodic_relative_density(lattice: Lattice, strut_thickness_um: float) -> float:
+    """Exact relative density of the infinite lattice of the same unit cell."""
+    unit = lattice.unit
+    n = PERIODIC_STRUTS_PER_CELL[unit.name]
+    length = float(unit.strut_lengths_um.mean())
+    return n * length * math.pi * float(strut_thickness_um) ** 2 / 4.0 / float(np.prod(unit.pitch))
+
+
+def porosity_percent(relative_density_value: float) -> float:
+    """Thesis Eq. 1.4: ``%porosity = (1 - rho* / rho_s) * 100``."""
+    return (1.0 - float(relative_density_value)) * 100.0
+
+
+def _check_fraction(name: str, value: float) -> float:
+    v = float(value)
+    if not (0.0 < v < 1.0):
+        raise InputError(f"{name} must lie in (0, 1), got {value}")
+    return v
+
+
+def thickness_for_relative_density(lattice: Lattice, target: float, definition: str = "exact") -> float:
+    """Strut thickness (um) that gives relative density ``target`` by the chosen definition.
+
+    Both definitions are proportional to t^2, so the inverse is closed-form.
+    """
+    rho = _check_fraction("relative density target", target)
+    if definition == "eq13":
+        t = lattice.unit.pore_size_um * math.sqrt(rho / EQ13_COEFFICIENT)
+    elif definition == "exact":
+        t = math.sqrt(4.0 * rho * lattice.volume_um3 / (math.pi * lattice.strut_lengths_um.sum()))
+    else:
+        raise InputError(f"unknown density definition {definition!r}; choose one of {DEFINITIONS}")
+    return check_strut_thickness(lattice, t)
+
+
+def thickness_for_porosity(lattice: Lattice, porosity_percent_target: float, definition: str = "exact") -> float:
+    """Strut thickness (um) that gives porosity ``porosity_percent_target`` (in percent)."""
+    p = float(porosity_percent_target)
+    if not (0.0 < p < 100.0):
+        raise InputError(f"porosity target must lie in (0, 100) percent, got {porosity_percent_target}")
+    return thickness_for_relative_density(lattice, 1.0 - p / 100.0, definition)
+
+
+def density_summary(lattice: Lattice, strut_thickness_um: float) -> dict:
+    """The density and porosity figures of a scaffold under both definitions."""
+    rho = relative_density(lattice, strut_thickness_um)
+    rho13 = relative_density_eq13(lattice.unit.pore_size_um, strut_thickness_um)
+    return {
+        "strut_thickness_um": float(strut_thickness_um),
+        "relative_density": rho,
+        "relative_density_eq13": rho13,
+        "relative_density_periodic": periodic_relative_density(lattice, strut_thickness_um),
+        "porosity_percent": porosity_percent(rho),
+        "porosity_percent_eq13": porosity_percent(rho13),
+    }

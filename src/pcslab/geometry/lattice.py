@@ -1,0 +1,163 @@
+"""Lattices: unit cells tiled n_x x n_y x n_z, with shared vertices and struts merged."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from pcslab.errors import InputError
+from pcslab.geometry.unitcells import (
+    UnitCell,
+    cubic_cell,
+    kelvin_cell,
+    kelvin_cell_from_strut_length,
+    unit_cell,
+)
+
+#: Vertices closer than this fraction of the pore size are one vertex.
+MERGE_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class Lattice:
+    """A scaffold's strut network: unique vertices ``(n_v, 3)`` um and struts ``(n_s, 2)``.
+
+    ``cells`` is the number of unit cells along x, y, z and ``unit`` the tiled unit cell.
+    The lattice fills the box ``[0, cells * pitch]``.
+    """
+
+    unit: UnitCell
+    cells: tuple[int, int, int]
+    vertices: np.ndarray
+    struts: np.ndarray
+
+    def __post_init__(self):
+        self.vertices.setflags(write=False)
+        self.struts.setflags(write=False)
+
+    @property
+    def n_vertices(self) -> int:
+        return len(self.vertices)
+
+    @property
+    def n_struts(self) -> int:
+        return len(self.struts)
+
+    @property
+    def n_cells(self) -> int:
+        return int(np.prod(self.cells))
+
+    @property
+    def size_um(self) -> np.ndarray:
+        """Edge lengths of the lattice's box, ``(3,)`` um."""
+        return np.asarray(self.cells) * self.unit.pitch
+
+    @property
+    def bounds_um(self) -> np.ndarray:
+        """``[[xmin, ymin, zmin], [xmax, ymax, zmax]]`` of the vertices, um."""
+        return np.array([self.vertices.min(axis=0), self.vertices.max(axis=0)])
+
+    @cached_property
+    def strut_lengths_um(self) -> np.ndarray:
+        a, b = self.vertices[self.struts[:, 0]], self.vertices[self.struts[:, 1]]
+        return np.linalg.norm(b - a, axis=1)
+
+    @property
+    def strut_length_um(self) -> float:
+        """The (common) strut length; the mean when struts differ."""
+        return float(self.strut_lengths_um.mean())
+
+    @property
+    def volume_um3(self) -> float:
+        """Volume of the lattice's box (the specimen's envelope), um^3."""
+        return float(np.prod(self.size_um))
+
+    def summary(self) -> dict:
+        return {
+            "cell": self.unit.name,
+            "pore_size_um": self.unit.pore_size_um,
+            "aspect_ratio": self.unit.aspect_ratio,
+            "cells": list(self.cells),
+            "size_um": self.size_um.tolist(),
+            "vertices": self.n_vertices,
+            "struts": self.n_struts,
+            "strut_length_um": self.strut_length_um,
+        }
+
+
+def as_cell_counts(cells) -> tuple[int, int, int]:
+    """``7`` or ``(7, 7, 10)`` -> a validated triple of positive integers."""
+    values = [cells] * 3 if np.isscalar(cells) else list(cells)
+    if len(values) != 3:
+        raise InputError(f"cells must be one integer or three (x, y, z), got {cells!r}")
+    out = []
+    for v in values:
+        if isinstance(v, bool) or not float(v).is_integer():
+            raise InputError(f"cells must be whole numbers, got {v!r}")
+        if int(v) < 1:
+            raise InputError(f"cells must be at least 1 per axis, got {int(v)}")
+        out.append(int(v))
+    return tuple(out)
+
+
+def merge_vertices(points: np.ndarray, tolerance: float) -> tuple[np.ndarray, np.ndarray]:
+    """Merge points closer than ``tolerance``; return ``(unique_points, index_of_each_point)``.
+
+    Unique points are ordered lexicographically by (z, y, x) of their first occurrence, so the
+    numbering is deterministic.
+    """
+    pairs = cKDTree(points).query_pairs(tolerance, output_type="ndarray")
+    n = len(points)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, labels = connected_components(graph, directed=False)
+    first = np.full(labels.max() + 1, n)
+    np.minimum.at(first, labels, np.arange(n))
+    reps = points[first]
+    order = np.lexsort((reps[:, 0], reps[:, 1], reps[:, 2]))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return reps[order], rank[labels]
+
+
+def unique_struts(struts: np.ndarray) -> np.ndarray:
+    """Struts as sorted vertex pairs, duplicates and zero-length ones removed, in sorted order."""
+    s = np.sort(struts, axis=1)
+    s = s[s[:, 0] != s[:, 1]]
+    return np.unique(s, axis=0)
+
+
+def tile(unit: UnitCell, cells=1) -> Lattice:
+    """Tile ``unit`` over ``cells`` (one int or (nx, ny, nz)) with its pitch; merge what is shared."""
+    counts = as_cell_counts(cells)
+    grid = np.stack(np.meshgrid(*[np.arange(n) for n in counts], indexing="ij"), axis=-1).reshape(-1, 3)
+    offsets = grid * unit.pitch
+    points = (offsets[:, None, :] + unit.vertices[None, :, :]).reshape(-1, 3)
+    nv = len(unit.vertices)
+    struts = (np.arange(len(grid))[:, None, None] * nv + unit.struts[None, :, :]).reshape(-1, 2)
+    vertices, index = merge_vertices(points, MERGE_TOLERANCE * unit.pore_size_um)
+    return Lattice(unit=unit, cells=counts, vertices=vertices, struts=unique_struts(index[struts]))
+
+
+def kelvin_lattice(pore_size_um: float = 150.0, cells=7, aspect_ratio: float = 1.0) -> Lattice:
+    """Lattice of Kelvin (tetrakaidecahedral) cells, as in thesis Fig. 2.5."""
+    return tile(kelvin_cell(pore_size_um, aspect_ratio), cells)
+
+
+def kelvin_lattice_from_strut_length(strut_length_um: float, cells=7, aspect_ratio: float = 1.0) -> Lattice:
+    """Lattice of Kelvin cells sized by their strut length (Appendix A.2.1)."""
+    return tile(kelvin_cell_from_strut_length(strut_length_um, aspect_ratio), cells)
+
+
+def cubic_lattice(pore_size_um: float = 150.0, cells=7) -> Lattice:
+    """Lattice of cubic cells of edge Ps (thesis Fig. 2.2)."""
+    return tile(cubic_cell(pore_size_um), cells)
+
+
+def lattice(cell: str = "kelvin", pore_size_um: float = 150.0, cells=7, aspect_ratio: float = 1.0) -> Lattice:
+    """Lattice of the named unit cell (``"kelvin"`` or ``"cubic"``)."""
+    return tile(unit_cell(cell, pore_size_um, aspect_ratio), cells)

@@ -1,0 +1,75 @@
+"""Node selections: bounding faces, spheres, boxes and arbitrary predicates.
+
+Each takes the points to select from (an ``(n, 3)`` array, or anything with ``.nodes`` or
+``.vertices``) and returns the sorted indices of the selected points.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from pcslab.errors import InputError
+
+FACES = ("x_min", "x_max", "y_min", "y_max", "z_min", "z_max")
+AXES = {"x": 0, "y": 1, "z": 2}
+
+#: Points within this fraction of the box diagonal of a face plane are on the face.
+FACE_TOLERANCE = 1e-9
+
+
+def _points(obj) -> np.ndarray:
+    for name in ("nodes", "vertices"):
+        if hasattr(obj, name):
+            return np.asarray(getattr(obj, name))
+    pts = np.asarray(obj, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise InputError(f"points must have shape (n, 3), got {pts.shape}")
+    return pts
+
+
+def face(points, name: str, tolerance: float | None = None) -> np.ndarray:
+    """Points on one of the six faces of their bounding box (``"x_min"`` ... ``"z_max"``)."""
+    if name not in FACES:
+        raise InputError(f"unknown face {name!r}; choose one of {FACES}")
+    pts = _points(points)
+    axis = AXES[name[0]]
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    tol = FACE_TOLERANCE * float(np.linalg.norm(hi - lo)) if tolerance is None else tolerance
+    plane = lo[axis] if name.endswith("min") else hi[axis]
+    return np.flatnonzero(np.abs(pts[:, axis] - plane) <= tol)
+
+
+def on_plane(points, axis: str, value: float, tolerance: float | None = None) -> np.ndarray:
+    """Points with coordinate ``axis`` (``"x"``, ``"y"``, ``"z"``) equal to ``value``."""
+    pts = _points(points)
+    k = AXES[axis]
+    tol = FACE_TOLERANCE * float(np.ptp(pts, axis=0).max()) if tolerance is None else tolerance
+    return np.flatnonzero(np.abs(pts[:, k] - value) <= tol)
+
+
+def in_sphere(points, center, radius: float) -> np.ndarray:
+    """Points inside (or on) the sphere of ``center`` (um) and ``radius`` (um)."""
+    if not radius > 0:
+        raise InputError(f"sphere radius must be positive, got {radius}")
+    pts = _points(points)
+    return np.flatnonzero(np.linalg.norm(pts - np.asarray(center, float), axis=1) <= radius * (1 + 1e-12))
+
+
+def in_box(points, lower, upper) -> np.ndarray:
+    """Points inside (or on) the axis-aligned box ``[lower, upper]`` (um)."""
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    if np.any(hi < lo):
+        raise InputError(f"box upper corner {hi.tolist()} must not lie below its lower corner {lo.tolist()}")
+    pts = _points(points)
+    return np.flatnonzero(np.all((pts >= lo) & (pts <= hi), axis=1))
+
+
+def where(points, predicate: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """Points for which ``predicate(points) -> bool (n,)`` is true."""
+    pts = _points(points)
+    mask = np.asarray(predicate(pts), dtype=bool)
+    if mask.shape != (len(pts),):
+        raise InputError(f"predicate must return a boolean array of shape ({len(pts)},), got {mask.shape}")
+    return np.flatnonzero(mask)

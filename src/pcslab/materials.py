@@ -1,0 +1,32 @@
+"""Strut materials (MPa; 1 MPa = 1 uN / um^2)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pcslab.errors import InputError
+
+
+@dataclass(frozen=True)
+class LinearElastic:
+    """Isotropic linear elastic strut material: Young's modulus ``E_MPa``, Poisson's ratio ``nu``."""
+
+    E_MPa: float
+    nu: float = 0.3
+
+    def __post_init__(self):
+        if not (math.isfinite(self.E_MPa) and self.E_MPa > 0):
+            raise InputError(f"strut modulus must be positive, got {self.E_MPa} MPa")
+        if not (-1.0 < self.nu < 0.5):
+            raise InputError(f"poisson_ratio must lie in (-1, 0.5), got {self.nu}")
+
+    @property
+    def G_MPa(self) -> float:
+        """Shear modulus ``G = E / (2 (1 + nu))`` (thesis Eq. 2.2)."""
+        return self.E_MPa / (2.0 * (1.0 + self.nu))
+
+    @property
+    def K_MPa(self) -> float:
+        """Bulk modulus ``K = E / (3 (1 - 2 nu))`` (thesis Eq. 2.3)."""
+        return self.E_MPa / (3.0 * (1.0 - 2.0 * self.nu))
