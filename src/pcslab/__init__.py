@@ -1,0 +1,56 @@
+"""pcslab: in silico mechanobiology of porous collagen scaffolds.
+
+Scaffold lattices of cubic or Kelvin cells, 3D shear-deformable beam finite elements, and the
+studies built on them. Units inside are um, uN and MPa (so a stiffness in uN/um is N/m).
+
+    import pcslab as pl
+    lattice = pl.kelvin_lattice(pore_size_um=150, cells=7)
+    mesh = pl.mesh_lattice(lattice, divisions=10)
+    model = pl.Model(mesh, pl.CircularSection(3.0), pl.LinearElastic(E_MPa=5.0, nu=0.3))
+
+Names are imported lazily, so ``import pcslab`` (and the CLI) start fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+_EXPORTS = {
+    "pcslab.geometry.unitcells": ["UnitCell", "cubic_cell", "kelvin_cell", "kelvin_cell_from_strut_length",
+                                  "unit_cell"],
+    "pcslab.geometry.lattice": ["Lattice", "cubic_lattice", "kelvin_lattice", "kelvin_lattice_from_strut_length",
+                                "lattice", "tile"],
+    "pcslab.geometry.density": ["density_summary", "periodic_relative_density", "porosity_percent",
+                                "relative_density", "relative_density_eq13", "thickness_for_porosity",
+                                "thickness_for_relative_density"],
+    "pcslab.geometry.select": ["face", "in_box", "in_sphere", "on_plane", "where"],
+    "pcslab.mesh": ["BeamMesh", "BoxZone", "SphereZone", "mesh_lattice"],
+    "pcslab.sections": ["CircularSection", "pipe_section", "solid_section"],
+    "pcslab.materials": ["LinearElastic"],
+    "pcslab.model": ["Model"],
+    "pcslab.fem.constraints": ["Constraints", "Loads"],
+    "pcslab.fem.linear": ["LinearSystem", "solve_linear"],
+    "pcslab.fem.solution": ["Solution"],
+    "pcslab.fem.assemble": ["stiffness_matrix"],
+    "pcslab.errors": ["InputError", "ModelError"],
+    "pcslab.scaffold": ["ScaffoldConfig", "build_lattice", "build_mesh", "build_model"],
+}
+_WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_WHERE) + ["io"]
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        value = getattr(importlib.import_module(_WHERE[name]), name)
+        globals()[name] = value
+        return value
+    if name == "io":
+        return importlib.import_module("pcslab.io")
+    raise AttributeError(f"module 'pcslab' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

@@ -1,0 +1,58 @@
+"""``pcslab lattice``: build a scaffold lattice and its beam mesh; write summary, VTU and picture."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pcslab.io.config import add_config_arguments, config_from_args
+from pcslab.scaffold import ScaffoldConfig
+
+HELP = "Build a scaffold lattice and mesh; write summary.json, lattice.vtu and lattice.png."
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", nargs="?", help="TOML config (flags override its keys)")
+    parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG picture")
+    add_config_arguments(parser, ScaffoldConfig, "scaffold")
+
+
+def lattice_summary(cfg: ScaffoldConfig, mesh) -> dict:
+    from pcslab.geometry.density import density_summary
+
+    lat = mesh.lattice
+    out = {**lat.summary(), **mesh.summary(), **density_summary(lat, cfg.strut_thickness_um)}
+    out["config"] = cfg.model_dump()
+    return out
+
+
+def export(cfg: ScaffoldConfig, out: Path, plot: bool = True) -> dict:
+    from pcslab.io.files import write_json
+    from pcslab.io.plots import plot_lattice
+    from pcslab.io.vtu import write_vtu
+    from pcslab.scaffold import build_mesh
+
+    mesh = build_mesh(cfg)
+    summary = lattice_summary(cfg, mesh)
+    write_json(out / "summary.json", summary)
+    write_vtu(out / "lattice.vtu", mesh)
+    if plot:
+        c = summary["cells"]
+        plot_lattice(out / "lattice.png", mesh,
+                     title=f"{cfg.cell} lattice, Ps = {summary['pore_size_um']:.4g} um, {c[0]}x{c[1]}x{c[2]} cells")
+    return summary
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    cfg = config_from_args(ScaffoldConfig, args, section="scaffold")
+    out = Path(args.out)
+    summary = export(cfg, out, plot=not args.no_plot)
+    console = Console()
+    console.print(f"[bold]{summary['cell']}[/] lattice: {summary['vertices']} vertices, {summary['struts']} struts, "
+                  f"{summary['nodes']} nodes, {summary['elements']} elements; "
+                  f"porosity {summary['porosity_percent']:.3f} % (Eq. 1.3: {summary['porosity_percent_eq13']:.3f} %)")
+    console.print(f"results in {out}/ (summary.json, lattice.vtu{'' if args.no_plot else ', lattice.png'})")
+    return 0

@@ -1,0 +1,47 @@
+"""``pcslab`` entry point: dispatch to the subcommands; user mistakes print one line, no traceback."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+
+from pcslab import __version__
+
+#: subcommand -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``
+COMMANDS = {"lattice": "pcslab.cli.lattice", "demo": "pcslab.cli.demo"}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pcslab", description="In silico mechanobiology of porous collagen scaffolds.")
+    parser.add_argument("--version", action="version", version=f"pcslab {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, module_name in COMMANDS.items():
+        module = importlib.import_module(module_name)
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    from pcslab.errors import InputError, ModelError
+
+    try:
+        return int(args._run(args) or 0)
+    except (InputError, ModelError) as e:
+        print(f"pcslab {args.command}: error: {e}", file=sys.stderr)
+        return 2
+
+
+def entry() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    entry()

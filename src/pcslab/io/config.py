@@ -1,0 +1,91 @@
+"""Configs: TOML files and CLI flags describing the same pydantic model (flags win).
+
+Every field ``some_key`` of a config model is also the flag ``--some-key``; tuples take several
+values (``--cells 7 7 10``), ``Literal`` fields list their choices.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tomllib
+import typing
+from pathlib import Path
+
+from pydantic import BaseModel, ValidationError
+
+from pcslab.errors import InputError
+
+
+def flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _unwrap_optional(ann):
+    if typing.get_origin(ann) is typing.Union:
+        args = [a for a in typing.get_args(ann) if a is not type(None)]
+        if len(args) == 1:
+            return args[0]
+    return ann
+
+
+def add_config_arguments(parser: argparse.ArgumentParser, model: type[BaseModel], title: str | None = None) -> None:
+    """Add one flag per field of ``model``; each defaults to None (= not given)."""
+    group = parser.add_argument_group(title or model.__name__)
+    for name, field in model.model_fields.items():
+        ann = _unwrap_optional(field.annotation)
+        origin = typing.get_origin(ann)
+        kwargs: dict = {"default": None, "dest": name}
+        default = field.default
+        help_text = (field.description or "") + (f" [default: {default}]" if default is not None else "")
+        if origin is typing.Literal:
+            kwargs["choices"] = list(typing.get_args(ann))
+        elif origin is tuple:
+            item = typing.get_args(ann)[0]
+            kwargs.update(nargs="+", type=item)
+        elif origin is list:
+            kwargs.update(nargs="+", type=typing.get_args(ann)[0])
+        elif ann is bool:
+            kwargs["action"] = argparse.BooleanOptionalAction
+        elif ann in (int, float, str):
+            kwargs["type"] = ann
+        else:
+            kwargs["type"] = str
+        group.add_argument(flag(name), help=help_text, **kwargs)
+
+
+def read_toml(path: str | Path) -> dict:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"config file {str(p)!r} does not exist")
+    try:
+        return tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"config file {str(p)!r} is not valid TOML: {e}") from None
+
+
+def validation_message(error: ValidationError) -> str:
+    parts = []
+    for e in error.errors():
+        loc = ".".join(str(x) for x in e["loc"]) or "config"
+        msg = e["msg"].removeprefix("Value error, ")
+        parts.append(f"{loc}: {msg} (got {e.get('input')!r})")
+    return "invalid config: " + "; ".join(parts)
+
+
+def build_config(model: type[BaseModel], file_values: dict | None = None, overrides: dict | None = None):
+    """Validate ``file_values`` updated with the non-None ``overrides``; errors name the value."""
+    values = dict(file_values or {})
+    values.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    try:
+        return model(**values)
+    except ValidationError as e:
+        raise InputError(validation_message(e)) from None
+
+
+def config_from_args(model: type[BaseModel], args: argparse.Namespace, section: str | None = None):
+    """The config from ``args.config`` (TOML, optionally one ``[section]`` of it) and the flags."""
+    file_values = read_toml(args.config) if getattr(args, "config", None) else {}
+    if section is not None:
+        file_values = file_values.get(section, file_values)
+    overrides = {name: getattr(args, name, None) for name in model.model_fields}
+    return build_config(model, file_values, overrides)

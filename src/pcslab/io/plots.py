@@ -1,0 +1,54 @@
+"""Pictures: the lattice in 3D, optionally coloured by a nodal value and deformed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displacements: np.ndarray | None = None,
+                 scale: float = 1.0, title: str | None = None, label: str | None = None) -> Path:
+    """Draw every element of ``mesh`` as a 3D line (coloured by nodal ``values`` if given).
+
+    The thesis' y axis (cell height, loading direction) is drawn vertical.
+    """
+    plt = _pyplot()
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    xyz = np.asarray(mesh.nodes, dtype=float)
+    if displacements is not None:
+        xyz = xyz + scale * np.asarray(displacements)
+    view = xyz[:, [0, 2, 1]]  # plot (x, z, y): y up
+    segments = view[mesh.elements]
+    fig = plt.figure(figsize=(7, 6.5), dpi=110)
+    ax = fig.add_subplot(projection="3d")
+    lines = Line3DCollection(segments, linewidths=0.6)
+    if values is not None:
+        v = np.asarray(values, dtype=float)
+        lines.set_array(v[mesh.elements].mean(axis=1))
+        lines.set_cmap("viridis")
+        fig.colorbar(lines, ax=ax, shrink=0.6, pad=0.08, label=label or "")
+    else:
+        lines.set_color("#3b6ea5")
+    ax.add_collection3d(lines)
+    lo, hi = view.min(axis=0), view.max(axis=0)
+    ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1]), ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
+    ax.set_xlabel("x (um)"), ax.set_ylabel("z (um)"), ax.set_zlabel("y (um)")
+    if title:
+        ax.set_title(title)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path

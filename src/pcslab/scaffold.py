@@ -1,0 +1,111 @@
+"""The scaffold vocabulary shared by every study: geometry, mesh, section, material keys.
+
+Each key is a TOML key and, in kebab-case, a CLI flag (``pore_size_um`` <-> ``--pore-size-um``).
+Defaults are the thesis' nominal case (Table 2.6): Kelvin cells, Ps = 150 um, t = 3 um,
+7 cells per axis, Es = 5 MPa, nu = 0.3.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Optional
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from pcslab.errors import InputError
+
+Triple = tuple[float, float, float]
+
+
+class ScaffoldConfig(BaseModel):
+    """Geometry, mesh and material of a scaffold model."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    cell: Literal["kelvin", "cubic"] = Field("kelvin", description="unit cell")
+    pore_size_um: float = Field(150.0, gt=0, description="pore size Ps (cell width), um")
+    strut_length_um: Optional[float] = Field(None, gt=0, description="Kelvin cell sized by strut length instead, um")
+    strut_thickness_um: float = Field(3.0, gt=0, description="strut diameter t, um")
+    aspect_ratio: float = Field(1.0, gt=0, description="Kelvin width / height W/H")
+    cells: tuple[int, int, int] = Field((7, 7, 7), description="cells per axis: one integer or three")
+    divisions: int = Field(1, ge=1, description="elements per strut")
+    fine_divisions: Optional[int] = Field(None, ge=1, description="elements per strut inside the fine zone")
+    fine_zone: Literal["none", "box", "sphere"] = Field("none", description="refinement zone")
+    fine_zone_center_um: Optional[Triple] = Field(None, description="sphere centre, um (default: scaffold centre)")
+    fine_zone_radius_um: Optional[float] = Field(None, gt=0, description="sphere radius, um")
+    fine_zone_lower_um: Optional[Triple] = Field(None, description="box lower corner, um (default: 100 um in)")
+    fine_zone_upper_um: Optional[Triple] = Field(None, description="box upper corner, um (default: 100 um in)")
+    strut_modulus_mpa: float = Field(5.0, gt=0, description="strut Young's modulus Es, MPa")
+    poisson_ratio: float = Field(0.3, gt=-1.0, lt=0.5, description="strut Poisson's ratio")
+    section: Literal["solid", "pipe"] = Field("solid", description="strut section")
+    inner_diameter_um: float = Field(1e-4, ge=0, description="pipe inner diameter, um (thesis: 0.1 nm)")
+    beam: Literal["timoshenko", "euler-bernoulli"] = Field("timoshenko", description="beam theory")
+    seed: int = Field(0, ge=0, description="random seed")
+
+    @field_validator("cells", mode="before")
+    @classmethod
+    def _cells(cls, v):
+        from pcslab.geometry.lattice import as_cell_counts
+
+        if isinstance(v, list) and len(v) == 1:
+            v = v[0]
+        try:
+            return as_cell_counts(v)
+        except InputError as e:
+            raise ValueError(str(e)) from None
+
+
+def build_lattice(cfg: ScaffoldConfig):
+    from pcslab.geometry.lattice import kelvin_lattice_from_strut_length, lattice
+
+    if cfg.strut_length_um is not None:
+        if cfg.cell != "kelvin":
+            raise InputError("strut_length_um sizes the kelvin cell only; give pore_size_um for cubic cells")
+        return kelvin_lattice_from_strut_length(cfg.strut_length_um, cfg.cells, cfg.aspect_ratio)
+    return lattice(cfg.cell, cfg.pore_size_um, cfg.cells, cfg.aspect_ratio)
+
+
+def fine_zone(cfg: ScaffoldConfig, lattice):
+    """The refinement zone of ``cfg`` placed in ``lattice`` (None for ``fine_zone = "none"``)."""
+    from pcslab.mesh import BoxZone, SphereZone
+
+    size = lattice.size_um
+    if cfg.fine_zone == "sphere":
+        center = cfg.fine_zone_center_um or tuple(size / 2)
+        radius = cfg.fine_zone_radius_um or float(size.min() / 2)
+        return SphereZone(tuple(center), radius)
+    if cfg.fine_zone == "box":
+        margin = min(100.0, float(size.min()) / 4)  # thesis Appendix A.5: 100 um in from each face
+        lower = cfg.fine_zone_lower_um or tuple(lattice.bounds_um[0] + margin)
+        upper = cfg.fine_zone_upper_um or tuple(lattice.bounds_um[1] - margin)
+        return BoxZone(tuple(lower), tuple(upper))
+    return None
+
+
+def build_mesh(cfg: ScaffoldConfig, lattice=None):
+    from pcslab.mesh import mesh_lattice
+
+    lattice = build_lattice(cfg) if lattice is None else lattice
+    zone = fine_zone(cfg, lattice)
+    fine = cfg.fine_divisions if zone is not None else None
+    if zone is not None and fine is None:
+        raise InputError(f"fine_zone {cfg.fine_zone!r} needs fine_divisions")
+    return mesh_lattice(lattice, cfg.divisions, fine, zone)
+
+
+def build_section(cfg: ScaffoldConfig):
+    from pcslab.sections import CircularSection
+
+    inner = cfg.inner_diameter_um if cfg.section == "pipe" else 0.0
+    if cfg.section == "pipe" and not inner > 0:
+        raise InputError(f"a pipe section needs inner_diameter_um > 0, got {inner}")
+    if inner >= cfg.strut_thickness_um:
+        raise InputError(f"inner_diameter_um {inner} must be smaller than strut_thickness_um {cfg.strut_thickness_um}")
+    return CircularSection(cfg.strut_thickness_um, inner)
+
+
+def build_model(cfg: ScaffoldConfig, mesh=None):
+    from pcslab.materials import LinearElastic
+    from pcslab.model import Model
+
+    mesh = build_mesh(cfg) if mesh is None else mesh
+    return Model(mesh, build_section(cfg), LinearElastic(cfg.strut_modulus_mpa, cfg.poisson_ratio), beam=cfg.beam)
