@@ -20,8 +20,8 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "pcslab.geometry.unitcells": ["UnitCell", "cubic_cell", "kelvin_cell", "kelvin_cell_from_strut_length",
                                   "unit_cell"],
-    "pcslab.geometry.lattice": ["Lattice", "cubic_lattice", "kelvin_lattice", "kelvin_lattice_from_strut_length",
-                                "lattice", "tile"],
+    "pcslab.geometry.lattice": ["Lattice", "crop", "cubic_lattice", "custom_lattice", "kelvin_lattice",
+                                "kelvin_lattice_from_strut_length", "lattice", "tile"],
     "pcslab.geometry.density": ["density_summary", "periodic_relative_density", "porosity_percent",
                                 "relative_density", "relative_density_eq13", "thickness_for_porosity",
                                 "thickness_for_relative_density"],
@@ -34,6 +34,7 @@ _EXPORTS = {
     "pcslab.fem.linear": ["LinearSystem", "solve_linear"],
     "pcslab.fem.solution": ["Solution"],
     "pcslab.fem.assemble": ["stiffness_matrix"],
+    "pcslab.fem.symmetry": ["plane_nodes", "symmetry_section_factor"],
     "pcslab.errors": ["InputError", "ModelError"],
     "pcslab.scaffold": ["ScaffoldConfig", "build_lattice", "build_mesh", "build_model"],
 }

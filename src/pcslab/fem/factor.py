@@ -53,10 +53,21 @@ class SpluFactor:
         return self._lu.solve(np.asarray(b, dtype=np.float64))
 
 
+class EmptyFactor:
+    """Nothing to solve: every dof is prescribed."""
+
+    name = "empty"
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return np.zeros_like(b, dtype=np.float64)
+
+
 def factorize(K: sp.spmatrix, backend: str = "auto"):
     """Factor the SPD matrix ``K`` with the named backend (``auto`` tries cholmod, then splu)."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown solver backend {backend!r}; choose one of {BACKENDS}")
+    if K.shape[0] == 0:
+        return EmptyFactor()
     if backend in ("auto", "cholmod"):
         try:
             return CholmodFactor(K)

@@ -161,3 +161,35 @@ def cubic_lattice(pore_size_um: float = 150.0, cells=7) -> Lattice:
 def lattice(cell: str = "kelvin", pore_size_um: float = 150.0, cells=7, aspect_ratio: float = 1.0) -> Lattice:
     """Lattice of the named unit cell (``"kelvin"`` or ``"cubic"``)."""
     return tile(unit_cell(cell, pore_size_um, aspect_ratio), cells)
+
+
+def custom_lattice(vertices, struts) -> Lattice:
+    """A lattice from explicit vertices ``(n, 3)`` um and struts ``(m, 2)``: any frame, one "cell"."""
+    v = np.asarray(vertices, dtype=float)
+    s = np.asarray(struts, dtype=np.int64)
+    if v.ndim != 2 or v.shape[1] != 3 or s.ndim != 2 or s.shape[1] != 2:
+        raise InputError(f"vertices must be (n, 3) and struts (m, 2), got {v.shape} and {s.shape}")
+    if s.size and (s.min() < 0 or s.max() >= len(v)):
+        raise InputError(f"strut vertex indices must lie in [0, {len(v)})")
+    extent = np.ptp(v, axis=0)
+    unit = UnitCell(name="custom", vertices=v.copy(), struts=s.copy(), pitch=np.maximum(extent, 1e-12),
+                    pore_size_um=float(max(extent.max(), 1e-12)))
+    return Lattice(unit=unit, cells=(1, 1, 1), vertices=v.copy(), struts=s.copy())
+
+
+def crop(lat: Lattice, lower, upper, tolerance: float | None = None) -> Lattice:
+    """The struts of ``lat`` lying wholly inside the box ``[lower, upper]`` (um), renumbered.
+
+    Used to cut a symmetric specimen along its symmetry planes (e.g. the 1/8 corner).
+    """
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    tol = MERGE_TOLERANCE * lat.unit.pore_size_um if tolerance is None else tolerance
+    inside = np.all((lat.vertices >= lo - tol) & (lat.vertices <= hi + tol), axis=1)
+    keep = inside[lat.struts].all(axis=1)
+    used = np.unique(lat.struts[keep])
+    new = np.full(lat.n_vertices, -1)
+    new[used] = np.arange(len(used))
+    if not len(used):
+        raise InputError(f"no strut lies inside the box {lo.tolist()}..{hi.tolist()} um")
+    return Lattice(unit=lat.unit, cells=lat.cells, vertices=lat.vertices[used].copy(),
+                   struts=new[lat.struts[keep]])

@@ -1,0 +1,76 @@
+"""The command line end to end, in a temporary directory; user mistakes print one line."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pcslab.cli.main import main
+from pcslab.io.vtu import read_vtu
+
+
+def test_lattice_command_writes_summary_vtu_png(tmp_path):
+    out = tmp_path / "lat"
+    rc = main(["lattice", "--cell", "kelvin", "--pore-size-um", "150", "--cells", "2", "--strut-thickness-um", "3",
+               "--divisions", "4", "--out", str(out)])
+    assert rc == 0
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("cell", "pore_size_um", "cells", "vertices", "struts", "nodes", "elements", "strut_length_um",
+                "relative_density", "relative_density_eq13", "porosity_percent", "porosity_percent_eq13"):
+        assert key in s
+    assert s["vertices"] == 144 and s["struts"] == 240  # 4 * 36 and 4 * 36 + 12 * 8
+    assert s["nodes"] == 144 + 3 * 240 and s["elements"] == 4 * 240
+    np.testing.assert_allclose(s["porosity_percent_eq13"], 100 * (1 - 8.19 * (3 / 150) ** 2), rtol=1e-14)
+    mesh = read_vtu(out / "lattice.vtu")
+    assert mesh.points.shape == (s["nodes"], 3) and mesh.cells_dict["line"].shape == (s["elements"], 2)
+    assert (out / "lattice.png").stat().st_size > 10_000
+
+
+def test_flags_override_toml(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('cell = "cubic"\npore_size_um = 96.0\ncells = [2, 3, 4]\nstrut_thickness_um = 2.55\n')
+    out = tmp_path / "o"
+    assert main(["lattice", str(cfg), "--pore-size-um", "100", "--out", str(out), "--no-plot"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["cell"] == "cubic" and s["pore_size_um"] == 100.0 and s["cells"] == [2, 3, 4]
+    assert s["vertices"] == 3 * 4 * 5
+
+
+def test_toml_scaffold_section_is_read(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[scaffold]\ncell = "cubic"\ncells = 2\n')
+    out = tmp_path / "o"
+    assert main(["lattice", str(cfg), "--out", str(out), "--no-plot"]) == 0
+    assert json.loads((out / "summary.json").read_text())["vertices"] == 27
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--pore-size-um", "-3"], "pore_size_um: Input should be greater than 0 (got -3.0)"),
+    (["--cells", "0"], "cells: cells must be at least 1 per axis, got 0"),
+    (["--cells", "2", "3"], "one integer or three"),
+    (["--strut-thickness-um", "80"], "strut thickness 80.0 um must be smaller than the strut length 53.03"),
+    (["--aspect-ratio", "0.2"], "aspect_ratio 0.2 is outside the range"),
+    (["--divisions", "0"], "divisions: Input should be greater than or equal to 1 (got 0)"),
+    (["--fine-zone", "box"], "fine_zone 'box' needs fine_divisions"),
+    (["missing.toml"], "config file 'missing.toml' does not exist"),
+])
+def test_bad_input_is_one_clear_line(tmp_path, capsys, argv, message):
+    rc = main(["lattice", "--out", str(tmp_path / "x"), "--no-plot", *argv])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert message in err and "Traceback" not in err and err.count("\n") == 1
+
+
+def test_unknown_toml_key_is_named(tmp_path, capsys):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("pore_sise_um = 3\n")
+    assert main(["lattice", str(cfg), "--out", str(tmp_path / "x")]) == 2
+    assert "pore_sise_um: Extra inputs are not permitted" in capsys.readouterr().err
+
+
+def test_demo(tmp_path):
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["cells"] == [7, 7, 7] and s["pore_size_um"] == 150.0 and s["strut_thickness_um"] == 3.0
+    assert (out / "lattice.vtu").exists() and (out / "lattice.png").exists()
