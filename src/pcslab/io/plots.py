@@ -52,3 +52,30 @@ def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displ
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def plot_stress_strain(path: str | Path, curves: list[tuple[np.ndarray, np.ndarray, str]],
+                       lines: list[tuple[float, float, float, float, str]] | None = None,
+                       title: str | None = None) -> Path:
+    """Stress (Pa) against strain for one or more curves ``(strain, stress_Pa, label)``.
+
+    ``lines`` are fitted lines ``(slope_Pa, intercept_Pa, strain_from, strain_to, label)``, dashed.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=110)
+    for strain, stress, label in curves:
+        ax.plot(strain, stress, marker="o", ms=3, lw=1.5, label=label)
+    for slope, intercept, a, b, label in lines or []:
+        s = np.linspace(a, b, 20)
+        ax.plot(s, intercept + slope * s, "--", lw=1.2, label=label)
+    ax.set_xlabel("nominal strain")
+    ax.set_ylabel("stress (Pa)")
+    ax.grid(alpha=0.3)
+    ax.legend(frameon=False)
+    if title:
+        ax.set_title(title)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path

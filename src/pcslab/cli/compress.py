@@ -1,0 +1,78 @@
+"""``pcslab compress``: linear unconfined compression; curve, E*, comparison with the references."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pcslab.io.config import add_config_arguments, config_from_args
+
+HELP = "Unconfined compression between rigid plates: stress-strain curve, E*, comparison with experiment."
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from pcslab.studies.compression import CompressionConfig
+
+    parser.add_argument("config", nargs="?", help="TOML config (flags override its keys)")
+    parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG figures")
+    add_config_arguments(parser, CompressionConfig, "compression")
+
+
+def run_compression(cfg, out: Path, plot: bool = True) -> dict:
+    import pandas as pd
+
+    from pcslab.geometry.density import density_summary
+    from pcslab.io.files import write_json
+    from pcslab.io.plots import plot_stress_strain
+    from pcslab.io.tables import write_table
+    from pcslab.io.vtu import write_vtu
+    from pcslab.scaffold import build_model
+    from pcslab.studies.compression import compression
+    from pcslab.studies.validation import modulus_comparison
+
+    model = build_model(cfg)
+    lat = model.mesh.lattice
+    result = compression(model, cfg.specimen, cfg.plate, cfg.strain, cfg.steps, cfg.axis)
+    dens = density_summary(lat, cfg.strut_thickness_um)
+    summary = {**result.summary(), "relative_density": dens["relative_density"],
+               "relative_density_eq13": dens["relative_density_eq13"], "porosity_percent": dens["porosity_percent"],
+               "cells": list(lat.cells), "cell": lat.unit.name, "pore_size_um": lat.unit.pore_size_um,
+               "strut_thickness_um": cfg.strut_thickness_um, "strut_modulus_mpa": cfg.strut_modulus_mpa,
+               "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
+    write_table(result.curve_table(), out / "curve.csv")
+    comparison = pd.DataFrame(modulus_comparison(result.E_star_Pa, lat.unit.pore_size_um, cfg.strut_modulus_mpa,
+                                                 dens["relative_density_eq13"], dens["relative_density"]))
+    write_table(comparison, out / "comparison.csv")
+    if result.solution is not None:
+        sol = result.solution
+        write_vtu(out / "deformed.vtu", result.model.mesh, displacements=sol.displacements,
+                  cell_data={"axial_force_uN": sol.axial_force, "max_fibre_stress_MPa": sol.max_fibre_stress})
+    if plot:
+        label = f"pcslab, {cfg.specimen} specimen, {cfg.plate} plate"
+        plot_stress_strain(out / "stress_strain.png", [(result.strain, result.stress_Pa, label)],
+                           lines=[(result.E_star_Pa, 0.0, 0.0, float(result.strain[-1]), f"E* = {result.E_star_Pa:.4g} Pa")],
+                           title=f"{lat.unit.name} Ps = {lat.unit.pore_size_um:.4g} um, t = {cfg.strut_thickness_um} um")
+    write_json(out / "summary.json", summary)
+    return {"summary": summary, "comparison": comparison}
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from pcslab.studies.compression import CompressionConfig
+
+    cfg = config_from_args(CompressionConfig, args, section="compression")
+    out = Path(args.out)
+    res = run_compression(cfg, out, plot=not args.no_plot)
+    s = res["summary"]
+    table = Table(title=f"E* of {s['cell']} Ps = {s['pore_size_um']:.4g} um, {s['specimen']} specimen, {s['plate']} plate")
+    for col in ("source", "relative density", "E* (Pa)", "pcslab / source"):
+        table.add_column(col, justify="left" if col == "source" else "right")
+    for row in res["comparison"].itertuples():
+        table.add_row(row.source, f"{row.relative_density:.5f}", f"{row.E_star_Pa:.4g}", f"{row.ratio:.3f}")
+    console = Console()
+    console.print(table)
+    console.print(f"E* = {s['E_star_Pa']:.5g} Pa, Poisson's ratio {s['poisson_ratio']:.3f}; results in {out}/")
+    return 0

@@ -1,0 +1,212 @@
+"""Unconfined compression between rigid plates (thesis section 2.5), linear analysis.
+
+Specimens: the ``full`` lattice; its ``eighth`` (the 1/8 corner, Fig. 2.6-2.7: the upper
+corner, cut by the three mid-planes, which become symmetry planes); or ``periodic`` (the infinite
+lattice, :mod:`pcslab.studies.periodic`). Plates on the faces normal to ``axis``:
+
+* ``rough``: every node on the plate plane (strut-interior nodes of struts lying in it too) moves
+  with the plate along the axis and not at all laterally;
+* ``frictionless``: those nodes move with the plate along the axis only; in the full specimen
+  two bottom nodes are pinned laterally just enough to stop rigid sliding and spinning (they
+  carry no force, the specimen being symmetric).
+
+The top plate moves down (towards the bottom); the bottom is the other plate (full specimen) or
+the mid-plane of symmetry (eighth). Eq. 2.4-2.5: ``stress = plate force / A`` with A the plate
+area of the model compressed, ``strain = plate displacement / height`` of that model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from pcslab.errors import InputError
+from pcslab.fem.constraints import Constraints
+from pcslab.fem.linear import LinearSystem
+from pcslab.fem.symmetry import plane_nodes, symmetry_section_factor
+from pcslab.geometry.lattice import crop
+from pcslab.geometry.select import AXES
+from pcslab.mesh import mesh_lattice
+from pcslab.model import Model
+from pcslab.scaffold import ScaffoldConfig
+
+SPECIMENS = ("full", "eighth", "periodic")
+PLATES = ("rough", "frictionless")
+
+
+class CompressionConfig(ScaffoldConfig):
+    """Scaffold keys plus the compression test's own."""
+
+    specimen: Literal["full", "eighth", "periodic"] = Field("full", description="specimen modelled")
+    plate: Literal["rough", "frictionless"] = Field("rough", description="plate contact")
+    strain: float = Field(0.05, gt=0, lt=1, description="final nominal strain")
+    steps: int = Field(10, ge=1, description="strain steps")
+    axis: Literal["x", "y", "z"] = Field("y", description="loading direction")
+
+
+@dataclass(frozen=True, eq=False)
+class Specimen:
+    """The model actually compressed, with its plate and support node sets."""
+
+    model: Model
+    kind: str
+    axis: int
+    top: np.ndarray
+    bottom: np.ndarray
+    height_um: float
+    area_um2: float
+    symmetry: list = field(default_factory=list)  # (axis name, plane value, nodes)
+
+
+def _lateral(axis: int) -> list[int]:
+    return [b for b in range(3) if b != axis]
+
+
+def full_specimen(model: Model, axis: str = "y") -> Specimen:
+    a = AXES[axis]
+    mesh = model.mesh
+    lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
+    b, c = _lateral(a)
+    return Specimen(model=model, kind="full", axis=a, top=plane_nodes(mesh, axis, hi[a]),
+                    bottom=plane_nodes(mesh, axis, lo[a]), height_um=float(hi[a] - lo[a]),
+                    area_um2=float((hi[b] - lo[b]) * (hi[c] - lo[c])))
+
+
+def eighth_specimen(model: Model, axis: str = "y") -> Specimen:
+    """The upper 1/8 corner of ``model``'s lattice, cut at the three mid-planes.
+
+    Every strut gets the divisions of the densest strut of ``model``. Struts lying in a
+    symmetry plane carry half their section, a quarter on two planes.
+    """
+    lat = model.mesh.lattice
+    if any(n % 2 for n in lat.cells):
+        raise InputError(f"specimen 'eighth' needs an even number of cells per axis, got {list(lat.cells)}: "
+                         "the symmetry planes must fall on cell faces")
+    lo, hi = lat.bounds_um
+    mid = 0.5 * (lo + hi)
+    corner = crop(lat, mid, hi)
+    mesh = mesh_lattice(corner, int(model.mesh.strut_divisions.max()))
+    planes = [("xyz"[k], float(mid[k])) for k in range(3)]
+    factor = symmetry_section_factor(mesh, planes)
+    cut = Model(mesh, model.section, model.material, model.beam, section_factor=factor)
+    a = AXES[axis]
+    b, c = _lateral(a)
+    return Specimen(model=cut, kind="eighth", axis=a, top=plane_nodes(mesh, axis, hi[a]),
+                    bottom=plane_nodes(mesh, axis, mid[a]), height_um=float(hi[a] - mid[a]),
+                    area_um2=float((hi[b] - mid[b]) * (hi[c] - mid[c])),
+                    symmetry=[(name, value, plane_nodes(mesh, name, value)) for name, value in planes])
+
+
+def plate_supports(spec: Specimen, plate: str, displacement_um: float) -> Constraints:
+    """Supports for a top-plate displacement ``displacement_um`` (positive = towards the bottom)."""
+    if plate not in PLATES:
+        raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
+    names = "xyz"
+    a = spec.axis
+    lateral = [f"u{names[b]}" for b in _lateral(a)]
+    bc = Constraints()
+    for name, _, nodes in spec.symmetry:
+        bc = bc.symmetry(nodes, name)
+    bc = bc.prescribe(spec.top, f"u{names[a]}", -displacement_um)
+    if plate == "rough":
+        bc = bc.fix(spec.top, lateral)
+    if spec.kind == "full":
+        bc = bc.fix(spec.bottom, f"u{names[a]}")
+        if plate == "rough":
+            bc = bc.fix(spec.bottom, lateral)
+        else:  # stop rigid sliding (node nearest the centre) and spinning (a node far off along c)
+            x = spec.model.nodes[spec.bottom]
+            centre = x.mean(axis=0)
+            b, c = _lateral(a)
+            first = spec.bottom[np.argmin(np.linalg.norm(x - centre, axis=1))]
+            second = spec.bottom[np.argmax(np.abs(x[:, c] - centre[c]))]
+            bc = bc.fix([first], lateral).fix([second], f"u{names[b]}")
+    return bc
+
+
+@dataclass(frozen=True, eq=False)
+class CompressionResult:
+    """A stress-strain curve and what it gives. Stress and force are positive in compression."""
+
+    specimen: str
+    plate: str
+    axis: str
+    strain: np.ndarray
+    stress_Pa: np.ndarray
+    plate_force_uN: np.ndarray
+    E_star_Pa: float
+    poisson_ratio: float
+    height_um: float
+    area_um2: float
+    model: Model | None = None
+    solution: object | None = None
+
+    def curve_table(self):
+        import pandas as pd
+
+        return pd.DataFrame({"strain": self.strain, "stress_Pa": self.stress_Pa, "plate_force_uN": self.plate_force_uN})
+
+    def summary(self) -> dict:
+        return {"specimen": self.specimen, "plate": self.plate, "axis": self.axis, "E_star_Pa": self.E_star_Pa,
+                "poisson_ratio": self.poisson_ratio, "max_strain_reached": float(self.strain[-1]),
+                "height_um": self.height_um, "area_um2": self.area_um2}
+
+
+def initial_modulus(strain: np.ndarray, stress: np.ndarray, upto: float = 0.02) -> float:
+    """Slope of a least-squares line through the origin over the points with strain <= ``upto``
+    (at least the first nonzero point)."""
+    s, t = np.asarray(strain), np.asarray(stress)
+    pick = (s > 0) & (s <= max(upto, s[s > 0].min()))
+    return float(np.sum(s[pick] * t[pick]) / np.sum(s[pick] ** 2))
+
+
+def lateral_strain(spec: Specimen, u: np.ndarray) -> float:
+    """Mean lateral strain from the mean displacements of the free lateral faces."""
+    nodes, disp = spec.model.nodes, u.reshape(-1, 6)[:, :3]
+    strains = []
+    for b in _lateral(spec.axis):
+        lo, hi = nodes[:, b].min(), nodes[:, b].max()
+        top = plane_nodes(spec.model.mesh, "xyz"[b], hi)
+        bot = plane_nodes(spec.model.mesh, "xyz"[b], lo)
+        strains.append((disp[top, b].mean() - disp[bot, b].mean()) / (hi - lo))
+    return float(np.mean(strains))
+
+
+def compression(model: Model, specimen: str = "full", plate: str = "rough", strain: float = 0.05, steps: int = 10,
+                axis: str = "y", backend: str = "auto") -> CompressionResult:
+    """Linear unconfined compression of ``model`` (the whole specimen) to nominal ``strain``.
+
+    For ``specimen="eighth"`` the 1/8 corner of ``model``'s lattice is what is solved; the
+    curve is that of the whole specimen (the symmetry makes them equal).
+    """
+    if specimen not in SPECIMENS:
+        raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
+    if not 0 < strain < 1:
+        raise InputError(f"strain must lie in (0, 1), got {strain}")
+    levels = np.linspace(0.0, strain, int(steps) + 1)
+    if specimen == "periodic":
+        from pcslab.studies.periodic import periodic_properties
+
+        p = periodic_properties(model, axis)
+        stress = p.E_star_Pa * levels
+        area = float(np.prod(np.delete(model.mesh.lattice.size_um, AXES[axis])))
+        return CompressionResult("periodic", plate, axis, levels, stress, stress * 1e-6 * area, p.E_star_Pa,
+                                 p.poisson_ratio, float(model.mesh.lattice.size_um[AXES[axis]]), area, model)
+    spec = full_specimen(model, axis) if specimen == "full" else eighth_specimen(model, axis)
+    delta = strain * spec.height_um
+    system = LinearSystem(spec.model, plate_supports(spec, plate, delta), backend=backend)
+    scales = levels[1:] / strain
+    U, R = system.solve_many(np.zeros((spec.model.n_dofs, len(scales))), prescribed_scale=scales)
+    force = -R.reshape(spec.model.n_nodes, 6, -1)[spec.top, spec.axis].sum(axis=0)  # uN, compression > 0
+    force = np.concatenate([[0.0], force])
+    stress = force / spec.area_um2 * 1e6  # MPa -> Pa
+    E = initial_modulus(levels, stress)
+    nu = lateral_strain(spec, U[:, -1]) / strain  # axial strain is -strain
+    from pcslab.fem.solution import Solution
+
+    last = Solution(model=spec.model, u=U[:, -1], f=np.zeros(spec.model.n_dofs), r=R[:, -1])
+    return CompressionResult(specimen, plate, axis, levels, stress, force, E, nu, spec.height_um, spec.area_um2,
+                             spec.model, last)

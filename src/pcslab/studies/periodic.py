@@ -1,0 +1,136 @@
+"""Periodic homogenisation: the effective moduli of the infinite lattice from one representative volume.
+
+The representative volume (RVE) is ``cells`` unit cells. Nodes on opposite faces are the same
+periodic node: with the macroscopic strain ``E`` (symmetric 3 x 3),
+
+    u(x + s) = u(x) + E s,        theta(x + s) = theta(x)
+
+for every lattice shift ``s`` (a multiple of the RVE size). Struts on the RVE's faces or edges
+are shared with the neighbouring volumes, so each carries ``1 / (number of its periodic copies
+in the RVE)`` of its section. The unknowns are the independent nodes' dofs and the six strain
+components; the reaction conjugate to ``E_ij`` is ``V sigma_ij`` (``2 V sigma_ij`` for shears).
+Uniaxial stress along an axis: that strain prescribed, the other five free (zero stress).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from pcslab.fem.assemble import stiffness_matrix
+from pcslab.fem.factor import factorize
+from pcslab.geometry.lattice import tile
+from pcslab.geometry.select import AXES
+from pcslab.mesh import mesh_lattice
+from pcslab.model import Model
+
+#: Strain components, tensor order: normals then shears (yz, xz, xy).
+STRAIN_COMPONENTS = ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))
+
+
+def _periodic_classes(points: np.ndarray, size: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Label of each point's periodic class and its shift from the class representative."""
+    reduced = np.mod(points, size)
+    reduced[np.abs(reduced - size) < tol] = 0.0
+    keys = np.round(reduced / tol).astype(np.int64)
+    _, first, label = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    label = label.reshape(-1)
+    shift = points - points[first][label]
+    return label, shift
+
+
+@dataclass(frozen=True)
+class PeriodicProperties:
+    """Effective moduli of the infinite lattice (Pa) along ``axis``."""
+
+    axis: str
+    E_star_Pa: float
+    poisson_ratios: dict
+    shear_moduli_Pa: dict
+    relative_density: float
+
+    @property
+    def poisson_ratio(self) -> float:
+        return float(np.mean(list(self.poisson_ratios.values())))
+
+    def summary(self) -> dict:
+        return {"axis": self.axis, "E_star_Pa": self.E_star_Pa, "poisson_ratio": self.poisson_ratio,
+                "poisson_ratios": self.poisson_ratios, "shear_moduli_Pa": self.shear_moduli_Pa,
+                "relative_density_periodic": self.relative_density}
+
+
+class PeriodicCell:
+    """A representative volume of ``model``'s unit cell with periodic boundary conditions."""
+
+    def __init__(self, model: Model, cells=1):
+        unit = model.mesh.lattice.unit
+        divisions = int(model.mesh.strut_divisions.max())
+        lattice = tile(unit, cells)
+        mesh = mesh_lattice(lattice, divisions)
+        self.size = lattice.size_um
+        tol = 1e-7 * unit.pore_size_um
+        mid = 0.5 * (mesh.nodes[mesh.elements[:, 0]] + mesh.nodes[mesh.elements[:, 1]])
+        elem_class, _ = _periodic_classes(mid, self.size, tol)
+        copies = np.bincount(elem_class)[elem_class]
+        self.model = Model(mesh, model.section, model.material, model.beam, section_factor=1.0 / copies)
+        self.volume = float(np.prod(self.size))
+
+        node_class, shift = _periodic_classes(mesh.nodes, self.size, tol)
+        n_nodes, n_masters = mesh.n_nodes, int(node_class.max()) + 1
+        rows, cols, vals = [], [], []
+        k = np.arange(6)
+        rows.append((6 * np.arange(n_nodes)[:, None] + k).ravel())
+        cols.append((6 * node_class[:, None] + k).ravel())
+        vals.append(np.ones(6 * n_nodes))
+        base = 6 * n_masters
+        for c, (i, j) in enumerate(STRAIN_COMPONENTS):
+            # u_i gets E_ij s_j, and for shears also u_j gets E_ij s_i (E symmetric)
+            for a, b in ((i, j), (j, i)) if i != j else ((i, j),):
+                nz = np.flatnonzero(shift[:, b] != 0.0)
+                rows.append(6 * nz + a)
+                cols.append(np.full(len(nz), base + c))
+                vals.append(shift[nz, b])
+        self.T = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                               shape=(6 * n_nodes, base + 6))
+        self.K = (self.T.T @ stiffness_matrix(self.model) @ self.T).tocsr()
+        self.strain_dofs = base + np.arange(6)
+        self.anchor = 6 * int(node_class[0]) + np.arange(3)  # one node's translations: no rigid motion
+
+    def solve_strain(self, component: int, value: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+        """Macro strain (6,) and macro stress (6, MPa) with strain ``component`` held at ``value``."""
+        n = self.K.shape[0]
+        fixed = np.concatenate([self.anchor, [self.strain_dofs[component]]])
+        free = np.setdiff1d(np.arange(n), fixed)
+        q = np.zeros(n)
+        q[self.strain_dofs[component]] = value
+        rhs = -self.K[free][:, fixed] @ q[fixed]
+        q[free] = factorize(self.K[free][:, free]).solve(rhs)
+        reaction = self.K @ q
+        strain = q[self.strain_dofs]
+        conjugate = reaction[self.strain_dofs]
+        stress = conjugate / self.volume
+        stress[3:] /= 2.0  # the conjugate of a tensor shear strain is 2 V sigma_ij
+        return strain, stress
+
+    def properties(self, axis: str = "y") -> PeriodicProperties:
+        a = AXES[axis]
+        strain, stress = self.solve_strain(a)
+        E = stress[a] / strain[a]
+        nu = {f"{axis}{'xyz'[b]}": float(-strain[b] / strain[a]) for b in range(3) if b != a}
+        shear = {}
+        for c in (3, 4, 5):
+            i, j = STRAIN_COMPONENTS[c]
+            s, t = self.solve_strain(c)
+            shear["xyz"[i] + "xyz"[j]] = float(t[c] / (2 * s[c]) * 1e6)
+        from pcslab.geometry.density import periodic_relative_density
+
+        rho = periodic_relative_density(self.model.mesh.lattice, self.model.section.diameter_um)
+        return PeriodicProperties(axis=axis, E_star_Pa=float(E * 1e6), poisson_ratios=nu, shear_moduli_Pa=shear,
+                                  relative_density=rho)
+
+
+def periodic_properties(model: Model, axis: str = "y", cells=1) -> PeriodicProperties:
+    """Effective E* (along ``axis``), Poisson's ratios and shear moduli of the infinite lattice."""
+    return PeriodicCell(model, cells).properties(axis)
