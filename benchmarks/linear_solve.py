@@ -56,7 +56,7 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cells", type=int, default=7)
     parser.add_argument("--divisions", type=int, default=10)
-    parser.add_argument("--backend", default="auto", choices=["auto", "cholmod", "splu"])
+    parser.add_argument("--backend", default="auto", choices=["auto", "pardiso", "cholmod", "splu"])
     parser.add_argument("--no-condense", action="store_true", help="solve the fully meshed system")
     parser.add_argument("--extra", type=int, default=20, help="extra right-hand sides")
     parser.add_argument("--repeat", type=int, default=3)

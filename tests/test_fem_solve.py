@@ -64,13 +64,16 @@ def test_many_load_cases_equal_single_solves(rng):
         np.testing.assert_allclose(system.solve(F[:, j]).u, U[:, j], rtol=0, atol=1e-12 * np.abs(U).max())
 
 
-def test_backends_agree(rng):
+@pytest.mark.parametrize("backend", ["pardiso", "cholmod"])
+def test_backends_agree(rng, backend):
+    if backend == "pardiso":
+        pytest.importorskip("pypardiso", reason="MKL PARDISO is installed on x86-64 only")
     model = kelvin_model()
     bc = pl.Constraints().fix(pl.face(model.mesh, "z_min"))
     f = random_loads(model, rng)
-    a = pl.solve_linear(model, bc, f, backend="cholmod").u
+    a = pl.solve_linear(model, bc, f, backend=backend)
     b = pl.solve_linear(model, bc, f, backend="splu").u
-    np.testing.assert_allclose(a, b, rtol=0, atol=1e-9 * np.abs(a).max())
+    np.testing.assert_allclose(a.u, b, rtol=0, atol=1e-9 * np.abs(b).max())
 
 
 def test_symmetry_half_model_reproduces_full_model():

@@ -1,20 +1,52 @@
 """Sparse SPD factorisations behind one interface: factor once, solve any number of right-hand sides.
 
-``cholmod``: CHOLMOD's supernodal Cholesky through ``cholespy`` (the default: fastest measured,
-see ``docs/benchmarks.md``). ``splu``: scipy's SuperLU with a symmetric fill-reducing ordering,
-the fallback that works wherever scipy does.
+``pardiso``: Intel MKL PARDISO (``pypardiso``), symmetric positive definite mode, the default
+where MKL exists (x86-64): fastest measured, 12x CHOLMOD on a 77,000-dof lattice
+(``docs/benchmarks.md``). ``cholmod``: CHOLMOD's Cholesky through ``cholespy``, the default
+elsewhere. ``splu``: scipy's SuperLU with a symmetric ordering, the fallback that works wherever
+scipy does.
 """
 
 from __future__ import annotations
 
 import logging
+import os
 
 import numpy as np
 import scipy.sparse as sp
 
 log = logging.getLogger(__name__)
 
-BACKENDS = ("auto", "cholmod", "splu")
+BACKENDS = ("auto", "pardiso", "cholmod", "splu")
+_MKL_RT: list[str] = []
+
+
+class PardisoFactor:
+    """MKL PARDISO, real symmetric positive definite (mtype 2): it reads the upper triangle."""
+
+    name = "pardiso"
+
+    def __init__(self, K: sp.spmatrix):
+        import pypardiso
+
+        self._A = sp.triu(K, format="csr")
+        if "PYPARDISO_MKL_RT" not in os.environ and _MKL_RT:
+            os.environ["PYPARDISO_MKL_RT"] = _MKL_RT[0]
+        self._A.sort_indices()
+        self.n = K.shape[0]
+        self._solver = pypardiso.PyPardisoSolver(mtype=2)
+        if not _MKL_RT:  # pypardiso searches for MKL on every new solver: remember where it was
+            _MKL_RT.append(self._solver.libmkl._name)
+        self._solver.factorize(self._A)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return self._solver.solve(self._A, np.asarray(b, dtype=np.float64))
+
+    def __del__(self):
+        try:
+            self._solver.free_memory(everything=True)
+        except Exception:  # interpreter shutdown
+            pass
 
 
 class CholmodFactor:
@@ -68,11 +100,12 @@ def factorize(K: sp.spmatrix, backend: str = "auto"):
         raise ValueError(f"unknown solver backend {backend!r}; choose one of {BACKENDS}")
     if K.shape[0] == 0:
         return EmptyFactor()
-    if backend in ("auto", "cholmod"):
+    order = {"auto": (PardisoFactor, CholmodFactor, SpluFactor), "pardiso": (PardisoFactor,),
+             "cholmod": (CholmodFactor,), "splu": (SpluFactor,)}[backend]
+    for i, factor in enumerate(order):
         try:
-            return CholmodFactor(K)
-        except ImportError:
-            if backend == "cholmod":
+            return factor(K)
+        except (ImportError, OSError) as e:  # package missing, or MKL not loadable on this platform
+            if i == len(order) - 1:
                 raise
-            log.info("cholespy not available; using scipy splu")
-    return SpluFactor(K)
+            log.info("%s not available (%s); trying the next backend", factor.name, e)
