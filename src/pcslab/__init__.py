@@ -37,10 +37,13 @@ _EXPORTS = {
     "pcslab.fem.symmetry": ["plane_nodes", "symmetry_section_factor"],
     "pcslab.errors": ["InputError", "ModelError"],
     "pcslab.scaffold": ["ScaffoldConfig", "build_lattice", "build_mesh", "build_model"],
+    "pcslab.studies.compression": ["CompressionConfig", "CompressionResult", "compression"],
+    "pcslab.studies.periodic": ["PeriodicCell", "periodic_properties"],
+    "pcslab.studies.size_effect": ["size_effect"],
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 
-__all__ = sorted(_WHERE) + ["io"]
+__all__ = sorted(_WHERE) + ["io", "reference"]
 
 
 def __getattr__(name: str):
@@ -48,8 +51,8 @@ def __getattr__(name: str):
         value = getattr(importlib.import_module(_WHERE[name]), name)
         globals()[name] = value
         return value
-    if name == "io":
-        return importlib.import_module("pcslab.io")
+    if name in ("io", "reference"):
+        return importlib.import_module(f"pcslab.{name}")
     raise AttributeError(f"module 'pcslab' has no attribute {name!r}")
 
 

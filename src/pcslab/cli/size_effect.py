@@ -1,0 +1,43 @@
+"""``pcslab size-effect``: E* against cells per side for rough and frictionless plates."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pcslab.io.config import add_config_arguments, config_from_args
+from pcslab.scaffold import ScaffoldConfig
+
+HELP = "Size effect: E* of compressed specimens against cells per side, converging to the periodic value."
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", nargs="?", help="TOML config (flags override its keys)")
+    parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument("--sizes", type=int, nargs="+", default=list(range(2, 13)), help="cells per side [2..12]")
+    parser.add_argument("--axis", default="y", choices=["x", "y", "z"], help="loading direction [y]")
+    add_config_arguments(parser, ScaffoldConfig, "scaffold")
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import Progress
+
+    from pcslab.io.files import write_json
+    from pcslab.io.tables import write_table
+    from pcslab.studies.size_effect import plot_size_effect, size_effect
+
+    cfg = config_from_args(ScaffoldConfig, args, section="scaffold")
+    out = Path(args.out)
+    with Progress(transient=True) as bar:
+        task = bar.add_task("compressing", total=2 * len(args.sizes))
+        frame, periodic = size_effect(cfg, args.sizes, axis=args.axis, progress=lambda: bar.advance(task))
+    write_table(frame, out / "size_effect.csv")
+    plot_size_effect(out / "size_effect.png", frame, periodic,
+                     title=f"{cfg.cell} Ps = {cfg.pore_size_um:.4g} um, t = {cfg.strut_thickness_um} um")
+    write_json(out / "summary.json", {"periodic_E_star_Pa": periodic, "rows": frame.to_dict(orient="records"),
+                                      "config": cfg.model_dump()})
+    console = Console()
+    console.print(frame.to_string(index=False))
+    console.print(f"periodic E* = {periodic:.5g} Pa; results in {out}/")
+    return 0

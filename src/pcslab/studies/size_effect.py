@@ -1,0 +1,57 @@
+"""Does E* depend on specimen size? (thesis chapter 4.) E* against cells per side, per plate.
+
+Each size is solved as its 1/8 corner when the cell count is even (identical to the full specimen,
+and 8x smaller) and as the full specimen when odd; the periodic value is the infinite limit.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from pcslab.scaffold import ScaffoldConfig, build_model
+from pcslab.studies.compression import compression
+from pcslab.studies.periodic import periodic_properties
+
+
+def size_effect(cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frictionless"), axis: str = "y",
+                progress=None):
+    """A table (pandas DataFrame) of E* per cells per side and plate, with its ratio to periodic."""
+    import pandas as pd
+
+    periodic = periodic_properties(build_model(cfg.model_copy(update={"cells": (1, 1, 1)})), axis).E_star_Pa
+    rows = []
+    for n in sizes:
+        model = build_model(cfg.model_copy(update={"cells": (n, n, n)}))
+        specimen = "eighth" if n % 2 == 0 else "full"
+        for plate in plates:
+            t0 = time.perf_counter()
+            r = compression(model, specimen, plate, strain=0.01, steps=1, axis=axis)
+            rows.append({"cells": n, "plate": plate, "specimen_solved": specimen, "E_star_Pa": r.E_star_Pa,
+                         "E_over_periodic": r.E_star_Pa / periodic, "poisson_ratio": r.poisson_ratio,
+                         "solve_s": time.perf_counter() - t0})
+            if progress:
+                progress()
+    frame = pd.DataFrame(rows)
+    return frame, periodic
+
+
+def plot_size_effect(path, frame, periodic: float, title: str | None = None):
+    from pcslab.io.plots import _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
+    for plate, group in frame.groupby("plate"):
+        ax.plot(group["cells"], group["E_star_Pa"], "o-", label=f"{plate} plates")
+    ax.axhline(periodic, color="k", ls="--", lw=1, label=f"periodic (infinite) {periodic:.4g} Pa")
+    ax.set_xlabel("cells per side")
+    ax.set_ylabel("E* (Pa)")
+    ax.set_xticks(np.unique(frame["cells"]))
+    ax.grid(alpha=0.3)
+    ax.legend(frameon=False)
+    if title:
+        ax.set_title(title)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
