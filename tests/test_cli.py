@@ -2,6 +2,8 @@
 
 import json
 
+import pandas as pd
+
 import numpy as np
 import pytest
 
@@ -68,9 +70,45 @@ def test_unknown_toml_key_is_named(tmp_path, capsys):
     assert "pore_sise_um: Extra inputs are not permitted" in capsys.readouterr().err
 
 
-def test_demo(tmp_path):
+def test_demo_runs_the_nominal_cell_matrix_case(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["cells"] == [7, 7, 7] and s["pore_size_um"] == 150.0 and s["strut_thickness_um"] == 3.0
-    assert (out / "lattice.vtu").exists() and (out / "lattice.png").exists()
+    # thesis Table 2.6
+    c = s["config"]
+    assert (c["strut_modulus_mpa"], c["cell_force_nn"], c["cell_count"], c["strut_thickness_um"],
+            c["cell_space_radius_um"], c["pore_size_um"], c["cells"]) == (5.0, 25.0, 1000, 3.0, 400.0, 150.0, [7, 7, 7])
+    assert s["n_cells"] == 1000 == s["n_shortened"] + s["n_lengthened"]
+    for name in ("cells.csv", "cells.parquet", "deformed.vtu", "cells.vtu", "deformed.png"):
+        assert (out / name).exists()
+    printed = capsys.readouterr().out
+    assert "k_ce median (N/m)" in printed and "results in" in printed
+
+
+def test_cells_command(tmp_path):
+    out = tmp_path / "cells"
+    rc = main(["cells", "--cells", "3", "--cell-count", "40", "--cell-space-radius-um", "150", "--fine-divisions", "4",
+               "--supports", "free-floating", "--seed", "3", "--out", str(out), "--no-plot"])
+    assert rc == 0
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("k_ce_mean_N_per_m", "k_ce_median_N_per_m", "k_ce_geomean_N_per_m", "percent_area_contraction",
+                "n_cells", "n_shortened", "n_lengthened", "seed", "porosity_percent", "porosity_percent_eq13"):
+        assert key in s
+    assert s["seed"] == 3 and s["n_cells"] == 40 and s["max_reaction_uN"] < 1e-12
+    table = pd.read_csv(out / "cells.csv")
+    assert list(table.columns[:10]) == ["ax_um", "ay_um", "az_um", "bx_um", "by_um", "bz_um", "L0_um", "L1_um",
+                                        "force_nN", "k_ce_N_per_m"]
+    # the written cells replay exactly through pairs_csv
+    again = tmp_path / "again"
+    assert main(["cells", "--cells", "3", "--fine-divisions", "4", "--cell-space-radius-um", "150",
+                 "--supports", "free-floating", "--pairs-csv", str(out / "cells.csv"), "--out", str(again),
+                 "--no-plot"]) == 0
+    np.testing.assert_allclose(pd.read_csv(again / "cells.csv").k_ce_N_per_m, table.k_ce_N_per_m, rtol=1e-12)
+
+
+def test_cells_command_bad_input(tmp_path, capsys):
+    rc = main(["cells", "--cells", "3", "--cell-space-center-um", "9000", "9000", "9000", "--out", str(tmp_path)])
+    assert rc == 2 and "lies outside the scaffold" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_info:  # argparse rejects the flag's value itself
+        main(["cells", "--cell-spaces", "[{bad json", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2 and "not valid JSON" in capsys.readouterr().err

@@ -1,11 +1,11 @@
-"""``pcslab demo``: the main job on built-in defaults (the thesis' nominal scaffold, Table 2.6)."""
+"""``pcslab demo``: the main job on built-in defaults: the thesis' nominal cell-matrix case."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-HELP = "Run the main job on built-in defaults: the nominal scaffold of the thesis (Table 2.6)."
+HELP = "Run the main job on built-in defaults: the nominal cell-matrix simulation (thesis Table 2.6)."
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -14,22 +14,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
-    from rich.table import Table
 
-    from pcslab.cli.lattice import export
-    from pcslab.scaffold import ScaffoldConfig
+    from pcslab.cli.cells import print_summary, simulate
+    from pcslab.studies.cells import CellsConfig
 
     out = Path(args.out)
-    cfg = ScaffoldConfig(divisions=1, fine_zone="box", fine_divisions=10)
-    summary = export(cfg, out)
-    table = Table(title="Nominal scaffold (thesis Table 2.6)")
-    table.add_column("quantity"), table.add_column("value", justify="right")
-    for key in ("cell", "pore_size_um", "strut_thickness_um", "cells", "vertices", "struts", "nodes", "elements",
-                "strut_length_um", "relative_density", "relative_density_eq13", "porosity_percent",
-                "porosity_percent_eq13"):
-        v = summary[key]
-        table.add_row(key, f"{v:.6g}" if isinstance(v, float) else str(v))
     console = Console()
-    console.print(table)
-    console.print(f"results in {out.resolve()}/ (summary.json, lattice.vtu, lattice.png)")
+    cfg = CellsConfig()  # Table 2.6: Es 5 MPa, F_c 25 nN, C_n 1000, t 3 um, r 400 um, Ps 150 um, 7 cells
+    console.print("pcslab demo: the nominal cell-matrix case of the thesis (Table 2.6): Kelvin cells Ps = 150 um, "
+                  "t = 3 um, 7 x 7 x 7 cells, Es = 5 MPa; 1000 cells of 25 nN in a sphere of r = 400 um; "
+                  "faces normal to z fixed")
+    summary = simulate(cfg, out, console=console)
+    print_summary(summary, out.resolve(), console, title="Nominal cell-matrix simulation (thesis Table 2.6)")
     return 0

@@ -9,8 +9,10 @@ scipy does.
 
 from __future__ import annotations
 
+import glob
 import logging
 import os
+import sys
 
 import numpy as np
 import scipy.sparse as sp
@@ -18,7 +20,20 @@ import scipy.sparse as sp
 log = logging.getLogger(__name__)
 
 BACKENDS = ("auto", "pardiso", "cholmod", "splu")
-_MKL_RT: list[str] = []
+
+
+def _locate_mkl() -> None:
+    """Set MKL up before it loads: bit-for-bit reproducible results whatever else the machine is
+    doing (conditional numerical reproducibility, a fixed thread count), and point pypardiso at the
+    MKL runtime installed beside this Python so that it does not search the file system (0.5 s) at
+    import and for every new solver."""
+    os.environ.setdefault("MKL_CBWR", "AUTO")
+    os.environ.setdefault("MKL_DYNAMIC", "FALSE")
+    if "PYPARDISO_MKL_RT" in os.environ:
+        return
+    found = sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmkl_rt.so*")))
+    if found:
+        os.environ["PYPARDISO_MKL_RT"] = found[-1]
 
 
 class PardisoFactor:
@@ -27,16 +42,13 @@ class PardisoFactor:
     name = "pardiso"
 
     def __init__(self, K: sp.spmatrix):
+        _locate_mkl()
         import pypardiso
 
         self._A = sp.triu(K, format="csr")
-        if "PYPARDISO_MKL_RT" not in os.environ and _MKL_RT:
-            os.environ["PYPARDISO_MKL_RT"] = _MKL_RT[0]
         self._A.sort_indices()
         self.n = K.shape[0]
         self._solver = pypardiso.PyPardisoSolver(mtype=2)
-        if not _MKL_RT:  # pypardiso searches for MKL on every new solver: remember where it was
-            _MKL_RT.append(self._solver.libmkl._name)
         self._solver.factorize(self._A)
 
     def solve(self, b: np.ndarray) -> np.ndarray:

@@ -43,7 +43,11 @@ def add_config_arguments(parser: argparse.ArgumentParser, model: type[BaseModel]
             item = typing.get_args(ann)[0]
             kwargs.update(nargs="+", type=item)
         elif origin is list:
-            kwargs.update(nargs="+", type=typing.get_args(ann)[0])
+            item = typing.get_args(ann)[0]
+            if isinstance(item, type) and issubclass(item, BaseModel):
+                kwargs["type"] = _json_value  # e.g. --cell-spaces '[{"center_um": [1, 2, 3], "radius_um": 4}]'
+            else:
+                kwargs.update(nargs="+", type=item)
         elif ann is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
         elif ann in (int, float, str):
@@ -51,6 +55,15 @@ def add_config_arguments(parser: argparse.ArgumentParser, model: type[BaseModel]
         else:
             kwargs["type"] = str
         group.add_argument(flag(name), help=help_text, **kwargs)
+
+
+def _json_value(text: str):
+    import json
+
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise argparse.ArgumentTypeError(f"not valid JSON ({e}): {text!r}") from None
 
 
 def read_toml(path: str | Path) -> dict:

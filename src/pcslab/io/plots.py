@@ -37,7 +37,8 @@ def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displ
         v = np.asarray(values, dtype=float)
         lines.set_array(v[mesh.elements].mean(axis=1))
         lines.set_cmap("viridis")
-        fig.colorbar(lines, ax=ax, shrink=0.6, pad=0.08, label=label or "")
+        lines.set_clim(float(v.min()), float(np.percentile(v, 99.5)))  # a few hot spots would wash it out
+        fig.colorbar(lines, ax=ax, shrink=0.6, pad=0.08, label=label or "", extend="max")
     else:
         lines.set_color("#3b6ea5")
     ax.add_collection3d(lines)

@@ -1,0 +1,77 @@
+"""``pcslab cells``: contractile cells in a scaffold; k_ce per cell and the scaffold's contraction."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pcslab.io.config import add_config_arguments, config_from_args
+
+HELP = "Cell-matrix simulation: cells as pairs of contractile forces; k_ce per cell and %AC."
+
+#: rows of the printed summary table
+SUMMARY_ROWS = (
+    ("cells (shortened / lengthened)", lambda s: f"{s['n_cells']} ({s['n_shortened']} / {s['n_lengthened']})"),
+    ("k_ce median (N/m)", lambda s: f"{s['k_ce_median_N_per_m']:.4g}"),
+    ("k_ce geometric mean of |k| (N/m)", lambda s: f"{s['k_ce_geomean_N_per_m']:.4g}"),
+    ("k_ce mean, signed (N/m)", lambda s: f"{s['k_ce_mean_N_per_m']:.4g}"),
+    ("k_ce mean of |k|, thesis' A.4.2 (N/m)", lambda s: f"{s['k_ce_abs_mean_N_per_m']:.4g}"),
+    ("k_ce interquartile range (N/m)", lambda s: f"{s['k_ce_q25_N_per_m']:.4g} .. {s['k_ce_q75_N_per_m']:.4g}"),
+    ("area contraction %AC", lambda s: f"{s['percent_area_contraction']:.5f} %"),
+    ("volume contraction", lambda s: f"{s['percent_volume_contraction']:.5f} %"),
+    ("max displacement (um)", lambda s: f"{s['max_displacement_um']:.4g}"),
+    ("porosity, exact / Eq. 1.3", lambda s: f"{s['porosity_percent']:.3f} % / {s['porosity_percent_eq13']:.3f} %"),
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from pcslab.studies.cells import CellsConfig
+
+    parser.add_argument("config", nargs="?", help="TOML config (flags override its keys)")
+    parser.add_argument("--out", required=True, help="output directory")
+    parser.add_argument("--no-plot", action="store_true", help="skip the PNG picture")
+    add_config_arguments(parser, CellsConfig, "cells")
+
+
+def simulate(cfg, out: Path, plot: bool = True, console=None) -> dict:
+    """Build, solve and write one simulation, showing progress on ``console`` (rich)."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from pcslab.studies.cells import CellStudy
+    from pcslab.studies.cells.output import write_cell_outputs
+
+    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console,
+                  transient=True) as bar:
+        task = bar.add_task("building the scaffold and factorising", total=3)
+        study = CellStudy(cfg)
+        bar.update(task, advance=1, description=f"placing {cfg.cell_count} cells and solving")
+        result = study.run([cfg.seed])[0]
+        bar.update(task, advance=1, description="writing results")
+        summary = write_cell_outputs(out, study, result, cfg.model_dump(), plot=plot)
+        bar.update(task, advance=1)
+    return summary
+
+
+def print_summary(summary: dict, out: Path, console, title: str = "Cell-matrix simulation") -> None:
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for label, fmt in SUMMARY_ROWS:
+        table.add_row(label, fmt(summary))
+    console.print(table)
+    console.print(f"results in {out}/ (summary.json, cells.csv, deformed.vtu, cells.vtu, deformed.png)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from pcslab.studies.cells import CellsConfig
+
+    cfg = config_from_args(CellsConfig, args, section="cells")
+    out = Path(args.out)
+    console = Console()
+    summary = simulate(cfg, out, plot=not args.no_plot, console=console)
+    print_summary(summary, out, console)
+    return 0

@@ -1,0 +1,8 @@
+"""Cell-matrix interactions: contractile cells as pairs of forces on strut nodes."""
+
+from pcslab.studies.cells.placement import (CellPairs, CellSpace, PartnerSearch, pair_loads, pairs_from_csv,
+                                            pairs_to_csv, random_pairs)
+from pcslab.studies.cells.study import CellResult, CellsConfig, CellStudy
+
+__all__ = ["CellPairs", "CellResult", "CellSpace", "PartnerSearch", "CellStudy", "CellsConfig", "pair_loads", "pairs_from_csv",
+           "pairs_to_csv", "random_pairs"]

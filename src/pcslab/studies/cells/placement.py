@@ -1,0 +1,173 @@
+"""Where cells attach: cell spaces, random attachment pairs (Appendix A.4.1), or pairs from a CSV.
+
+A cell is a pair of mesh nodes A, B pulled towards each other by equal and opposite forces of
+magnitude F_c (Eq. 2.10, Fig. 2.9).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from pcslab.errors import InputError
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class CellSpace:
+    """A sphere in which cells may attach (thesis Fig. 2.10; several make a cluster, Fig. 4.1)."""
+
+    center_um: tuple[float, float, float]
+    radius_um: float
+
+    def __post_init__(self):
+        if not self.radius_um > 0:
+            raise InputError(f"cell space radius must be positive, got {self.radius_um} um")
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(points - np.asarray(self.center_um), axis=1) <= self.radius_um * (1 + 1e-12)
+
+    def describe(self) -> str:
+        c = ", ".join(f"{v:.4g}" for v in self.center_um)
+        return f"cell space (centre ({c}) um, radius {self.radius_um:.4g} um)"
+
+
+@dataclass(frozen=True)
+class CellPairs:
+    """Attachment nodes ``a``, ``b`` ``(n,)`` and force magnitudes ``force_uN`` ``(n,)``."""
+
+    a: np.ndarray
+    b: np.ndarray
+    force_uN: np.ndarray
+    snap_a_um: np.ndarray | None = None
+    snap_b_um: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        return len(self.a)
+
+
+def nodes_in_spaces(nodes: np.ndarray, spaces: list[CellSpace], box: np.ndarray | None = None) -> np.ndarray:
+    """Indices of the nodes inside any of ``spaces``; clear errors for empty or outside spaces."""
+    inside = np.zeros(len(nodes), dtype=bool)
+    lo, hi = (nodes.min(axis=0), nodes.max(axis=0)) if box is None else box
+    for s in spaces:
+        nearest = np.clip(np.asarray(s.center_um, float), lo, hi)
+        if np.linalg.norm(nearest - np.asarray(s.center_um)) > s.radius_um:
+            raise InputError(f"{s.describe()} lies outside the scaffold (box {lo.round(4).tolist()} .. "
+                             f"{hi.round(4).tolist()} um)")
+        mask = s.contains(nodes)
+        if not mask.any():
+            raise InputError(f"{s.describe()} holds no mesh node: enlarge it or refine the mesh")
+        inside |= mask
+    return np.flatnonzero(inside)
+
+
+class PartnerSearch:
+    """The nodes that may host a cell's first attachment A, and a search for its partners B.
+
+    Built once per scaffold and cell spaces; each placement then only queries its own A nodes.
+    """
+
+    def __init__(self, nodes: np.ndarray, spaces: list[CellSpace], max_separation_um: float = 100.0):
+        if not max_separation_um > 0:
+            raise InputError(f"max_separation_um must be positive, got {max_separation_um}")
+        self.nodes = nodes
+        self.max_separation_um = float(max_separation_um)
+        self.tree = cKDTree(nodes)
+        candidates = nodes_in_spaces(nodes, spaces)
+        counts = self.tree.query_ball_point(nodes[candidates], self.max_separation_um, return_length=True)
+        self.hosts = candidates[counts > 1]  # a partner other than itself
+        if not len(self.hosts):
+            raise InputError(f"max_separation_um {max_separation_um} um is too small: no node in the cell spaces has "
+                             "a partner node that close (elements are longer); raise it or refine the mesh")
+
+    def partners(self, a: np.ndarray, rng) -> np.ndarray:
+        """One partner per node of ``a``, uniform among the nodes within the separation (not itself)."""
+        pairs = cKDTree(self.nodes[a]).sparse_distance_matrix(self.tree, self.max_separation_um,
+                                                             output_type="ndarray")
+        rows, cols = pairs["i"], pairs["j"]
+        keep = a[rows] != cols
+        rows, cols = rows[keep], cols[keep]
+        order = np.lexsort((cols, rows))
+        rows, cols = rows[order], cols[order]
+        n = np.bincount(rows, minlength=len(a))
+        start = np.concatenate([[0], np.cumsum(n)[:-1]])
+        return cols[start + np.floor(rng.random(len(a)) * n).astype(np.int64)]
+
+
+def random_pairs(search: PartnerSearch, count: int, force_uN: float, rng=None) -> CellPairs:
+    """``count`` cells: A uniform among nodes in the cell spaces, B uniform among the nodes
+    within the maximum separation of A (B != A), as the thesis' APDL script does (Appendix A.4.1).
+
+    A nodes are drawn with replacement (two cells may share a node, as in the thesis).
+    """
+    rng = np.random.default_rng(rng)
+    if isinstance(count, bool) or int(count) != count or count < 1:
+        raise InputError(f"cell_count must be a whole number of at least 1, got {count!r}")
+    if not force_uN > 0:
+        raise InputError(f"cell force must be positive (cells contract), got {force_uN * 1e3:.6g} nN")
+    if len(search.hosts) < count:
+        log.warning("only %d distinct nodes can host the %d cells: cells will share attachment nodes",
+                    len(search.hosts), count)
+    a = search.hosts[rng.integers(0, len(search.hosts), size=count)]
+    return CellPairs(a=a, b=search.partners(a, rng), force_uN=np.full(count, float(force_uN)))
+
+
+CSV_COLUMNS = ("ax_um", "ay_um", "az_um", "bx_um", "by_um", "bz_um")
+
+
+def pairs_from_csv(path: str | Path, nodes: np.ndarray, default_force_uN: float) -> CellPairs:
+    """Cells from a CSV of coordinates (``ax_um ... bz_um``, optional ``force_nN``), snapped to
+    the nearest mesh nodes; the snap distances are kept."""
+    import pandas as pd
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"pairs_csv {str(p)!r} does not exist")
+    frame = pd.read_csv(p)
+    missing = [c for c in CSV_COLUMNS if c not in frame.columns]
+    if missing:
+        raise InputError(f"pairs_csv {str(p)!r} lacks the columns {missing}")
+    if not len(frame):
+        raise InputError(f"pairs_csv {str(p)!r} has no rows")
+    tree = cKDTree(nodes)
+    da, a = tree.query(frame[list(CSV_COLUMNS[:3])].to_numpy(float))
+    db, b = tree.query(frame[list(CSV_COLUMNS[3:])].to_numpy(float))
+    same = np.flatnonzero(a == b)
+    if len(same):
+        raise InputError(f"pairs_csv rows {(same + 2).tolist()[:10]} snap A and B to the same node: "
+                         "the cell would pull on nothing")
+    force = frame["force_nN"].to_numpy(float) * 1e-3 if "force_nN" in frame else np.full(len(frame), default_force_uN)
+    if np.any(~(force > 0)):
+        bad = np.flatnonzero(~(force > 0))
+        raise InputError(f"pairs_csv rows {(bad + 2).tolist()[:10]} have non-positive force_nN")
+    return CellPairs(a=a, b=b, force_uN=force, snap_a_um=da, snap_b_um=db)
+
+
+def pairs_to_csv(path: str | Path, pairs: CellPairs, nodes: np.ndarray) -> Path:
+    """Write ``pairs`` as the CSV that :func:`pairs_from_csv` reads (exactly reproducible)."""
+    import pandas as pd
+
+    from pcslab.io.files import atomic_write_bytes
+
+    xa, xb = nodes[pairs.a], nodes[pairs.b]
+    frame = pd.DataFrame(np.column_stack([xa, xb]), columns=list(CSV_COLUMNS))
+    frame["force_nN"] = pairs.force_uN * 1e3
+    return atomic_write_bytes(path, frame.to_csv(index=False, float_format="%.17g").encode())
+
+
+def pair_loads(n_dofs: int, nodes: np.ndarray, pairs: CellPairs) -> np.ndarray:
+    """Load vector ``(n_dofs,)``: at A the force ``F (B - A) / |B - A|``, at B its opposite."""
+    d = nodes[pairs.b] - nodes[pairs.a]
+    e = d / np.linalg.norm(d, axis=1)[:, None]
+    f = np.zeros(n_dofs)
+    comps = np.arange(3)
+    np.add.at(f, (6 * pairs.a[:, None] + comps).ravel(), (pairs.force_uN[:, None] * e).ravel())
+    np.add.at(f, (6 * pairs.b[:, None] + comps).ravel(), (-pairs.force_uN[:, None] * e).ravel())
+    return f

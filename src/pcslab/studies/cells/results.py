@@ -1,0 +1,86 @@
+"""What cells sense and what the scaffold does: k_ce per cell (Eq. 2.11) and %AC (Eq. 2.12-2.13)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pcslab.geometry.select import AXES, face
+
+
+def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
+    """One row per cell: A, B (um), L0, L1 (um), force (nN), k_ce (N/m, signed), shortened.
+
+    ``k_ce = F_c / (L0 - L1)``: positive when the pair shortened (the cell contracted the matrix),
+    negative when it lengthened (neighbouring cells pulled it apart). ``L1`` is the exact distance
+    between the displaced nodes, as the thesis' script measures it after ``UPCOORD``.
+    """
+    import pandas as pd
+
+    disp = u.reshape(-1, 6)[:, :3]
+    xa, xb = nodes[pairs.a], nodes[pairs.b]
+    L0 = np.linalg.norm(xb - xa, axis=1)
+    L1 = np.linalg.norm(xb + disp[pairs.b] - xa - disp[pairs.a], axis=1)
+    shortening = L0 - L1
+    with np.errstate(divide="ignore"):
+        k = pairs.force_uN / shortening  # uN / um = N/m
+    frame = pd.DataFrame({
+        "ax_um": xa[:, 0], "ay_um": xa[:, 1], "az_um": xa[:, 2], "bx_um": xb[:, 0], "by_um": xb[:, 1],
+        "bz_um": xb[:, 2], "L0_um": L0, "L1_um": L1, "force_nN": pairs.force_uN * 1e3, "k_ce_N_per_m": k,
+        "shortened": shortening > 0,
+    })
+    if pairs.snap_a_um is not None:
+        frame["snap_a_um"], frame["snap_b_um"] = pairs.snap_a_um, pairs.snap_b_um
+    return frame
+
+
+def stiffness_statistics(k: np.ndarray) -> dict:
+    """Location and spread of a heavy-tailed, signed k_ce sample (N/m)."""
+    k = np.asarray(k, dtype=float)
+    finite = k[np.isfinite(k)]
+    mag = np.abs(finite)
+    q25, q75 = np.percentile(finite, [25, 75])
+    short, longer = finite[finite > 0], finite[finite < 0]
+    return {
+        "k_ce_mean_N_per_m": float(finite.mean()),
+        "k_ce_median_N_per_m": float(np.median(finite)),
+        "k_ce_geomean_N_per_m": float(np.exp(np.log(mag).mean())),
+        "k_ce_abs_mean_N_per_m": float(mag.mean()),
+        "k_ce_q25_N_per_m": float(q25),
+        "k_ce_q75_N_per_m": float(q75),
+        "k_ce_log10_sd": float(np.log10(mag).std()),
+        "k_ce_shortened_median_N_per_m": float(np.median(short)) if len(short) else float("nan"),
+        "k_ce_lengthened_median_N_per_m": float(np.median(longer)) if len(longer) else float("nan"),
+        "n_cells": int(len(k)),
+        "n_shortened": int((k > 0).sum()),
+        "n_lengthened": int((k < 0).sum()),
+    }
+
+
+def face_stretch(mesh, u: np.ndarray, faces: dict | None = None) -> np.ndarray:
+    """Change of the scaffold's size along x, y, z (um): mean displacement of the max face minus
+    that of the min face (thesis Appendix A.4.3)."""
+    disp = u.reshape(-1, 6)[:, :3]
+    faces = faces or {}
+    nodes = {n: faces[n] if n in faces else face(mesh, n) for n in ("x_min", "x_max", "y_min", "y_max", "z_min", "z_max")}
+    out = np.zeros(3)
+    for name, k in AXES.items():
+        out[k] = disp[nodes[f"{name}_max"], k].mean() - disp[nodes[f"{name}_min"], k].mean()
+    return out
+
+
+def contraction(mesh, u: np.ndarray, plane_axes=("x", "y"), faces: dict | None = None) -> dict:
+    """%AC (Eq. 2.12-2.13) over the cross-section spanned by ``plane_axes``, and the volume change.
+
+    Both are positive when the scaffold shrinks.
+    """
+    size = mesh.nodes.max(axis=0) - mesh.nodes.min(axis=0)
+    d = face_stretch(mesh, u, faces)
+    i, j = (AXES[a] for a in plane_axes)
+    area0, area1 = size[i] * size[j], (size[i] + d[i]) * (size[j] + d[j])
+    vol0, vol1 = np.prod(size), np.prod(size + d)
+    return {
+        "percent_area_contraction": float((area0 - area1) / area0 * 100),
+        "percent_volume_contraction": float((vol0 - vol1) / vol0 * 100),
+        "contraction_plane": "".join(plane_axes),
+        "size_change_um": d.tolist(),
+    }

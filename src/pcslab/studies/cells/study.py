@@ -1,0 +1,189 @@
+"""The cell-matrix study (thesis section 2.6): contractile cells in a scaffold, k_ce and %AC.
+
+One :class:`CellStudy` builds the scaffold, its supports and its solver once; every replicate
+(a new random placement of the cells) is then only a new load case, so replicates share one
+factorisation and are solved together. The solver is a pluggable *formulation*: anything with
+``solve_many(loads (n_dofs, k)) -> (U, R)``; ``linear`` is the thesis' analysis (section 3.2).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Literal, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from pcslab.errors import InputError
+from pcslab.geometry.select import FACES, face
+from pcslab.scaffold import ScaffoldConfig, Triple, build_lattice, build_model
+from pcslab.studies.cells.placement import (CellPairs, CellSpace, PartnerSearch, pair_loads, pairs_from_csv,
+                                            random_pairs)
+from pcslab.studies.cells.results import cell_table, contraction, stiffness_statistics
+from pcslab.studies.cells.supports import cell_supports, parse_supports, remove_rigid_motion
+
+log = logging.getLogger(__name__)
+
+FORMULATIONS = ("linear",)
+
+
+class CellSpaceConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    center_um: Triple
+    radius_um: float = Field(gt=0)
+
+
+class CellsConfig(ScaffoldConfig):
+    """Scaffold keys plus the cells'. Defaults: the thesis' nominal case (Table 2.6)."""
+
+    cell_count: int = Field(1000, ge=1, description="number of cells C_n")
+    cell_force_nn: float = Field(25.0, gt=0, description="contractile force per cell F_c, nN")
+    cell_space_radius_um: float = Field(400.0, gt=0, description="cell space radius r, um")
+    cell_space_center_um: Optional[Triple] = Field(None, description="cell space centre, um (default: scaffold centre)")
+    cell_spaces: Optional[list[CellSpaceConfig]] = Field(
+        None, description='several cell spaces (clusters), JSON: [{"center_um": [x, y, z], "radius_um": r}, ...]')
+    max_separation_um: float = Field(100.0, gt=0, description="largest distance between a cell's two attachments, um")
+    supports: str = Field("fixed-z-faces", description="fixed-z-faces, free-floating, or faces to fix: x_min,y_max")
+    pairs_csv: Optional[str] = Field(None, description="CSV of cell attachment coordinates instead of random ones")
+    fine_zone: Literal["none", "box", "sphere", "auto"] = Field(
+        "auto", description="refinement zone; auto: the box holding the cell spaces")
+    fine_divisions: Optional[int] = Field(10, ge=1, description="elements per strut inside the fine zone")
+
+
+@dataclass(frozen=True, eq=False)
+class CellResult:
+    """One simulation: the cells, the displacements, the per-cell table and the summary."""
+
+    seed: int | None
+    pairs: CellPairs
+    u: np.ndarray
+    reactions: np.ndarray
+    table: object
+    summary: dict = field(default_factory=dict)
+
+
+class LinearFormulation:
+    """The thesis' linear analysis: one factorisation, any number of cell placements."""
+
+    name = "linear"
+
+    def __init__(self, model, constraints, backend="auto"):
+        from pcslab.fem.linear import LinearSystem
+
+        self.system = LinearSystem(model, constraints, backend=backend)
+
+    def solve_many(self, loads: np.ndarray):
+        return self.system.solve_many(loads)
+
+
+def cell_spaces(cfg: CellsConfig, lattice) -> list[CellSpace]:
+    if cfg.cell_spaces:
+        return [CellSpace(tuple(s.center_um), s.radius_um) for s in cfg.cell_spaces]
+    centre = cfg.cell_space_center_um or tuple(0.5 * (lattice.bounds_um[0] + lattice.bounds_um[1]))
+    return [CellSpace(tuple(centre), cfg.cell_space_radius_um)]
+
+
+def holding_box(spaces: list[CellSpace], lattice):
+    """The box holding the cell spaces, clipped to the lattice (the ``auto`` fine zone)."""
+    from pcslab.mesh import BoxZone
+
+    lo = np.min([np.subtract(s.center_um, s.radius_um) for s in spaces], axis=0)
+    hi = np.max([np.add(s.center_um, s.radius_um) for s in spaces], axis=0)
+    b = lattice.bounds_um
+    return BoxZone(tuple(np.maximum(lo, b[0])), tuple(np.minimum(hi, b[1])))
+
+
+def contraction_plane(supports: str) -> tuple[str, str]:
+    """The cross-section whose area change is %AC: the axes without fixed faces (x, y by default)."""
+    kind = parse_supports(supports)
+    if kind == "free-floating":
+        return ("x", "y")
+    free = [a for a in "xyz" if not any(f.startswith(a) for f in kind)]
+    return tuple(free[:2]) if len(free) >= 2 else ("x", "y")
+
+
+class CellStudy:
+    """A scaffold with supports and a solver, ready for any number of cell placements."""
+
+    def __init__(self, cfg: CellsConfig, formulation: str = "linear", backend: str = "auto"):
+        from pcslab.geometry.density import density_summary
+        from pcslab.mesh import mesh_lattice
+        from pcslab.scaffold import build_mesh
+
+        if formulation not in FORMULATIONS:
+            raise InputError(f"formulation {formulation!r} is not available for cell studies; choose {FORMULATIONS}")
+        t0 = time.perf_counter()
+        self.cfg = cfg
+        lattice = build_lattice(cfg)
+        self.spaces = cell_spaces(cfg, lattice)
+        if cfg.fine_zone == "auto":
+            mesh = mesh_lattice(lattice, cfg.divisions, cfg.fine_divisions, holding_box(self.spaces, lattice))
+        else:
+            mesh = build_mesh(cfg, lattice)
+        self.model = build_model(cfg, mesh)
+        self.mesh = mesh
+        self.constraints, self.free_floating = cell_supports(mesh, cfg.supports)
+        self.plane = contraction_plane(cfg.supports)
+        self.faces = {name: face(mesh, name) for name in FACES}
+        self._search = None
+        t1 = time.perf_counter()
+        self.solver = LinearFormulation(self.model, self.constraints, backend)
+        t2 = time.perf_counter()
+        self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
+        self.scaffold_summary = {**lattice.summary(), **mesh.summary(),
+                                 **density_summary(lattice, cfg.strut_thickness_um)}
+
+    def place(self, seed: int | None = None) -> CellPairs:
+        """The cells of one replicate: from ``pairs_csv`` if given, else random with ``seed``."""
+        cfg = self.cfg
+        if cfg.pairs_csv:
+            return pairs_from_csv(cfg.pairs_csv, self.mesh.nodes, cfg.cell_force_nn * 1e-3)
+        if self._search is None:
+            self._search = PartnerSearch(self.mesh.nodes, self.spaces, cfg.max_separation_um)
+        return random_pairs(self._search, cfg.cell_count, cfg.cell_force_nn * 1e-3, rng=np.random.default_rng(seed))
+
+    def solve(self, placements: list[CellPairs]) -> tuple[np.ndarray, np.ndarray]:
+        """Displacements and reactions ``(n_dofs, k)`` of ``k`` placements, solved together."""
+        F = np.column_stack([pair_loads(self.model.n_dofs, self.mesh.nodes, p) for p in placements])
+        U, R = self.solver.solve_many(F)
+        if self.free_floating:
+            U = remove_rigid_motion(self.mesh.nodes, U)
+        return U, R
+
+    def run(self, seeds=(0,)) -> list[CellResult]:
+        """One simulation per seed, all sharing the factorisation.
+
+        Each is solved on its own, so a simulation's numbers are bit-for-bit the same whatever
+        other seeds it is run with (a batched solve changes the last digits of the displacements,
+        which ``k_ce = F / (L0 - L1)`` amplifies).
+        """
+        return [self.run_one(seed) for seed in seeds]
+
+    def run_one(self, seed: int | None = None) -> CellResult:
+        t0 = time.perf_counter()
+        pairs = self.place(seed)
+        t1 = time.perf_counter()
+        U, R = self.solve([pairs])
+        t2 = time.perf_counter()
+        result = self.evaluate(seed, pairs, U[:, 0], R[:, 0])
+        t3 = time.perf_counter()
+        result.summary["timings"] = {**self.timings, "place_s": t1 - t0, "solve_s": t2 - t1, "post_s": t3 - t2}
+        return result
+
+    def evaluate(self, seed, pairs: CellPairs, u: np.ndarray, r: np.ndarray) -> CellResult:
+        table = cell_table(self.mesh.nodes, pairs, u)
+        summary = {
+            "seed": seed,
+            **stiffness_statistics(table["k_ce_N_per_m"].to_numpy()),
+            **contraction(self.mesh, u, self.plane, self.faces),
+            "max_displacement_um": float(np.abs(u.reshape(-1, 6)[:, :3]).max()),
+            "max_reaction_uN": float(np.abs(r.reshape(-1, 6)[:, :3]).max()),
+            "supports": self.cfg.supports,
+            "formulation": self.solver.name,
+            **self.scaffold_summary,
+        }
+        if pairs.snap_a_um is not None:
+            summary["max_snap_distance_um"] = float(max(pairs.snap_a_um.max(), pairs.snap_b_um.max()))
+        return CellResult(seed=seed, pairs=pairs, u=u, reactions=r, table=table, summary=summary)

@@ -1,0 +1,80 @@
+"""Supports of a cell-seeded scaffold: fixed faces (thesis Fig. 2.11) or free floating.
+
+Free floating: cell forces are self-equilibrated, so the scaffold is held by a statically
+determinate 3-2-1 set of translations at three far-apart nodes (which then carry no force, to
+round-off), and the rigid-body part of the solution is removed afterwards by a least-squares fit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pcslab.errors import InputError
+from pcslab.fem.constraints import Constraints
+from pcslab.geometry.select import FACES, face
+
+SUPPORTS = ("fixed-z-faces", "free-floating")
+
+
+def parse_supports(spec: str) -> list[str] | str:
+    """``fixed-z-faces``, ``free-floating`` or a comma-separated list of face names to fix."""
+    if spec == "fixed-z-faces":
+        return ["z_min", "z_max"]
+    if spec == "free-floating":
+        return "free-floating"
+    faces = [s.strip() for s in spec.split(",") if s.strip()]
+    bad = [f for f in faces if f not in FACES]
+    if bad or not faces:
+        raise InputError(f"supports {spec!r} is not one of {SUPPORTS} nor a comma-separated list of faces "
+                         f"from {FACES}")
+    return faces
+
+
+def three_two_one(nodes: np.ndarray) -> Constraints:
+    """Six translations at three far-apart, non-collinear nodes: removes rigid motion, no stress."""
+    centre = nodes.mean(axis=0)
+    a = int(np.argmax(np.linalg.norm(nodes - centre, axis=1)))
+    b = int(np.argmax(np.linalg.norm(nodes - nodes[a], axis=1)))
+    ab = nodes[b] - nodes[a]
+    off = np.linalg.norm(np.cross(nodes - nodes[a], ab), axis=1)
+    c = int(np.argmax(off))
+    normal = np.cross(ab, nodes[c] - nodes[a])
+    along = int(np.argmax(np.abs(ab)))
+    across = [k for k in range(3) if k != along]
+    names = ("ux", "uy", "uz")
+    return (Constraints().fix([a], "translations").fix([b], [names[k] for k in across])
+            .fix([c], names[int(np.argmax(np.abs(normal)))]))
+
+
+def cell_supports(mesh, spec: str) -> tuple[Constraints, bool]:
+    """Constraints for ``spec`` and whether the model is free floating."""
+    kind = parse_supports(spec)
+    if kind == "free-floating":
+        return three_two_one(mesh.nodes), True
+    bc = Constraints()
+    for name in kind:
+        bc = bc.fix(face(mesh, name), "all")
+    return bc, False
+
+
+def remove_rigid_motion(nodes: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """Subtract from ``U (n_dofs, k)`` the rigid motion that best fits its translations.
+
+    Least squares over all nodes of ``u = t + w x (X - c)``; rotations lose ``w`` too.
+    """
+    n = len(nodes)
+    r = nodes - nodes.mean(axis=0)
+    # rigid translation field basis (3n, 6): columns t_x, t_y, t_z, w_x, w_y, w_z
+    B = np.zeros((n, 3, 6))
+    B[:, :, :3] = np.eye(3)
+    eye = np.eye(3)
+    for k in range(3):
+        B[:, :, 3 + k] = np.cross(eye[k], r)
+    B = B.reshape(3 * n, 6)
+    k = U.shape[1]
+    Un = U.reshape(n, 6, k)
+    coef, *_ = np.linalg.lstsq(B, Un[:, :3, :].reshape(3 * n, k), rcond=None)
+    out = Un.copy()
+    out[:, :3, :] -= (B @ coef).reshape(n, 3, k)
+    out[:, 3:, :] -= coef[3:][None, :, :]
+    return out.reshape(-1, k)
