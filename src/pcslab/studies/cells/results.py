@@ -12,7 +12,10 @@ def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
 
     ``k_ce = F_c / (L0 - L1)``: positive when the pair shortened (the cell contracted the matrix),
     negative when it lengthened (neighbouring cells pulled it apart). ``L1`` is the exact distance
-    between the displaced nodes, as the thesis' script measures it after ``UPCOORD``.
+    between the displaced nodes, as the thesis' script measures it after ``UPCOORD``; so even a
+    linear solution gives k_ce a weak dependence on the force, through the transverse part of the
+    relative displacement. ``k_ce_linear_N_per_m`` uses the linearised shortening
+    ``e . (u_A - u_B)`` instead, which a linear model makes independent of F_c exactly.
     """
     import pandas as pd
 
@@ -21,21 +24,30 @@ def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
     L0 = np.linalg.norm(xb - xa, axis=1)
     L1 = np.linalg.norm(xb + disp[pairs.b] - xa - disp[pairs.a], axis=1)
     shortening = L0 - L1
+    e = (xb - xa) / L0[:, None]
+    shortening_linear = np.einsum("ij,ij->i", e, disp[pairs.a] - disp[pairs.b])
     with np.errstate(divide="ignore"):
         k = pairs.force_uN / shortening  # uN / um = N/m
+        k_linear = pairs.force_uN / shortening_linear
     frame = pd.DataFrame({
         "ax_um": xa[:, 0], "ay_um": xa[:, 1], "az_um": xa[:, 2], "bx_um": xb[:, 0], "by_um": xb[:, 1],
         "bz_um": xb[:, 2], "L0_um": L0, "L1_um": L1, "force_nN": pairs.force_uN * 1e3, "k_ce_N_per_m": k,
-        "shortened": shortening > 0,
+        "shortened": shortening > 0, "k_ce_linear_N_per_m": k_linear,
     })
     if pairs.snap_a_um is not None:
         frame["snap_a_um"], frame["snap_b_um"] = pairs.snap_a_um, pairs.snap_b_um
     return frame
 
 
-def stiffness_statistics(k: np.ndarray) -> dict:
+def stiffness_statistics(k: np.ndarray, k_linear: np.ndarray | None = None) -> dict:
     """Location and spread of a heavy-tailed, signed k_ce sample (N/m)."""
     k = np.asarray(k, dtype=float)
+    extra = {}
+    if k_linear is not None:
+        kl = np.asarray(k_linear, dtype=float)
+        kl = kl[np.isfinite(kl)]
+        extra = {"k_ce_linear_median_N_per_m": float(np.median(kl)),
+                 "k_ce_linear_geomean_N_per_m": float(np.exp(np.log(np.abs(kl)).mean()))}
     finite = k[np.isfinite(k)]
     mag = np.abs(finite)
     q25, q75 = np.percentile(finite, [25, 75])
@@ -53,6 +65,7 @@ def stiffness_statistics(k: np.ndarray) -> dict:
         "n_cells": int(len(k)),
         "n_shortened": int((k > 0).sum()),
         "n_lengthened": int((k < 0).sum()),
+        **extra,
     }
 
 

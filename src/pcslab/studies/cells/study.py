@@ -135,6 +135,19 @@ class CellStudy:
         self.scaffold_summary = {**lattice.summary(), **mesh.summary(),
                                  **density_summary(lattice, cfg.strut_thickness_um)}
 
+    def for_cells(self, cfg: CellsConfig) -> "CellStudy":
+        """The same scaffold and factorisation with other cell keys (count, force, separation).
+
+        ``cfg`` must describe the same scaffold (see ``pcslab.studies.sweep.plan.scaffold_key``).
+        """
+        import copy
+
+        other = copy.copy(self)
+        other.cfg = cfg
+        if cfg.max_separation_um != self.cfg.max_separation_um:
+            other._search = None
+        return other
+
     def place(self, seed: int | None = None) -> CellPairs:
         """The cells of one replicate: from ``pairs_csv`` if given, else random with ``seed``."""
         cfg = self.cfg
@@ -176,7 +189,7 @@ class CellStudy:
         table = cell_table(self.mesh.nodes, pairs, u)
         summary = {
             "seed": seed,
-            **stiffness_statistics(table["k_ce_N_per_m"].to_numpy()),
+            **stiffness_statistics(table["k_ce_N_per_m"].to_numpy(), table["k_ce_linear_N_per_m"].to_numpy()),
             **contraction(self.mesh, u, self.plane, self.faces),
             "max_displacement_um": float(np.abs(u.reshape(-1, 6)[:, :3]).max()),
             "max_reaction_uN": float(np.abs(r.reshape(-1, 6)[:, :3]).max()),

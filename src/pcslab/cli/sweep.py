@@ -1,0 +1,65 @@
+"""``pcslab sweep``: replicated variable-effect studies (thesis section 2.7), resumable, parallel."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+HELP = "Variable-effect sweep: each value run for R replicates, in parallel; resumes after a crash."
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", nargs="?", help="sweep TOML with [base] and [sweep] tables")
+    parser.add_argument("--out", required=True, help="output directory (a restart with the same one resumes)")
+    parser.add_argument("--replicates", type=int, help="simulations per value [sweep.replicates, 20]")
+    parser.add_argument("--workers", type=int, help="local worker processes [all cores]")
+    parser.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (instead of local workers)")
+    parser.add_argument("--retry-failed", action="store_true", help="run failed simulations again")
+    parser.add_argument("--no-plot", action="store_true", help="skip the figures")
+
+
+def load(args: argparse.Namespace):
+    from pcslab.io.config import build_config, read_toml
+    from pcslab.studies.sweep import SweepConfig
+
+    values = read_toml(args.config) if args.config else {}
+    if args.replicates is not None:
+        values.setdefault("sweep", {})["replicates"] = args.replicates
+    return build_config(SweepConfig, values)
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from pcslab.errors import InputError
+    from pcslab.studies.sweep import sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    cfg = load(args)
+    out = Path(args.out)
+    console = Console()
+    columns = (TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
+               TimeRemainingColumn())
+    with Progress(*columns, console=console) as bar:
+        task = bar.add_task("sweep", total=None, rate="")
+        start = {}
+
+        def progress(done, total):
+            import time
+
+            now = time.perf_counter()
+            start.setdefault("t", (now, done))
+            t0, d0 = start["t"]
+            rate = (done - d0) / (now - t0) if now > t0 and done > d0 else 0.0
+            bar.update(task, completed=done, total=total, rate=f"{rate:.2f} sim/s" if rate else "")
+
+        res = sweep(cfg, out, workers=args.workers, scheduler=args.scheduler, retry_failed=args.retry_failed,
+                    progress=progress, plots=not args.no_plot)
+    console.print(res["summary"][["case_id", "simulations", "failed", "k_ce_median_N_per_m", "k_ce_abs_mean_N_per_m",
+                                  "percent_area_contraction_mean"]].to_string(index=False))
+    console.print(f"{res['simulations']} simulations ({res['ran']} run now, {res['resumed_from']} resumed, "
+                  f"{res['failed']} failed) in {res['total_s']:.1f} s; results in {out}/ "
+                  "(results.parquet/.csv, summary.csv, report.md, sweep_*.png)")
+    return 0

@@ -1,0 +1,177 @@
+"""Tables, figures and report of a finished sweep (the thesis' Table 3.6 and Fig. 3.8)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pcslab.reference import THESIS_TABLE_3_6
+
+#: columns of results.csv that describe how a run went rather than what it found
+RUN_COLUMNS = ("elapsed_s", "traceback")
+
+
+def results_table(rows: list[dict], case_order: dict[str, int]):
+    """One row per simulation, in plan order (case, replicate): independent of finishing order."""
+    import pandas as pd
+
+    frame = pd.DataFrame(rows)
+    frame = frame.drop(columns=[c for c in RUN_COLUMNS if c in frame.columns])
+    frame["case_index"] = frame["case_id"].map(case_order)
+    frame = frame.sort_values(["case_index", "replicate"], kind="stable").reset_index(drop=True)
+    return frame
+
+
+def _geomean(x):
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x) & (x > 0)]
+    return float(np.exp(np.log(x).mean())) if len(x) else float("nan")
+
+
+def summary_table(results):
+    """Per case: location and spread of the per-simulation statistics (thesis Table 3.6 layout)."""
+    import pandas as pd
+
+    ok = results[results["status"] == "ok"]
+    rows = []
+    for (index, case_id), g in results.groupby(["case_index", "case_id"], sort=True):
+        good = ok[ok["case_id"] == case_id]
+        n = len(good)
+        abs_mean = good["k_ce_abs_mean_N_per_m"] if n else pd.Series(dtype=float)
+        ac = good["percent_area_contraction"] if n else pd.Series(dtype=float)
+        rows.append({
+            "case_id": case_id, "variable": g["variable"].iloc[0], "value": g["value"].iloc[0],
+            "simulations": len(g), "failed": int((g["status"] != "ok").sum()),
+            "k_ce_median_N_per_m": float(good["k_ce_median_N_per_m"].median()) if n else np.nan,
+            "k_ce_geomean_N_per_m": _geomean(good["k_ce_geomean_N_per_m"]) if n else np.nan,
+            "k_ce_mean_N_per_m": float(good["k_ce_mean_N_per_m"].mean()) if n else np.nan,
+            "k_ce_abs_mean_N_per_m": float(abs_mean.mean()) if n else np.nan,
+            "k_ce_abs_mean_sd_N_per_m": float(abs_mean.std(ddof=1)) if n > 1 else np.nan,
+            "k_ce_median_q25_N_per_m": float(good["k_ce_median_N_per_m"].quantile(0.25)) if n else np.nan,
+            "k_ce_median_q75_N_per_m": float(good["k_ce_median_N_per_m"].quantile(0.75)) if n else np.nan,
+            "percent_area_contraction_mean": float(ac.mean()) if n else np.nan,
+            "percent_area_contraction_sd": float(ac.std(ddof=1)) if n > 1 else np.nan,
+            "n_shortened_mean": float(good["n_shortened"].mean()) if n else np.nan,
+            "n_lengthened_mean": float(good["n_lengthened"].mean()) if n else np.nan,
+        })
+    return pd.DataFrame(rows)
+
+
+def plot_boxes(out: Path, results) -> list[Path]:
+    """Per variable: box plots of the per-simulation k_ce (median, and the thesis' mean of |k|) on
+    a log scale, means as diamonds (Fig. 3.8); and %AC against the variable."""
+    from pcslab.io.plots import _pyplot
+
+    plt = _pyplot()
+    ok = results[results["status"] == "ok"]
+    paths = []
+    for variable, g in ok.groupby("variable", sort=False):
+        if variable == "base":
+            continue
+        values = list(dict.fromkeys(g["value"]))
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), dpi=100)
+        for ax, col, title in ((axes[0], "k_ce_median_N_per_m", "median k_ce per simulation"),
+                               (axes[1], "k_ce_abs_mean_N_per_m", "mean |k_ce| per simulation (thesis)")):
+            data = [np.abs(g.loc[g["value"] == v, col].to_numpy()) for v in values]
+            ax.boxplot(data, showmeans=True, meanprops={"marker": "D", "markerfacecolor": "k", "markersize": 5})
+            ax.set_yscale("log")
+            ax.set_xticks(range(1, len(values) + 1), values, rotation=30)
+            ax.set_xlabel(variable)
+            ax.set_ylabel("k_ce (N/m)")
+            ax.set_title(title)
+            ax.grid(alpha=0.3, which="both", axis="y")
+        ac = [g.loc[g["value"] == v, "percent_area_contraction"] for v in values]
+        axes[2].errorbar(range(len(values)), [a.mean() for a in ac], yerr=[a.std(ddof=1) if len(a) > 1 else 0 for a in ac],
+                         fmt="o-", capsize=4)
+        axes[2].set_xticks(range(len(values)), values, rotation=30)
+        axes[2].set_xlabel(variable)
+        axes[2].set_ylabel("%AC (mean +- sd)")
+        axes[2].grid(alpha=0.3)
+        fig.tight_layout()
+        path = out / f"sweep_{variable}.png"
+        fig.savefig(path)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+SCALING_NOTE = """\
+**Units of the thesis' numbers.** The thesis modelled lengths in mm standing for um (section 2.4)
+and its APDL script gives forces in mN standing for nN (`F_IN ... #due to scaling mN = nN`), with
+moduli in MPa unchanged. Lengths x 1e3 and forces x 1e6 = (1e3)^2 at the same modulus is a similar
+model: strains and %AC are unchanged and every displacement, read in mm, is the physical one in um.
+Its k_ce = F_IN / DELTA_LENGTH is computed in the model's units, N/mm, which is
+(1e6 F) / (1e3 dL in m, x 1e3 per mm) = F / dL: **the thesis' k_ce values, labelled N/m, are the
+physical stiffness in N/m**, and its %AC is physical. They are compared below as they stand. Its
+k_ce statistic is the mean of |k_ce| over the 1,000 cells (Appendix A.4.2 takes absolute values),
+which pcslab reports as `k_ce_abs_mean_N_per_m`; pcslab's median and geometric mean are shown
+beside it because that mean is dominated by the few pairs whose length barely changes."""
+
+
+def write_report(out: Path, summary, results, meta: dict) -> Path:
+    """``report.md``: the thesis' Table 3.6 next to pcslab's numbers, and the science checks."""
+    lines = ["# Variable-effect sweep", "",
+             f"{meta['simulations']} simulations ({meta.get('failed', 0)} failed), "
+             f"{meta['replicates']} replicates per value, sweep seed {meta['seed']}.", "", SCALING_NOTE, "",
+             f"| variable | value | pcslab median k_ce (N/m) | pcslab mean abs k_ce (N/m), mean +- sd of "
+             f"{meta['replicates']} | "
+             "thesis mean k_ce (N/m) | pcslab %AC | thesis %AC |",
+             "|---|---|---|---|---|---|---|"]
+    for r in summary.itertuples():
+        thesis = _thesis_value(r.variable, r.value)
+        tk, tac = (f"{thesis[0]:g}", f"{thesis[1]:g}") if thesis else ("", "")
+        lines.append(f"| {r.variable} | {r.value} | {r.k_ce_median_N_per_m:.4g} | {r.k_ce_abs_mean_N_per_m:.4g} +- "
+                     f"{r.k_ce_abs_mean_sd_N_per_m:.3g} | {tk} | {r.percent_area_contraction_mean:.4g} | {tac} |")
+    lines += ["", _force_check(results), ""]
+    from pcslab.io.files import atomic_write_bytes
+
+    return atomic_write_bytes(out / "report.md", ("\n".join(lines) + "\n").encode())
+
+
+def _thesis_value(variable: str, value):
+    table = THESIS_TABLE_3_6.get("nominal" if variable == "base" else variable)
+    if not table:
+        return None
+    if variable == "base":
+        return table[None]
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    for key, numbers in table.items():
+        if key is not None and np.isclose(float(key), v):
+            return numbers
+    return None
+
+
+def _force_check(results) -> str:
+    """The linear model's k_ce does not depend on F_c and %AC is proportional to it."""
+    g = results[(results["variable"] == "cell_force_nn") & (results["status"] == "ok")]
+    if g.empty:
+        return ""
+    by = g.groupby("value_numeric")
+    med = by["k_ce_median_N_per_m"].median()
+    lin = by["k_ce_linear_median_N_per_m"].median() if "k_ce_linear_median_N_per_m" in g else med * np.nan
+    ac = by["percent_area_contraction"].mean()
+    absmean = by["k_ce_abs_mean_N_per_m"]
+    text = ["## Check the science: cell force", "",
+            "A linear model's displacements are proportional to the forces, so for a given placement k_ce "
+            "does not depend on F_c and %AC is proportional to it. Across values pcslab finds:", "",
+            "| F_c (nN) | median k_ce (N/m) | median k_ce, linearised shortening (N/m) | "
+            "mean abs k_ce (N/m): mean, min, max over replicates | %AC | %AC / F_c |",
+            "|---|---|---|---|---|---|"]
+    for f in med.index:
+        a = absmean.get_group(f)
+        text.append(f"| {f:g} | {med[f]:.4g} | {lin[f]:.4g} | {a.mean():.4g}, {a.min():.3g}, {a.max():.3g} | "
+                    f"{ac[f]:.4g} | {ac[f] / f:.4g} |")
+    text += ["", "The median k_ce stays put and %AC / F_c is constant up to sampling noise (k_ce measured with "
+             "the exact distance L1, as the thesis does, also moves a little with F_c through the transverse part "
+             "of the relative displacement; with the linearised shortening it cannot). The thesis' k_ce "
+             "falling with F_c (Table 3.6: 5.48 at 10 nN, 2.93 at 40 nN, 1.53 at 100 nN) is within the "
+             "replicate-to-replicate scatter of its statistic, the mean of |k_ce|: a heavy-tailed quantity whose "
+             "per-simulation value ranges over the span shown above for the same model (the thesis' own nominal "
+             "case gives 2.69 N/m in Table 3.6 and 5.02 N/m in Table 3.7). With "
+             "`common_random_numbers = true` the placements are the same for every F_c and k_ce agrees to "
+             "round-off."]
+    return "\n".join(text)

@@ -1,0 +1,71 @@
+"""Results written as they finish, atomically, one file per simulation; resumable without duplicates.
+
+``DIR/rows/<case>-<replicate>.json`` appears by an atomic rename once a simulation is done (or
+has failed), so a sweep killed at any moment, even by ``kill -9``, leaves only whole rows behind;
+a restart reads them and runs the rest. The final tables are rebuilt from the rows in plan order,
+so they do not depend on the order in which the simulations finished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from pcslab.errors import InputError
+from pcslab.io.files import atomic_write_bytes, write_json
+
+
+def row_name(case_id: str, replicate: int) -> str:
+    digest = hashlib.sha1(case_id.encode()).hexdigest()[:12]
+    return f"{digest}-{replicate:05d}.json"
+
+
+class ResultStore:
+    def __init__(self, out: str | Path, fingerprint: str):
+        self.out = Path(out)
+        self.rows_dir = self.out / "rows"
+        self.rows_dir.mkdir(parents=True, exist_ok=True)
+        meta = self.out / "sweep.json"
+        if meta.exists():
+            previous = json.loads(meta.read_text()).get("fingerprint")
+            if previous != fingerprint:
+                raise InputError(f"{self.out} holds the results of a different sweep (fingerprint {previous}, "
+                                 f"this config {fingerprint}); choose another --out")
+        else:
+            write_json(meta, {"fingerprint": fingerprint})
+
+    def done(self, retry_failed: bool = False) -> set[tuple[str, int]]:
+        keys = set()
+        for path in self.rows_dir.glob("*.json"):
+            try:
+                row = json.loads(path.read_text())
+            except (json.JSONDecodeError, OSError):
+                continue  # not ours or unreadable: it will be rewritten
+            if retry_failed and row.get("status") != "ok":
+                continue
+            keys.add((row["case_id"], int(row["replicate"])))
+        return keys
+
+    def write(self, row: dict) -> None:
+        text = json.dumps(row, default=_plain, allow_nan=True)
+        atomic_write_bytes(self.rows_dir / row_name(row["case_id"], int(row["replicate"])), text.encode())
+
+    def rows(self) -> list[dict]:
+        out = []
+        for path in sorted(self.rows_dir.glob("*.json")):
+            try:
+                out.append(json.loads(path.read_text()))
+            except (json.JSONDecodeError, OSError):
+                continue
+        return out
+
+
+def _plain(obj):
+    import numpy as np
+
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return str(obj)
