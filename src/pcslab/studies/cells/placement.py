@@ -83,6 +83,7 @@ class PartnerSearch:
         candidates = nodes_in_spaces(nodes, spaces)
         counts = self.tree.query_ball_point(nodes[candidates], self.max_separation_um, return_length=True)
         self.hosts = candidates[counts > 1]  # a partner other than itself
+        self._warned = False
         if not len(self.hosts):
             raise InputError(f"max_separation_um {max_separation_um} um is too small: no node in the cell spaces has "
                              "a partner node that close (elements are longer); raise it or refine the mesh")
@@ -112,7 +113,8 @@ def random_pairs(search: PartnerSearch, count: int, force_uN: float, rng=None) -
         raise InputError(f"cell_count must be a whole number of at least 1, got {count!r}")
     if not force_uN > 0:
         raise InputError(f"cell force must be positive (cells contract), got {force_uN * 1e3:.6g} nN")
-    if len(search.hosts) < count:
+    if len(search.hosts) < count and not search._warned:
+        search._warned = True
         log.warning("only %d distinct nodes can host the %d cells: cells will share attachment nodes",
                     len(search.hosts), count)
     a = search.hosts[rng.integers(0, len(search.hosts), size=count)]

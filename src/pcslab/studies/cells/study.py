@@ -197,6 +197,8 @@ class CellStudy:
             "formulation": self.solver.name,
             **self.scaffold_summary,
         }
+        if self._search is not None:
+            summary["host_nodes"] = int(len(self._search.hosts))  # fewer than n_cells: cells share nodes
         if pairs.snap_a_um is not None:
             summary["max_snap_distance_um"] = float(max(pairs.snap_a_um.max(), pairs.snap_b_um.max()))
         return CellResult(seed=seed, pairs=pairs, u=u, reactions=r, table=table, summary=summary)
