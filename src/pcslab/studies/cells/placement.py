@@ -173,3 +173,14 @@ def pair_loads(n_dofs: int, nodes: np.ndarray, pairs: CellPairs) -> np.ndarray:
     np.add.at(f, (6 * pairs.a[:, None] + comps).ravel(), (pairs.force_uN[:, None] * e).ravel())
     np.add.at(f, (6 * pairs.b[:, None] + comps).ravel(), (-pairs.force_uN[:, None] * e).ravel())
     return f
+
+
+def snap_pairs(nodes: np.ndarray, xa: np.ndarray, xb: np.ndarray, force_uN: np.ndarray) -> tuple[CellPairs, int]:
+    """Cells given by coordinates, snapped to the nearest nodes; pairs that fall on one node are
+    dropped. Returns the pairs and how many were dropped."""
+    tree = cKDTree(nodes)
+    da, a = tree.query(xa)
+    db, b = tree.query(xb)
+    keep = a != b
+    return (CellPairs(a=a[keep], b=b[keep], force_uN=np.asarray(force_uN, float)[keep], snap_a_um=da[keep],
+                      snap_b_um=db[keep]), int((~keep).sum()))

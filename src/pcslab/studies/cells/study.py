@@ -174,9 +174,10 @@ class CellStudy:
         """
         return [self.run_one(seed) for seed in seeds]
 
-    def run_one(self, seed: int | None = None) -> CellResult:
+    def run_one(self, seed: int | None = None, pairs: CellPairs | None = None) -> CellResult:
+        """One simulation: the cells placed with ``seed``, or the given ``pairs``."""
         t0 = time.perf_counter()
-        pairs = self.place(seed)
+        pairs = self.place(seed) if pairs is None else pairs
         t1 = time.perf_counter()
         U, R = self.solve([pairs])
         t2 = time.perf_counter()

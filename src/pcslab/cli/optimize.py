@@ -1,0 +1,51 @@
+"""``pcslab optimize``: scaffold design optimisation (thesis section 2.8), resumable, parallel."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+HELP = "Design optimisation with optuna: minimise %AC under porosity and k_ce constraints; resumes."
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("config", help="TOML with [base] and [optimize] tables")
+    parser.add_argument("--out", required=True, help="output directory (holds study.db; the same one resumes)")
+    parser.add_argument("--trials", type=int, help="designs to evaluate [optimize.trials]")
+    parser.add_argument("--storage", help="optuna storage URL (PostgreSQL, MySQL) instead of DIR/study.db")
+    parser.add_argument("--workers", type=int, default=1, help="designs evaluated at once (local processes) [1]")
+    parser.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from pcslab.errors import InputError
+    from pcslab.io.config import build_config, read_toml
+    from pcslab.studies.optimize import OptimizeConfig, optimize
+
+    values = read_toml(args.config)
+    if args.trials is not None:
+        values.setdefault("optimize", {})["trials"] = args.trials
+    if args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    cfg = build_config(OptimizeConfig, values)
+    out = Path(args.out)
+    console = Console()
+    with Progress(TextColumn("optimize"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                  console=console) as bar:
+        task = bar.add_task("optimize", total=cfg.optimize.trials)
+        best = optimize(cfg, out, storage=args.storage, workers=args.workers, scheduler=args.scheduler,
+                        progress=lambda done, total: bar.update(task, completed=done, total=total))
+    if best.get("params"):
+        params = ", ".join(f"{k} = {v:.4g}" for k, v in best["params"].items())
+        console.print(f"best feasible design (trial {best['trial']}): {params}; "
+                      f"%AC = {best.get('percent_area_contraction', float('nan')):.4g}, "
+                      f"porosity (Eq. 1.3) = {best.get('porosity_percent_eq13', float('nan')):.3f} %, "
+                      f"k_ce median = {best.get('k_ce_median_N_per_m', float('nan')):.4g} N/m")
+    else:
+        console.print("no feasible design found")
+    console.print(f"{best['trials']} trials ({best['feasible_trials']} feasible, {best['failed']} failed) in "
+                  f"{best['elapsed_s']:.1f} s; results in {out}/ (trials.csv, candidates.csv, best.json, history.png)")
+    return 0

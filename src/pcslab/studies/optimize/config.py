@@ -1,0 +1,103 @@
+"""An optimisation: design variables with bounds, objectives, constraints (TOML ``[optimize]``).
+
+    [base]                          # any cell-matrix keys; defaults are the nominal case
+    [optimize]
+    trials = 100
+    replicates = 3
+    minimize = ["percent_area_contraction"]
+    [optimize.variables]            # bounds
+    strut_modulus_mpa = [1.0, 10.0]
+    strut_thickness_um = [1.0, 8.0]
+    [optimize.constraints]          # any summary key, with a bound
+    porosity_percent_eq13 = { min = 98.0 }
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from typing import Optional
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from pcslab.studies.cells import CellsConfig
+
+#: summary keys that can be constrained or optimised without simulating anything
+GEOMETRIC_KEYS = ("porosity_percent", "porosity_percent_eq13", "relative_density", "relative_density_eq13")
+
+
+class Bound(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    min: Optional[float] = None
+    max: Optional[float] = None
+
+    @model_validator(mode="after")
+    def _some(self):
+        if self.min is None and self.max is None:
+            raise ValueError("a constraint needs min, max or both")
+        if self.min is not None and self.max is not None and self.min > self.max:
+            raise ValueError(f"min {self.min} exceeds max {self.max}")
+        return self
+
+
+class OptimizeSettings(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    trials: int = Field(100, ge=1, description="designs to evaluate")
+    replicates: int = Field(3, ge=1, description="cell placements per design (the same for every design)")
+    seed: int = Field(1, ge=0)
+    sampler: str = Field("auto", description="tpe, nsga2, random, or auto (tpe; nsga2 for several objectives)")
+    minimize: list[str] = Field(default_factory=lambda: ["percent_area_contraction"])
+    maximize: list[str] = Field(default_factory=list)
+    targets: dict[str, float] = Field(default_factory=dict, description="key -> target: minimise |log10(value/target)|")
+    variables: dict[str, tuple[float, float]] = Field(default_factory=dict)
+    constraints: dict[str, Bound] = Field(default_factory=dict)
+    scaffold_size_um: Optional[float] = Field(None, gt=0, description="scale cells per axis to this size")
+    candidates: int = Field(10, ge=1, description="best feasible designs listed in candidates.csv")
+    formulation: str = "linear"
+
+    @field_validator("variables")
+    @classmethod
+    def _variables(cls, v):
+        if not v:
+            raise ValueError("give at least one design variable with bounds")
+        for key, (lo, hi) in v.items():
+            field = CellsConfig.model_fields.get(key)
+            if field is None or field.annotation not in (int, float):
+                raise ValueError(f"{key!r} is not a numeric cell-matrix key that can be a design variable")
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ValueError(f"bounds of {key!r} must be two finite numbers, low < high, got [{lo}, {hi}]")
+        return v
+
+    @field_validator("sampler")
+    @classmethod
+    def _sampler(cls, v):
+        if v not in ("auto", "tpe", "nsga2", "random"):
+            raise ValueError(f"unknown sampler {v!r}; choose auto, tpe, nsga2 or random")
+        return v
+
+    @model_validator(mode="after")
+    def _objectives(self):
+        if not (self.minimize or self.maximize or self.targets):
+            raise ValueError("give at least one objective (minimize, maximize or targets)")
+        return self
+
+    @property
+    def objectives(self) -> list[tuple[str, str]]:
+        """(key, kind) with kind 'min', 'max' or 'target'."""
+        return ([(k, "min") for k in self.minimize] + [(k, "max") for k in self.maximize]
+                + [(k, "target") for k in self.targets])
+
+
+class OptimizeConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    base: CellsConfig = Field(default_factory=CellsConfig)
+    optimize: OptimizeSettings
+
+    def fingerprint(self) -> str:
+        d = self.model_dump()
+        d["optimize"].pop("trials")
+        d["optimize"].pop("candidates")
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
