@@ -1,0 +1,222 @@
+"""Geometrically nonlinear static analysis: Newton-Raphson with line search and adaptive steps.
+
+The state is the nodal translations ``U (n, 3)`` and nodal rotation matrices ``Rn (n, 3, 3)``;
+the unknown increments are translations and spatial spins, applied as ``U += du`` and
+``Rn <- exp(S(dw)) Rn``. Loading is proportional: at load factor ``lam`` the prescribed dofs
+take ``lam`` times their values and the nodal loads are ``lam F``.
+
+Newton *returns*, it does not raise: every step reports success, iterations and residuals, and a
+run that cannot continue stops with the converged part kept and the reason said (STYLE: felupe).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from pcslab.fem.checks import check_supports
+from pcslab.fem.constraints import Constraints
+from pcslab.fem.corotational import CorotationalElements, forces_and_tangents
+from pcslab.fem.dofs import element_dofs
+from pcslab.fem.rotations import exp_so3
+
+log = logging.getLogger(__name__)
+
+
+class SparsityPattern:
+    """The CSR structure of the global matrix, built once; assembly is then one ``bincount``."""
+
+    def __init__(self, elements: np.ndarray, n_dofs: int):
+        dofs = element_dofs(elements)
+        rows = np.repeat(dofs, 12, axis=1).ravel()
+        cols = np.tile(dofs, (1, 12)).ravel()
+        key = rows.astype(np.int64) * n_dofs + cols
+        unique, self.position = np.unique(key, return_inverse=True)
+        self.nnz = len(unique)
+        self.n = n_dofs
+        r, c = np.divmod(unique, n_dofs)
+        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n_dofs))])
+        self.indices = c.astype(np.int32)
+
+    def matrix(self, k_elements: np.ndarray) -> sp.csr_matrix:
+        data = np.bincount(self.position, weights=k_elements.reshape(-1), minlength=self.nnz)
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
+
+
+def _factor_general(K: sp.spmatrix):
+    """LU of a general (possibly indefinite, slightly unsymmetric) tangent: PARDISO, else SuperLU."""
+    try:
+        from pcslab.fem.factor import _locate_mkl
+
+        _locate_mkl()
+        import pypardiso
+
+        A = sp.csr_matrix(K)
+        A.sort_indices()
+        solver = pypardiso.PyPardisoSolver(mtype=11)
+        solver.factorize(A)
+        return lambda b: solver.solve(A, b)
+    except (ImportError, OSError):
+        from scipy.sparse.linalg import splu
+
+        lu = splu(sp.csc_matrix(K))
+        return lu.solve
+
+
+@dataclass
+class StepReport:
+    load_factor: float
+    iterations: int
+    residuals: list
+    success: bool
+
+
+@dataclass
+class NonlinearResult:
+    success: bool
+    message: str
+    load_factors: list = field(default_factory=list)
+    steps: list = field(default_factory=list)
+    newton_iterations: int = 0
+    elapsed_s: float = 0.0
+
+
+class CorotationalProblem:
+    """A supported beam model in large displacements and rotations."""
+
+    def __init__(self, model, constraints: Constraints, loads: np.ndarray | None = None, local_law=None):
+        self.model = model
+        self.ref = CorotationalElements.from_properties(model.elements, model.properties)
+        self.local_law = local_law
+        self.X = model.nodes
+        n = model.n_nodes
+        self.n_dofs = 6 * n
+        self.fixed, self.fixed_values = constraints.resolved(self.n_dofs)
+        check_supports(model.nodes, model.elements, self.fixed)
+        free = np.ones(self.n_dofs, dtype=bool)
+        free[self.fixed] = False
+        self.free = np.flatnonzero(free)
+        self.F = np.zeros(self.n_dofs) if loads is None else np.asarray(loads, dtype=float)
+        self.pattern = SparsityPattern(model.elements, self.n_dofs)
+        self.edofs = element_dofs(model.elements)
+        self.U = np.zeros((n, 3))
+        self.Rn = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+        self.lam = 0.0
+        p = model.properties
+        self.force_floor = 1e3 * np.finfo(float).eps * float(np.max(p.E * p.A))
+
+    # -- state ------------------------------------------------------------------------------
+    def displacement_vector(self, U=None, Rn=None) -> np.ndarray:
+        """``(n_dofs,)`` with translations and the rotation vectors of the nodal rotations."""
+        from pcslab.fem.rotations import log_so3
+
+        U = self.U if U is None else U
+        Rn = self.Rn if Rn is None else Rn
+        return np.concatenate([U, log_so3(Rn)], axis=1).ravel()
+
+    def _apply(self, U, Rn, du: np.ndarray):
+        d = du.reshape(-1, 6)
+        return U + d[:, :3], exp_so3(d[:, 3:]) @ Rn
+
+    def internal(self, U, Rn, tangent=True):
+        f_e, k_e, d_l = forces_and_tangents(self.ref, self.X, U, Rn, tangent=tangent, local_law=self.local_law)
+        f = np.zeros(self.n_dofs)
+        np.add.at(f, self.edofs.ravel(), f_e.ravel())
+        return f, (self.pattern.matrix(k_e) if tangent else None), d_l
+
+    # -- one load level ------------------------------------------------------------------------
+    def newton(self, lam_target: float, max_iterations: int = 25, tolerance: float = 1e-8) -> StepReport:
+        """Equilibrium at ``lam_target`` from the current state; the state moves only on success."""
+        U, Rn = self.U, self.Rn
+        du_p = (lam_target - self.lam) * self.fixed_values
+        f_ext = lam_target * self.F
+        residuals = []
+        scale = None
+        for it in range(1, max_iterations + 1):
+            f_int, K, _ = self.internal(U, Rn)
+            r = f_int - f_ext
+            K_f = K[self.free]
+            rhs = -r[self.free] - (K_f[:, self.fixed] @ du_p if it == 1 else 0.0)
+            if scale is None:
+                scale = max(np.abs(f_ext).max(), np.abs(r[self.fixed]).max() if len(self.fixed) else 0.0,
+                            np.abs(K_f[:, self.fixed] @ du_p).max() if len(self.fixed) else 0.0, 1e-300)
+            try:
+                step_f = _factor_general(K_f[:, self.free])(rhs)
+            except Exception as e:  # singular tangent
+                log.debug("tangent factorisation failed: %s", e)
+                return StepReport(lam_target, it, residuals, False)
+            du = np.zeros(self.n_dofs)
+            du[self.free] = step_f
+            if it == 1:
+                du[self.fixed] = du_p
+            # line search on the energy along the step, s(a) = du . r(a) (Crisfield 1991, ch. 9):
+            # the full step unless |s(1)| > |s(0)| / 2, then secant steps towards s = 0
+            U1, R1 = self._apply(U, Rn, du)
+            if it > 1:
+                s0 = float(du[self.free] @ r[self.free])
+                alpha, s_prev, a_prev = 1.0, s0, 0.0
+                for _ in range(4):
+                    r1 = self.internal(U1, R1, tangent=False)[0] - f_ext
+                    s1 = float(du[self.free] @ r1[self.free])
+                    if not np.isfinite(s1) or abs(s1) <= 0.5 * abs(s0) or s1 == s_prev:
+                        break
+                    a_new = alpha - s1 * (alpha - a_prev) / (s1 - s_prev)
+                    a_prev, s_prev = alpha, s1
+                    alpha = float(np.clip(a_new, 0.1, 1.0))
+                    log.debug("line search: alpha %g", alpha)
+                    U1, R1 = self._apply(U, Rn, alpha * du)
+            U, Rn = U1, R1
+            r_now = self.internal(U, Rn, tangent=False)[0] - f_ext
+            res = float(np.abs(r_now[self.free]).max() / scale) if len(self.free) else 0.0
+            residuals.append(res)
+            if not np.isfinite(res):
+                return StepReport(lam_target, it, residuals, False)
+            # converged: out-of-balance force small against the loads, or at the round-off floor of
+            # the internal forces (about eps * EA; reached first under tiny loads)
+            if res < tolerance or float(np.abs(r_now[self.free]).max()) < self.force_floor:
+                self.U, self.Rn, self.lam = U, Rn, lam_target
+                return StepReport(lam_target, it, residuals, True)
+        return StepReport(lam_target, max_iterations, residuals, False)
+
+    # -- path following ---------------------------------------------------------------------------
+    def solve(self, steps: int = 10, min_step: float = 1e-6, max_step: float | None = None, callback=None,
+              max_iterations: int = 25, tolerance: float = 1e-8) -> NonlinearResult:
+        """From the current load factor to 1 in adaptive steps (halved on failure, grown by 1.5
+        after fast convergence). ``callback(problem, report)`` runs after each converged step."""
+        t0 = time.perf_counter()
+        result = NonlinearResult(success=False, message="")
+        step = 1.0 / steps
+        max_step = max_step or step * 4
+        while self.lam < 1.0 - 1e-12:
+            target = min(1.0, self.lam + step)
+            report = self.newton(target, max_iterations, tolerance)
+            result.newton_iterations += report.iterations
+            if report.success:
+                result.load_factors.append(self.lam)
+                result.steps.append(report)
+                if callback:
+                    callback(self, report)
+                if report.iterations <= 5:
+                    step = min(step * 1.5, max_step)
+            else:
+                step *= 0.5
+                if step < min_step:
+                    result.message = (f"no convergence beyond load factor {self.lam:.6g}: the step fell below "
+                                      f"{min_step:g} (last residuals {['%.2e' % r for r in report.residuals[-3:]]})")
+                    result.elapsed_s = time.perf_counter() - t0
+                    return result
+        result.success = True
+        result.message = f"converged to load factor 1 in {len(result.steps)} steps, {result.newton_iterations} iterations"
+        result.elapsed_s = time.perf_counter() - t0
+        return result
+
+    def reactions(self) -> np.ndarray:
+        """``(n_nodes, 6)`` support reactions at the current state."""
+        r = self.internal(self.U, self.Rn, tangent=False)[0] - self.lam * self.F
+        out = np.zeros(self.n_dofs)
+        out[self.fixed] = r[self.fixed]
+        return out.reshape(-1, 6)

@@ -1,0 +1,123 @@
+"""Corotational beams: kinematics, consistent tangent, rigid motion, and large-deflection benchmarks."""
+
+import numpy as np
+import pytest
+
+import pcslab as pl
+from pcslab.fem.beam import global_stiffness
+from pcslab.fem.corotational import CorotationalElements, forces_and_tangents
+from pcslab.fem.nonlinear import CorotationalProblem
+from pcslab.fem.rotations import exp_so3, inverse_spin_jacobian, log_so3
+
+E, NU, D = 5.0, 0.3, 3.0
+
+
+def line_model(points, divisions=1, beam="euler-bernoulli"):
+    pts = np.asarray(points, float)
+    n = len(pts) - 1
+    lat = pl.custom_lattice(pts, np.column_stack([np.arange(n), np.arange(1, n + 1)]))
+    return pl.Model(pl.mesh_lattice(lat, divisions), pl.CircularSection(D), pl.LinearElastic(E, NU), beam=beam)
+
+
+def test_rotation_maps(rng):
+    theta = rng.normal(size=(200, 3))
+    theta *= (rng.uniform(0, 3.0, size=(200, 1)) / np.linalg.norm(theta, axis=1)[:, None])
+    theta[:3] *= 1e-9
+    R = exp_so3(theta)
+    np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape), atol=1e-14)
+    np.testing.assert_allclose(log_so3(R), theta, rtol=0, atol=1e-13)
+    # T_s^-1 against finite differences of log(exp(S(dw)) R)
+    t, h = theta[10], 1e-6
+    for k in range(3):
+        dw = np.zeros(3)
+        dw[k] = h
+        fd = (log_so3(exp_so3(dw) @ exp_so3(t)) - log_so3(exp_so3(-dw) @ exp_so3(t))) / (2 * h)
+        np.testing.assert_allclose(fd, inverse_spin_jacobian(t)[:, k], rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("beam", ["timoshenko", "euler-bernoulli"])
+def test_reference_tangent_is_the_linear_element(beam):
+    m = line_model([[0, 0, 0], [30, 10, -5]], beam=beam)
+    ref = CorotationalElements.from_properties(m.elements, m.properties)
+    f, K, d_l = forces_and_tangents(ref, m.nodes, np.zeros((2, 3)), np.broadcast_to(np.eye(3), (2, 3, 3)).copy())
+    k_lin = global_stiffness(m.properties)[0]
+    np.testing.assert_allclose(K[0], k_lin, rtol=0, atol=1e-12 * np.abs(k_lin).max())
+    np.testing.assert_allclose(f, 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("beam", ["timoshenko", "euler-bernoulli"])
+def test_tangent_against_finite_differences_of_the_internal_force(rng, beam):
+    m = line_model([[0, 0, 0], [30, 10, -5]], beam=beam)
+    ref = CorotationalElements.from_properties(m.elements, m.properties)
+    U, Rn = rng.normal(size=(2, 3)) * 3, exp_so3(rng.normal(size=(2, 3)) * 0.5)
+    _, K, _ = forces_and_tangents(ref, m.nodes, U, Rn)
+    h, fd = 1e-6, np.zeros((12, 12))
+    for j in range(12):
+        node, comp = divmod(j, 6)
+        f = []
+        for s in (1, -1):
+            U2, R2 = U.copy(), Rn.copy()
+            if comp < 3:
+                U2[node, comp] += s * h
+            else:
+                w = np.zeros(3)
+                w[comp - 3] = s * h
+                R2[node] = exp_so3(w) @ Rn[node]
+            f.append(forces_and_tangents(ref, m.nodes, U2, R2, tangent=False)[0][0])
+        fd[:, j] = (f[0] - f[1]) / (2 * h)
+    np.testing.assert_allclose(K[0], fd, rtol=0, atol=1e-7 * np.abs(fd).max())
+
+
+def test_rigid_motion_gives_no_strain(rng):
+    lat = pl.kelvin_lattice(100.0, 1)
+    m = pl.Model(pl.mesh_lattice(lat, 2), pl.CircularSection(D), pl.LinearElastic(E, NU))
+    ref = CorotationalElements.from_properties(m.elements, m.properties)
+    Q = exp_so3(np.array([1.1, -0.7, 2.0]))  # a large rotation
+    U = m.nodes @ Q.T + [20.0, -5.0, 3.0] - m.nodes
+    Rn = np.broadcast_to(Q, (m.n_nodes, 3, 3)).copy()
+    f, _, d_l = forces_and_tangents(ref, m.nodes, U, Rn, tangent=False)
+    np.testing.assert_allclose(d_l, 0.0, atol=1e-12)
+    np.testing.assert_allclose(f, 0.0, atol=1e-12)
+
+
+def test_small_loads_recover_the_linear_solution(rng):
+    mesh = pl.mesh_lattice(pl.kelvin_lattice(100.0, (2, 1, 1)), 2)
+    model = pl.Model(mesh, pl.CircularSection(D), pl.LinearElastic(E, NU))
+    bc = pl.Constraints().fix(pl.face(mesh, "y_min"))
+    F = rng.normal(size=model.n_dofs) * 1e-7
+    linear = pl.solve_linear(model, bc, F).u
+    p = CorotationalProblem(model, bc, F)
+    assert p.solve(steps=1).success
+    np.testing.assert_allclose(p.displacement_vector(), linear, rtol=0, atol=1e-5 * np.abs(linear).max())
+
+
+def test_elastica_under_a_tip_moment_rolls_into_a_circle():
+    # cantilever, tip moment M: circular arc of curvature M / EI; M = 2 pi EI / L closes the circle
+    L = 100.0
+    m = line_model([[0, 0, 0], [L, 0, 0]], divisions=20)
+    I = np.pi * D**4 / 64
+    M = 2 * np.pi * E * I / L
+    for fraction in (0.25, 1.0):
+        p = CorotationalProblem(m, pl.Constraints().fix([0]), pl.Loads().force([1], mz=fraction * M).vector(m.n_dofs))
+        assert p.solve(steps=10).success
+        k = fraction * M / (E * I)
+        tip = p.X[1] + p.U[1]
+        np.testing.assert_allclose(tip[:2], [np.sin(k * L) / k, (1 - np.cos(k * L)) / k], rtol=0, atol=1e-3 * L)
+        np.testing.assert_allclose(log_so3(p.Rn[1])[2], k * L if fraction < 1 else 0.0, atol=1e-9)
+
+
+def test_euler_buckling_of_a_pinned_column_with_a_small_imperfection():
+    # pinned-pinned column, initial sine imperfection of L/1000: the load under end shortening
+    # rises to the Euler load pi^2 EI / L^2 (Timoshenko & Gere, Theory of Elastic Stability)
+    L, n = 100.0, 20
+    x = np.linspace(0, L, n + 1)
+    m = line_model(np.column_stack([np.zeros(n + 1), x, 1e-3 * L * np.sin(np.pi * x / L)]))
+    euler = np.pi**2 * E * (np.pi * D**4 / 64) / L**2
+    bc = (pl.Constraints().fix([0], ["ux", "uy", "uz", "ry"]).fix([n], ["ux", "uz"])
+          .prescribe([n], "uy", -0.01 * L))
+    p = CorotationalProblem(m, bc)
+    forces = []
+    result = p.solve(steps=100, max_step=0.01, callback=lambda prob, rep: forces.append(-prob.reactions()[n, 1]))
+    assert result.success
+    np.testing.assert_allclose(max(forces), euler, rtol=0.01)
+    assert p.U[n // 2, 2] > 10 * 1e-3 * L  # it buckled sideways, the imperfection grown tenfold
