@@ -45,10 +45,12 @@ def cubic_rows():
     for ps, t in ((96, 2.55), (110, 2.95)):
         model = pl.Model(pl.mesh_lattice(pl.cubic_lattice(ps, 10), 1), pl.CircularSection(t), pl.LinearElastic(ES, NU))
         E = compression(model, "eighth", "rough").E_star_Pa
-        spring = cubic_spring_modulus_Pa(ES, t, ps, (5, 5, 5))  # the corner's own struts, Eq. 2.6-2.9
-        rows.append({"Ps_um": ps, "E_star_Pa": E, "spring_model_Pa": spring, "E_star_thesis_strain_Pa": 2 * E,
+        whole = cubic_spring_modulus_Pa(ES, t, ps, (10, 10, 10))  # Eq. 2.6-2.9 for the whole specimen
+        corner = cubic_spring_modulus_Pa(ES, t, ps, (5, 5, 5))  # a 5^3 lattice with full-section struts
+        rows.append({"Ps_um": ps, "E_star_Pa": E, "spring_whole_10_Pa": whole, "spring_5_cubed_full_struts_Pa": corner,
+                     "x2_spring_5_cubed_Pa": 2 * corner, "E_star_thesis_strain_Pa": 2 * E,
                      "thesis_pipe_Pa": THESIS_TABLE_3_4[ps]["pipe"], "thesis_analytic_Pa": THESIS_TABLE_3_4[ps]["analytic"],
-                     "ratio_thesis_strain": 2 * E / THESIS_TABLE_3_4[ps]["pipe"]})
+                     "ratio_x2_spring_5_cubed_to_thesis": 2 * corner / THESIS_TABLE_3_4[ps]["pipe"]})
     return pd.DataFrame(rows)
 
 
@@ -60,4 +62,4 @@ if __name__ == "__main__":
     print(c.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
     best = k[(k.beam == "timoshenko") & (k.divisions == 10)]
     print(json.dumps({"kelvin_max_abs_dev_thesis_strain": float((best.ratio_thesis_strain - 1).abs().max()),
-                      "cubic_max_abs_dev_thesis_strain": float((c.ratio_thesis_strain - 1).abs().max())}))
+                      "cubic_max_abs_dev_x2_spring_5_cubed": float((c.ratio_x2_spring_5_cubed_to_thesis - 1).abs().max())}))

@@ -180,3 +180,15 @@ def test_cell_space_clusters():
     near = [np.linalg.norm(x - s["center_um"], axis=1) <= 80 + 1e-9 for s in spaces]
     assert np.all(near[0] | near[1]) and near[0].any() and near[1].any()
     assert CellSpace((0, 0, 0), 1.0).contains(np.zeros((1, 3)))[0]
+
+
+def test_supports_that_leave_no_cross_section_free():
+    with pytest.raises(pl.InputError, match="leave fewer than two axes free"):
+        CellStudy(CellsConfig(**{**SMALL, "supports": "x_min,y_min"}))
+
+
+def test_a_far_too_soft_scaffold_is_flagged_outside_the_linear_range():
+    soft = CellStudy(CellsConfig(**{**SMALL, "strut_modulus_mpa": 0.001})).run([1])[0].summary
+    stiff = CellStudy(CellsConfig(**SMALL)).run([1])[0].summary
+    assert not soft["linear_valid"] and soft["displacement_over_strut_length"] > 0.1
+    assert stiff["linear_valid"]

@@ -112,3 +112,11 @@ def test_cells_command_bad_input(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:  # argparse rejects the flag's value itself
         main(["cells", "--cell-spaces", "[{bad json", "--out", str(tmp_path)])
     assert exit_info.value.code == 2 and "not valid JSON" in capsys.readouterr().err
+
+
+def test_unwritable_output_is_one_clear_line(tmp_path, capsys):
+    blocker = tmp_path / "afile"
+    blocker.write_text("not a directory")
+    rc = main(["lattice", "--cells", "1", "--out", str(blocker / "sub"), "--no-plot"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "error" in err and "Traceback" not in err

@@ -92,12 +92,13 @@ def test_resume_after_kill_9_gives_the_uninterrupted_table(tmp_path):
                             start_new_session=True)
     rows = out / "rows"
     deadline = time.time() + 120
-    while time.time() < deadline and (not rows.exists() or len(list(rows.glob("*.json"))) < 20):
+    while time.time() < deadline and (not rows.exists() or len(list(rows.glob("*.json"))) < 10):
         time.sleep(0.005)
+    assert proc.poll() is None  # rows appear while the sweep is still running
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     written = len(list(rows.glob("*.json")))
-    assert 20 <= written < 120, written  # killed mid-sweep
+    assert 10 <= written < 100, written  # killed mid-sweep, well before the end
     assert subprocess.run([*command, "--out", str(out)], capture_output=True).returncode == 0
     resumed = pd.read_parquet(out / "results.parquet")
     assert subprocess.run([*command, "--out", str(tmp_path / "clean")], capture_output=True).returncode == 0

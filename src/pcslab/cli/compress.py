@@ -41,8 +41,9 @@ def run_compression(cfg, out: Path, plot: bool = True) -> dict:
                "strut_thickness_um": cfg.strut_thickness_um, "strut_modulus_mpa": cfg.strut_modulus_mpa,
                "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
     write_table(result.curve_table(), out / "curve.csv")
+    rho = dens["relative_density_periodic"] if cfg.specimen == "periodic" else dens["relative_density"]
     comparison = pd.DataFrame(modulus_comparison(result.E_star_Pa, lat.unit.pore_size_um, cfg.strut_modulus_mpa,
-                                                 dens["relative_density_eq13"], dens["relative_density"]))
+                                                 dens["relative_density_eq13"], rho))
     write_table(comparison, out / "comparison.csv")
     if result.solution is not None:
         sol = result.solution
@@ -67,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     res = run_compression(cfg, out, plot=not args.no_plot)
     s = res["summary"]
-    table = Table(title=f"E* of {s['cell']} Ps = {s['pore_size_um']:.4g} um, {s['specimen']} specimen, {s['plate']} plate")
+    plate = "" if s["specimen"] == "periodic" else f", {s['plate']} plate"
+    table = Table(title=f"E* of {s['cell']} Ps = {s['pore_size_um']:.4g} um, {s['specimen']} specimen{plate}")
     for col in ("source", "relative density", "E* (Pa)", "pcslab / source"):
         table.add_column(col, justify="left" if col == "source" else "right")
     for row in res["comparison"].itertuples():

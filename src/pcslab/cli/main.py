@@ -37,6 +37,9 @@ def main(argv: list[str] | None = None) -> int:
     except (InputError, ModelError) as e:
         print(f"pcslab {args.command}: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # unwritable --out, a file where a directory should be, ...
+        print(f"pcslab {args.command}: error: {e.strerror or e}: {e.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 2
 
 
 def entry() -> None:

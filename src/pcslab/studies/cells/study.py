@@ -27,6 +27,8 @@ from pcslab.studies.cells.supports import cell_supports, parse_supports, remove_
 log = logging.getLogger(__name__)
 
 FORMULATIONS = ("linear",)
+#: a linear answer is flagged when nodes move by more than this fraction of a strut's length
+LINEAR_VALIDITY_LIMIT = 0.1
 
 
 class CellSpaceConfig(BaseModel):
@@ -101,7 +103,10 @@ def contraction_plane(supports: str) -> tuple[str, str]:
     if kind == "free-floating":
         return ("x", "y")
     free = [a for a in "xyz" if not any(f.startswith(a) for f in kind)]
-    return tuple(free[:2]) if len(free) >= 2 else ("x", "y")
+    if len(free) < 2:
+        raise InputError(f"supports {supports!r} leave fewer than two axes free: %AC (the area change of the "
+                         "cross-section spanned by two free axes) is not defined")
+    return tuple(free[:2])
 
 
 class CellStudy:
@@ -198,6 +203,12 @@ class CellStudy:
             "formulation": self.solver.name,
             **self.scaffold_summary,
         }
+        ratio = summary["max_displacement_um"] / self.scaffold_summary["strut_length_um"]
+        summary["displacement_over_strut_length"] = ratio
+        summary["linear_valid"] = bool(self.solver.name != "linear" or ratio <= LINEAR_VALIDITY_LIMIT)
+        if not summary["linear_valid"]:
+            log.warning("nodes move by %.3g strut lengths: far outside the range of a linear analysis; "
+                        "k_ce from the exact distance L1 is not meaningful (see k_ce_linear_*)", ratio)
         if self._search is not None:
             summary["host_nodes"] = int(len(self._search.hosts))  # fewer than n_cells: cells share nodes
         if pairs.snap_a_um is not None:

@@ -38,26 +38,33 @@ def plan_tasks(cfg: SweepConfig, done: set, chunk: int = CHUNK) -> list[dict]:
     return tasks
 
 
+class _LazyFuture:
+    """A task run in this process when its result is asked for, so rows are written as they come."""
+
+    def __init__(self, fn, args):
+        self.fn, self.args = fn, args
+
+    def result(self):
+        return self.fn(*self.args)
+
+
 class SerialExecutor:
-    """Runs tasks in this process, one by one (``workers = 1``)."""
+    """Runs tasks in this process, one by one (``workers = 1``), each when its result is read."""
 
     def submit(self, fn, *args):
-        from concurrent.futures import Future
-
-        f = Future()
-        try:
-            f.set_result(fn(*args))
-        except BaseException as e:  # noqa: BLE001 - handed to the caller through the future
-            f.set_exception(e)
-        return f
+        return _LazyFuture(fn, args)
 
     def shutdown(self):
         pass
 
 
+def _in_order(futures):
+    return iter(futures)
+
+
 def _local_executor(workers: int):
     if workers <= 1:
-        return SerialExecutor(), as_completed
+        return SerialExecutor(), _in_order
     ctx = multiprocessing.get_context("spawn")  # no fork after MKL / OpenMP threads exist
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
     return pool, as_completed
@@ -67,7 +74,12 @@ def _dask_executor(scheduler: str):
     from distributed import Client
     from distributed import as_completed as dask_as_completed
 
-    client = Client(scheduler)
+    from pcslab.errors import InputError
+
+    try:
+        client = Client(scheduler, timeout="20s")
+    except (OSError, TimeoutError) as e:
+        raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {e}") from None
 
     class DaskExecutor:
         def submit(self, fn, *args):

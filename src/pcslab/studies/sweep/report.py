@@ -54,6 +54,9 @@ def summary_table(results):
             "percent_area_contraction_sd": float(ac.std(ddof=1)) if n > 1 else np.nan,
             "n_shortened_mean": float(good["n_shortened"].mean()) if n else np.nan,
             "n_lengthened_mean": float(good["n_lengthened"].mean()) if n else np.nan,
+            "linear_valid_share": float(good["linear_valid"].mean()) if n and "linear_valid" in good else np.nan,
+            "max_displacement_over_strut_length": float(good["displacement_over_strut_length"].max())
+            if n and "displacement_over_strut_length" in good else np.nan,
         })
     return pd.DataFrame(rows)
 
@@ -121,9 +124,13 @@ def write_report(out: Path, summary, results, meta: dict) -> Path:
     for r in summary.itertuples():
         thesis = _thesis_value(r.variable, r.value)
         tk, tac = (f"{thesis[0]:g}", f"{thesis[1]:g}") if thesis else ("", "")
-        lines.append(f"| {r.variable} | {r.value} | {r.k_ce_median_N_per_m:.4g} | {r.k_ce_abs_mean_N_per_m:.4g} +- "
-                     f"{r.k_ce_abs_mean_sd_N_per_m:.3g} | {tk} | {r.percent_area_contraction_mean:.4g} | {tac} |")
-    lines += ["", _force_check(results), ""]
+        flag = " (outside the linear range)" if getattr(r, "linear_valid_share", 1.0) < 1 else ""
+        lines.append(f"| {r.variable} | {r.value}{flag} | {r.k_ce_median_N_per_m:.4g} | {r.k_ce_abs_mean_N_per_m:.4g} "
+                     f"+- {r.k_ce_abs_mean_sd_N_per_m:.3g} | {tk} | {r.percent_area_contraction_mean:.4g} | {tac} |")
+    lines += ["", "Cases marked *outside the linear range* move nodes by more than 0.1 strut lengths "
+              "(`displacement_over_strut_length`): a linear analysis does not describe them, and k_ce measured "
+              "with the exact distance L1 is a geometric artefact there (`k_ce_linear_*` is the linear model's own).",
+              "", _force_check(results), ""]
     from pcslab.io.files import atomic_write_bytes
 
     return atomic_write_bytes(out / "report.md", ("\n".join(lines) + "\n").encode())
