@@ -20,6 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run_compression(cfg, out: Path, plot: bool = True) -> dict:
+    import numpy as np
     import pandas as pd
 
     from pcslab.geometry.density import density_summary
@@ -33,7 +34,10 @@ def run_compression(cfg, out: Path, plot: bool = True) -> dict:
 
     model = build_model(cfg)
     lat = model.mesh.lattice
-    result = compression(model, cfg.specimen, cfg.plate, cfg.strain, cfg.steps, cfg.axis)
+    out.mkdir(parents=True, exist_ok=True)
+    result = compression(model, cfg.specimen, cfg.plate, cfg.strain, cfg.steps, cfg.axis, formulation=cfg.formulation,
+                         material=cfg.material, imperfection_um=cfg.imperfection_um, seed=cfg.seed,
+                         snapshot_every=cfg.snapshot_every, snapshot_dir=out)
     dens = density_summary(lat, cfg.strut_thickness_um)
     summary = {**result.summary(), "relative_density": dens["relative_density"],
                "relative_density_eq13": dens["relative_density_eq13"], "porosity_percent": dens["porosity_percent"],
@@ -50,9 +54,15 @@ def run_compression(cfg, out: Path, plot: bool = True) -> dict:
         write_vtu(out / "deformed.vtu", result.model.mesh, displacements=sol.displacements,
                   cell_data={"axial_force_uN": sol.axial_force, "max_fibre_stress_MPa": sol.max_fibre_stress})
     if plot:
-        label = f"pcslab, {cfg.specimen} specimen, {cfg.plate} plate"
-        plot_stress_strain(out / "stress_strain.png", [(result.strain, result.stress_Pa, label)],
-                           lines=[(result.E_star_Pa, 0.0, 0.0, float(result.strain[-1]), f"E* = {result.E_star_Pa:.4g} Pa")],
+        label = f"pcslab, {cfg.specimen} specimen, {cfg.plate} plate, {cfg.formulation}"
+        top = float(result.strain[-1])
+        lines = [(result.E_star_Pa, 0.0, 0.0, top if not result.landmarks else min(top, 0.25),
+                  f"E* = {result.E_star_Pa:.4g} Pa")]
+        lm = result.landmarks or {}
+        if lm and np.isfinite(lm.get("plateau_modulus_Pa", np.nan)):
+            lines.append((lm["plateau_modulus_Pa"], lm["plateau_intercept_Pa"], 0.0, top,
+                          f"plateau {lm['plateau_modulus_Pa']:.4g} Pa (R2 {lm['plateau_r2']:.4f})"))
+        plot_stress_strain(out / "stress_strain.png", [(result.strain, result.stress_Pa, label)], lines=lines,
                            title=f"{lat.unit.name} Ps = {lat.unit.pore_size_um:.4g} um, t = {cfg.strut_thickness_um} um")
     write_json(out / "summary.json", summary)
     return {"summary": summary, "comparison": comparison}

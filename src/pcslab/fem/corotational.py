@@ -91,7 +91,6 @@ def transformation(kin) -> np.ndarray:
     ``dtheta_bar = T_s^-1(theta_bar) P E^T d_g``, ``du_bar = r1 . (du2 - du1)``.
     """
     Rr, l = kin["Rr"], kin["l"]
-    RrT = np.swapaxes(Rr, -1, -2)
     qb = np.einsum("...ji,...j->...i", Rr, kin["q"])
     qb1 = np.einsum("...ji,...j->...i", Rr, kin["q1"])
     qb2 = np.einsum("...ji,...j->...i", Rr, kin["q2"])
@@ -107,17 +106,15 @@ def transformation(kin) -> np.ndarray:
     P = -np.concatenate([GT, GT], axis=-2)
     P[..., 0:3, 3:6] += np.eye(3)
     P[..., 3:6, 9:12] += np.eye(3)
-    # E^T d_g: local components of each of the four 3-vectors
-    ET = np.zeros(shape + (12, 12))
-    for k in range(4):
-        ET[..., 3 * k:3 * k + 3, 3 * k:3 * k + 3] = RrT
-    Ti = np.zeros(shape + (6, 6))
-    Ti[..., 0:3, 0:3] = inverse_spin_jacobian(kin["theta1"])
-    Ti[..., 3:6, 3:6] = inverse_spin_jacobian(kin["theta2"])
+    # P E^T, E = diag(R_r, R_r, R_r, R_r): each 3-column block of P times R_r^T
+    PE = (P.reshape(shape + (24, 3)) @ np.swapaxes(Rr, -1, -2)).reshape(shape + (6, 12))
+    T1 = inverse_spin_jacobian(kin["theta1"])
+    T2 = inverse_spin_jacobian(kin["theta2"])
     B = np.empty(shape + (7, 12))
     r1 = Rr[..., :, 0]
     B[..., 0, :] = np.concatenate([-r1, np.zeros_like(r1), r1, np.zeros_like(r1)], axis=-1)
-    B[..., 1:, :] = Ti @ P @ ET
+    B[..., 1:4, :] = T1 @ PE[..., 0:3, :]
+    B[..., 4:7, :] = T2 @ PE[..., 3:6, :]
     return B
 
 

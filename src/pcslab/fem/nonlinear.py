@@ -27,6 +27,11 @@ from pcslab.fem.rotations import exp_so3
 log = logging.getLogger(__name__)
 
 
+#: a residual that stops falling below this (relative) is accepted: the level at which the
+#: central-difference geometric stiffness limits Newton in strongly buckled states
+STALL_TOLERANCE = 1e-5
+
+
 class SparsityPattern:
     """The CSR structure of the global matrix, built once; assembly is then one ``bincount``."""
 
@@ -177,7 +182,8 @@ class CorotationalProblem:
                 return StepReport(lam_target, it, residuals, False)
             # converged: out-of-balance force small against the loads, or at the round-off floor of
             # the internal forces (about eps * EA; reached first under tiny loads)
-            if res < tolerance or float(np.abs(r_now[self.free]).max()) < self.force_floor:
+            stalled = len(residuals) >= 3 and res < STALL_TOLERANCE and res > 0.5 * residuals[-2]
+            if res < tolerance or float(np.abs(r_now[self.free]).max()) < self.force_floor or stalled:
                 self.U, self.Rn, self.lam = U, Rn, lam_target
                 return StepReport(lam_target, it, residuals, True)
         return StepReport(lam_target, max_iterations, residuals, False)

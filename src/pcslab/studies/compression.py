@@ -23,6 +23,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+import logging
+
 from pcslab.errors import InputError
 from pcslab.fem.constraints import Constraints
 from pcslab.fem.linear import LinearSystem
@@ -32,6 +34,8 @@ from pcslab.geometry.select import AXES
 from pcslab.mesh import mesh_lattice
 from pcslab.model import Model
 from pcslab.scaffold import ScaffoldConfig
+
+log = logging.getLogger(__name__)
 
 SPECIMENS = ("full", "eighth", "periodic")
 PLATES = ("rough", "frictionless")
@@ -45,6 +49,10 @@ class CompressionConfig(ScaffoldConfig):
     strain: float = Field(0.05, gt=0, lt=1, description="final nominal strain")
     steps: int = Field(10, ge=1, description="strain steps")
     axis: Literal["x", "y", "z"] = Field("y", description="loading direction")
+    formulation: Literal["linear", "corotational"] = Field("linear", description="small or large displacements")
+    material: Literal["linear-elastic", "neo-hookean"] = Field("linear-elastic", description="strut material law")
+    imperfection_um: float = Field(0.0, ge=0, description="random vertex perturbation (corotational), um")
+    snapshot_every: int = Field(0, ge=0, description="write a VTU of the deformed lattice every N steps (0: none)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,7 +73,19 @@ def _lateral(axis: int) -> list[int]:
     return [b for b in range(3) if b != axis]
 
 
-def full_specimen(model: Model, axis: str = "y") -> Specimen:
+def _perturbed(model: Model, lattice, imperfection_um: float, seed: int):
+    """``model`` rebuilt on ``lattice`` with its vertices off the bounding faces perturbed."""
+    from pcslab.studies.crush import imperfect_lattice
+
+    lat = imperfect_lattice(lattice, imperfection_um, seed)
+    mesh = mesh_lattice(lat, int(model.mesh.strut_divisions.max()))
+    return mesh
+
+
+def full_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, seed: int = 0) -> Specimen:
+    if imperfection_um:
+        mesh = _perturbed(model, model.mesh.lattice, imperfection_um, seed)
+        model = Model(mesh, model.section, model.material, model.beam)
     a = AXES[axis]
     mesh = model.mesh
     lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
@@ -75,7 +95,7 @@ def full_specimen(model: Model, axis: str = "y") -> Specimen:
                     area_um2=float((hi[b] - lo[b]) * (hi[c] - lo[c])))
 
 
-def eighth_specimen(model: Model, axis: str = "y") -> Specimen:
+def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, seed: int = 0) -> Specimen:
     """The upper 1/8 corner of ``model``'s lattice, cut at the three mid-planes.
 
     Every strut gets the divisions of the densest strut of ``model``. Struts lying in a
@@ -88,7 +108,10 @@ def eighth_specimen(model: Model, axis: str = "y") -> Specimen:
     lo, hi = lat.bounds_um
     mid = 0.5 * (lo + hi)
     corner = crop(lat, mid, hi)
-    mesh = mesh_lattice(corner, int(model.mesh.strut_divisions.max()))
+    if imperfection_um:  # vertices on the corner's faces (plate, symmetry planes, free faces) stay put
+        mesh = _perturbed(model, corner, imperfection_um, seed)
+    else:
+        mesh = mesh_lattice(corner, int(model.mesh.strut_divisions.max()))
     planes = [("xyz"[k], float(mid[k])) for k in range(3)]
     factor = symmetry_section_factor(mesh, planes)
     cut = Model(mesh, model.section, model.material, model.beam, section_factor=factor)
@@ -143,6 +166,12 @@ class CompressionResult:
     area_um2: float
     model: Model | None = None
     solution: object | None = None
+    landmarks: dict | None = None  # large strain: plateau modulus, buckling point, R^2
+    success: bool = True
+    message: str = ""
+    steps: int = 0
+    newton_iterations: int = 0
+    snapshots: list | None = None
 
     def curve_table(self):
         import pandas as pd
@@ -150,9 +179,12 @@ class CompressionResult:
         return pd.DataFrame({"strain": self.strain, "stress_Pa": self.stress_Pa, "plate_force_uN": self.plate_force_uN})
 
     def summary(self) -> dict:
-        return {"specimen": self.specimen, "plate": self.plate, "axis": self.axis, "E_star_Pa": self.E_star_Pa,
-                "poisson_ratio": self.poisson_ratio, "max_strain_reached": float(self.strain[-1]),
-                "height_um": self.height_um, "area_um2": self.area_um2}
+        out = {"specimen": self.specimen, "plate": self.plate, "axis": self.axis, "E_star_Pa": self.E_star_Pa,
+               "poisson_ratio": self.poisson_ratio, "max_strain_reached": float(self.strain[-1]),
+               "height_um": self.height_um, "area_um2": self.area_um2, "success": self.success}
+        if self.landmarks:
+            out.update(self.landmarks, message=self.message, steps=self.steps, newton_iterations=self.newton_iterations)
+        return out
 
 
 def initial_modulus(strain: np.ndarray, stress: np.ndarray, upto: float = 0.02) -> float:
@@ -176,12 +208,23 @@ def lateral_strain(spec: Specimen, u: np.ndarray) -> float:
 
 
 def compression(model: Model, specimen: str = "full", plate: str = "rough", strain: float = 0.05, steps: int = 10,
-                axis: str = "y", backend: str = "auto") -> CompressionResult:
-    """Linear unconfined compression of ``model`` (the whole specimen) to nominal ``strain``.
+                axis: str = "y", backend: str = "auto", formulation: str = "linear", material: str = "linear-elastic",
+                imperfection_um: float = 0.0, seed: int = 0, snapshot_every: int = 0,
+                snapshot_dir=None) -> CompressionResult:
+    """Unconfined compression of ``model`` (the whole specimen) to nominal ``strain``.
 
     For ``specimen="eighth"`` the 1/8 corner of ``model``'s lattice is what is solved; the
-    curve is that of the whole specimen (the symmetry makes them equal).
+    curve is that of the whole specimen (the symmetry makes them equal). ``formulation =
+    "corotational"`` follows large displacements and rotations in adaptive steps (``steps`` is the
+    initial number), with a seeded random vertex imperfection of ``imperfection_um``.
     """
+    if formulation not in ("linear", "corotational"):
+        raise InputError(f"unknown formulation {formulation!r}; choose linear or corotational")
+    if material != "linear-elastic":
+        raise InputError(f"material {material!r} is not available yet; struts are linear-elastic")
+    if formulation == "corotational":
+        return _large_strain(model, specimen, plate, strain, steps, axis, imperfection_um, seed, snapshot_every,
+                             snapshot_dir)
     if specimen not in SPECIMENS:
         raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
     if not 0 < strain < 1:
@@ -210,3 +253,24 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
     last = Solution(model=spec.model, u=U[:, -1], f=np.zeros(spec.model.n_dofs), r=R[:, -1])
     return CompressionResult(specimen, plate, axis, levels, stress, force, E, nu, spec.height_um, spec.area_um2,
                              spec.model, last)
+
+
+def _large_strain(model, specimen, plate, strain, steps, axis, imperfection_um, seed, snapshot_every, snapshot_dir):
+    from pcslab.studies.crush import crush
+
+    if specimen == "periodic":
+        raise InputError("specimen 'periodic' is a linear homogenisation; use full or eighth for large strain")
+    if specimen not in SPECIMENS:
+        raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
+    if not 0 < strain < 1:
+        raise InputError(f"strain must lie in (0, 1), got {strain}")
+    make = full_specimen if specimen == "full" else eighth_specimen
+    spec = make(model, axis, imperfection_um=imperfection_um, seed=seed)
+    r = crush(spec, plate, strain, steps=steps, snapshot_every=snapshot_every, snapshot_dir=snapshot_dir)
+    if not r.success:
+        log.warning("compression stopped at strain %.4g of %.4g: %s", r.strain[-1], strain, r.message)
+    lm = r.landmarks.summary()
+    return CompressionResult(specimen, plate, axis, r.strain, r.stress_Pa, r.plate_force_uN, lm.pop("E_star_Pa"),
+                             float("nan"), spec.height_um, spec.area_um2, spec.model, None, landmarks=lm,
+                             success=r.success, message=r.message, steps=r.steps, newton_iterations=r.newton_iterations,
+                             snapshots=[str(p) for p in r.snapshots])

@@ -1,0 +1,150 @@
+"""Compression at large strain: corotational beams between rigid plates, and the curve's landmarks.
+
+The plate moves in adaptive displacement steps (:class:`~pcslab.fem.nonlinear.CorotationalProblem`);
+every converged step adds a point to the curve, so a run that cannot go on keeps what it reached
+and says why. From the curve (thesis Fig. 1.2B): E* (initial slope), the collapse-plateau modulus
+(least squares over 0.2-0.5 strain, with R^2) and the elastic buckling point where the two lines
+meet.
+
+Struts are not in contact with each other: at densification they pass through one another, so
+the curve beyond about 0.6-0.7 strain is that of the strut network alone (no contact stiffening).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pcslab.errors import InputError
+
+log = logging.getLogger(__name__)
+
+PLATEAU_RANGE = (0.2, 0.5)
+
+
+@dataclass
+class CurveLandmarks:
+    E_star_Pa: float
+    plateau_modulus_Pa: float = float("nan")
+    plateau_intercept_Pa: float = float("nan")
+    plateau_r2: float = float("nan")
+    buckling_strain: float = float("nan")
+    buckling_stress_Pa: float = float("nan")
+    plateau_range: tuple = PLATEAU_RANGE
+
+    def summary(self) -> dict:
+        return {"E_star_Pa": self.E_star_Pa, "plateau_modulus_Pa": self.plateau_modulus_Pa,
+                "plateau_intercept_Pa": self.plateau_intercept_Pa, "plateau_r2": self.plateau_r2, "buckling_strain": self.buckling_strain,
+                "buckling_stress_Pa": self.buckling_stress_Pa, "plateau_range": list(self.plateau_range)}
+
+
+def curve_landmarks(strain: np.ndarray, stress: np.ndarray, initial_upto: float = 0.02,
+                    plateau: tuple = PLATEAU_RANGE) -> CurveLandmarks:
+    """E* from the initial points, the plateau line over ``plateau`` (or what was reached of it,
+    if at least 4 points), and where the two lines meet."""
+    from pcslab.studies.compression import initial_modulus
+
+    s, t = np.asarray(strain, float), np.asarray(stress, float)
+    E = initial_modulus(s, t, initial_upto)
+    out = CurveLandmarks(E_star_Pa=E)
+    pick = (s >= plateau[0]) & (s <= plateau[1])
+    if pick.sum() >= 4:
+        m, b = np.polyfit(s[pick], t[pick], 1)
+        fit = m * s[pick] + b
+        ss = np.sum((t[pick] - t[pick].mean()) ** 2)
+        out.plateau_modulus_Pa, out.plateau_intercept_Pa = float(m), float(b)
+        out.plateau_r2 = float(1 - np.sum((t[pick] - fit) ** 2) / ss) if ss > 0 else 1.0
+        out.plateau_range = (float(s[pick].min()), float(s[pick].max()))
+        if E > m:
+            out.buckling_strain = float(b / (E - m))
+            out.buckling_stress_Pa = float(E * out.buckling_strain)
+    return out
+
+
+def imperfect_lattice(lattice, amplitude_um: float, seed: int = 0):
+    """The lattice with every vertex off the bounding faces moved by a random vector of length up to
+    ``amplitude_um`` (uniform direction), so that buckling modes are triggered, not bifurcated past."""
+    from pcslab.geometry.lattice import Lattice
+
+    if amplitude_um < 0:
+        raise InputError(f"imperfection_um must not be negative, got {amplitude_um}")
+    if amplitude_um == 0:
+        return lattice
+    rng = np.random.default_rng(seed)
+    v = lattice.vertices.copy()
+    lo, hi = lattice.bounds_um
+    tol = 1e-9 * float(np.max(hi - lo))
+    on_face = np.any((np.abs(v - lo) < tol) | (np.abs(v - hi) < tol), axis=1)
+    d = rng.normal(size=v.shape)
+    d *= (amplitude_um * rng.random(len(v)) / np.linalg.norm(d, axis=1))[:, None]
+    v[~on_face] += d[~on_face]
+    shortest = float(lattice.strut_lengths_um.min())
+    if amplitude_um > 0.25 * shortest:
+        raise InputError(f"imperfection_um {amplitude_um} is more than a quarter of the strut length {shortest:.4g} um")
+    return Lattice(unit=lattice.unit, cells=lattice.cells, vertices=v, struts=lattice.struts.copy())
+
+
+@dataclass
+class CrushResult:
+    strain: np.ndarray
+    stress_Pa: np.ndarray
+    plate_force_uN: np.ndarray
+    landmarks: CurveLandmarks
+    success: bool
+    message: str
+    steps: int
+    newton_iterations: int
+    elapsed_s: float
+    snapshots: list = field(default_factory=list)
+    problem: object | None = None
+
+
+def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int = 0,
+          snapshot_dir: Path | None = None, local_law=None, max_iterations: int = 25) -> CrushResult:
+    """Drive the plate of ``spec`` (a :class:`~pcslab.studies.compression.Specimen`) to ``strain``."""
+    from pcslab.fem.nonlinear import CorotationalProblem
+    from pcslab.studies.compression import plate_supports
+
+    delta = strain * spec.height_um
+    problem = CorotationalProblem(spec.model, plate_supports(spec, plate, delta), local_law=local_law)
+    strains, forces, snapshots = [0.0], [0.0], []
+    a = spec.axis
+
+    def record(prob, report):
+        strains.append(prob.lam * strain)
+        forces.append(-float(prob.reactions()[spec.top, a].sum()))
+        if snapshot_every and snapshot_dir is not None and len(strains) % snapshot_every == 0:
+            snapshots.append(_snapshot(snapshot_dir, prob, len(snapshots), strains[-1]))
+
+    result = problem.solve(steps=steps, callback=record, max_step=4.0 / steps, max_iterations=max_iterations)
+    if snapshot_dir is not None and snapshot_every:
+        if not snapshots or snapshots[-1][1] != strains[-1]:
+            snapshots.append(_snapshot(snapshot_dir, problem, len(snapshots), strains[-1]))
+        _write_pvd(snapshot_dir / "compression.pvd", snapshots)
+    s, f = np.array(strains), np.array(forces)
+    stress = f / spec.area_um2 * 1e6
+    return CrushResult(strain=s, stress_Pa=stress, plate_force_uN=f, landmarks=curve_landmarks(s, stress),
+                       success=result.success, message=result.message, steps=len(result.steps),
+                       newton_iterations=result.newton_iterations, elapsed_s=result.elapsed_s,
+                       snapshots=[p for p, _ in snapshots], problem=problem)
+
+
+def _snapshot(directory: Path, problem, index: int, strain: float):
+    from pcslab.io.vtu import write_vtu
+
+    path = Path(directory) / f"compressed_{index:04d}.vtu"
+    write_vtu(path, problem.model.mesh, displacements=problem.U)
+    return path, strain
+
+
+def _write_pvd(path: Path, snapshots) -> None:
+    """A ParaView collection: the snapshots as a time series, time = nominal strain."""
+    from pcslab.io.files import atomic_write_bytes
+
+    rows = "\n".join(f'    <DataSet timestep="{s:.6g}" file="{p.name}"/>' for p, s in snapshots)
+    text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+            f"{rows}\n  </Collection>\n</VTKFile>\n")
+    atomic_write_bytes(path, text.encode())
