@@ -192,3 +192,25 @@ def test_a_far_too_soft_scaffold_is_flagged_outside_the_linear_range():
     stiff = CellStudy(CellsConfig(**SMALL)).run([1])[0].summary
     assert not soft["linear_valid"] and soft["displacement_over_strut_length"] > 0.1
     assert stiff["linear_valid"]
+
+
+def test_corotational_cells_match_the_linear_model_at_small_forces():
+    kw = {**SMALL, "cell_force_nn": 0.01}  # nonlinear effects scale with the force
+    lin = CellStudy(CellsConfig(**kw)).run([1])[0].summary
+    nl = CellStudy(CellsConfig(**kw), formulation="corotational").run([1])[0].summary
+    np.testing.assert_allclose(nl["k_ce_linear_median_N_per_m"], lin["k_ce_linear_median_N_per_m"], rtol=1e-2)
+    np.testing.assert_allclose(nl["percent_area_contraction"], lin["percent_area_contraction"], rtol=2e-2)
+    assert nl["buckled_struts"] == 0 and nl["formulation"] == "corotational"
+
+
+def test_buckled_strut_detection():
+    from pcslab.studies.cells.study import buckled_struts
+
+    mesh = pl.mesh_lattice(pl.custom_lattice([[0, 0, 0], [100, 0, 0], [0, 100, 0]], [[0, 1], [0, 2]]), 4)
+    u = np.zeros((mesh.n_nodes, 6))
+    u[1, 0] = -2.0  # strut 0 shortened by 2 um ...
+    inner = np.flatnonzero(mesh.node_strut == 0)
+    u[inner, 1] = 8.0  # ... and bowed 8 um sideways: buckled; strut 1 untouched
+    np.testing.assert_array_equal(buckled_struts(mesh, u.ravel()), [0])
+    with pytest.raises(pl.InputError, match="free-floating supports need follower"):
+        CellStudy(CellsConfig(**{**SMALL, "supports": "free-floating"}), formulation="corotational")

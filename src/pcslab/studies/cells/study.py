@@ -16,7 +16,7 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, ModelError
 from pcslab.geometry.select import FACES, face
 from pcslab.scaffold import ScaffoldConfig, Triple, build_lattice, build_model
 from pcslab.studies.cells.placement import (CellPairs, CellSpace, PartnerSearch, pair_loads, pairs_from_csv,
@@ -26,7 +26,7 @@ from pcslab.studies.cells.supports import cell_supports, parse_supports, remove_
 
 log = logging.getLogger(__name__)
 
-FORMULATIONS = ("linear",)
+FORMULATIONS = ("linear", "corotational")
 #: a linear answer is flagged when nodes move by more than this fraction of a strut's length
 LINEAR_VALIDITY_LIMIT = 0.1
 
@@ -78,6 +78,53 @@ class LinearFormulation:
 
     def solve_many(self, loads: np.ndarray):
         return self.system.solve_many(loads)
+
+
+class CorotationalFormulation:
+    """Large displacements: the cell forces applied in adaptive load steps, so struts can buckle.
+
+    Cell forces are dead loads along the initial A-B lines. A placement that does not converge
+    raises, with the load fraction reached in the message (a sweep records it as failed).
+    """
+
+    name = "corotational"
+
+    def __init__(self, model, constraints, steps: int = 4):
+        self.model, self.constraints, self.steps = model, constraints, steps
+        self.last = None
+
+    def solve_many(self, loads: np.ndarray):
+        from pcslab.fem.nonlinear import CorotationalProblem
+
+        U, R = np.zeros_like(loads), np.zeros_like(loads)
+        for j in range(loads.shape[1]):
+            p = CorotationalProblem(self.model, self.constraints, loads[:, j])
+            res = p.solve(steps=self.steps)
+            if not res.success:
+                raise ModelError(f"the nonlinear cell simulation did not converge: {res.message}")
+            U[:, j] = p.displacement_vector()
+            R[:, j] = p.reactions().ravel()
+            self.last = (p, res)
+        return U, R
+
+
+def buckled_struts(mesh, u: np.ndarray, limit: float = 0.05) -> np.ndarray:
+    """Struts bowed sideways by more than ``limit`` of their length between their ends (and
+    shortened): buckled or strongly bent. Only struts divided into several elements can tell."""
+    x = mesh.nodes + u.reshape(-1, 6)[:, :3]
+    lat = mesh.lattice
+    a, b = x[lat.struts[:, 0]], x[lat.struts[:, 1]]
+    chord = b - a
+    length = np.linalg.norm(chord, axis=1)
+    inner = np.flatnonzero(~mesh.node_is_vertex)
+    s = mesh.node_strut[inner]
+    e = chord[s] / length[s, None]
+    rel = x[inner] - a[s]
+    off = np.linalg.norm(rel - np.einsum("ij,ij->i", rel, e)[:, None] * e, axis=1)
+    bow = np.zeros(lat.n_struts)
+    np.maximum.at(bow, s, off)
+    shortened = length < lat.strut_lengths_um
+    return np.flatnonzero(shortened & (bow > limit * lat.strut_lengths_um))
 
 
 def cell_spaces(cfg: CellsConfig, lattice) -> list[CellSpace]:
@@ -134,7 +181,13 @@ class CellStudy:
         self.faces = {name: face(mesh, name) for name in FACES}
         self._search = None
         t1 = time.perf_counter()
-        self.solver = LinearFormulation(self.model, self.constraints, backend)
+        if formulation == "linear":
+            self.solver = LinearFormulation(self.model, self.constraints, backend)
+        else:
+            if self.free_floating:
+                raise InputError("free-floating supports need follower cell forces in large displacements; "
+                                 "use fixed faces with formulation 'corotational'")
+            self.solver = CorotationalFormulation(self.model, self.constraints)
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
         self.scaffold_summary = {**lattice.summary(), **mesh.summary(),
@@ -203,6 +256,8 @@ class CellStudy:
             "formulation": self.solver.name,
             **self.scaffold_summary,
         }
+        if self.solver.name == "corotational":
+            summary["buckled_struts"] = int(len(buckled_struts(self.mesh, u)))
         ratio = summary["max_displacement_um"] / self.scaffold_summary["strut_length_um"]
         summary["displacement_over_strut_length"] = ratio
         summary["linear_valid"] = bool(self.solver.name != "linear" or ratio <= LINEAR_VALIDITY_LIMIT)
