@@ -52,24 +52,45 @@ class SparsityPattern:
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
 
-def _factor_general(K: sp.spmatrix):
-    """LU of a general (possibly indefinite, slightly unsymmetric) tangent: PARDISO, else SuperLU."""
-    try:
-        from pcslab.fem.factor import _locate_mkl
+class GeneralSolver:
+    """LU of general (possibly indefinite, slightly unsymmetric) tangents: PARDISO, else SuperLU.
 
-        _locate_mkl()
-        import pypardiso
+    One PARDISO handle is reused and its memory released before each new factorisation, so a long
+    run does not accumulate factors.
+    """
 
-        A = sp.csr_matrix(K)
-        A.sort_indices()
-        solver = pypardiso.PyPardisoSolver(mtype=11)
-        solver.factorize(A)
-        return lambda b: solver.solve(A, b)
-    except (ImportError, OSError):
+    def __init__(self):
+        self._pardiso = None
+        self._factored = False
+        try:
+            from pcslab.fem.factor import _locate_mkl
+
+            _locate_mkl()
+            import pypardiso
+
+            self._pardiso = pypardiso.PyPardisoSolver(mtype=11)
+        except (ImportError, OSError):
+            self._pardiso = None
+
+    def factor(self, K: sp.spmatrix):
+        if self._pardiso is not None:
+            A = sp.csr_matrix(K)
+            A.sort_indices()
+            if self._factored:
+                self._pardiso.free_memory(everything=False)
+            self._pardiso.factorize(A)
+            self._factored = True
+            return lambda b: self._pardiso.solve(A, b)
         from scipy.sparse.linalg import splu
 
-        lu = splu(sp.csc_matrix(K))
-        return lu.solve
+        return splu(sp.csc_matrix(K)).solve
+
+    def __del__(self):
+        try:
+            if self._pardiso is not None and self._factored:
+                self._pardiso.free_memory(everything=True)
+        except Exception:  # interpreter shutdown
+            pass
 
 
 @dataclass
@@ -107,6 +128,7 @@ class CorotationalProblem:
         self.free = np.flatnonzero(free)
         self.F = np.zeros(self.n_dofs) if loads is None else np.asarray(loads, dtype=float)
         self.pattern = SparsityPattern(model.elements, self.n_dofs)
+        self.linear_solver = GeneralSolver()
         self.edofs = element_dofs(model.elements)
         self.U = np.zeros((n, 3))
         self.Rn = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
@@ -150,7 +172,7 @@ class CorotationalProblem:
                 scale = max(np.abs(f_ext).max(), np.abs(r[self.fixed]).max() if len(self.fixed) else 0.0,
                             np.abs(K_f[:, self.fixed] @ du_p).max() if len(self.fixed) else 0.0, 1e-300)
             try:
-                step_f = _factor_general(K_f[:, self.free])(rhs)
+                step_f = self.linear_solver.factor(K_f[:, self.free])(rhs)
             except Exception as e:  # singular tangent
                 log.debug("tangent factorisation failed: %s", e)
                 return StepReport(lam_target, it, residuals, False)
