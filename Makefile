@@ -25,7 +25,8 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 bench: $(VENV)/.installed
-	$(BIN)/python benchmarks/linear_solve.py
+	$(BIN)/python -m pip install -q -e ".[bench]"
+	for b in linear_solve compression cells sweep optimize crush; do $(BIN)/python benchmarks/$$b.py | tail -1; done
 
 clean:
 	rm -rf $(VENV) results
