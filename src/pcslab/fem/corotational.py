@@ -13,8 +13,8 @@ Three separately testable parts, all batched over elements:
 
 ``B`` is analytic (derivation in ``docs/conventions.md``). The tangent is
 ``K = B^T K_l B + K_sigma``: the material part analytic, the geometric part ``K_sigma =
-d(B^T) / d d_g : f_l`` by central differences of the analytic ``B`` (step 1e-7 relative), which
-keeps it consistent to about 1e-8 of its size: Newton converges quadratically to that level.
+d(B^T) / d d_g : f_l`` by forward differences of the analytic ``B`` (step 1e-8 relative), which
+keeps it consistent to about 1e-7 of its size: Newton converges quadratically to that level.
 
 References: J.-M. Battini, C. Pacoste, "Co-rotational beam elements with warping effects in
 instability problems", CMAME 191 (2002) 1755-1789; M. A. Crisfield, *Non-linear Finite Element
@@ -32,8 +32,8 @@ from pcslab.fem.rotations import exp_so3, inverse_spin_jacobian, log_so3
 
 #: rows/columns of the 12-dof local element that carry the 7 local deformations
 LOCAL_DOFS = np.array([6, 3, 4, 5, 9, 10, 11])
-#: relative step of the central differences of ``B`` in the geometric stiffness
-GEOMETRIC_STEP = 1e-7
+#: relative step of the forward differences of ``B`` in the geometric stiffness (~ sqrt(eps))
+GEOMETRIC_STEP = 1e-8
 
 
 @dataclass(frozen=True)
@@ -145,29 +145,34 @@ def forces_and_tangents(ref: CorotationalElements, X: np.ndarray, U: np.ndarray,
     if not tangent:
         return f_g, None, kin["d_l"]
     K = np.einsum("eki,ekl,elj->eij", B, k_l, B)
-    K += geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l)
+    K += geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l, B)
     return f_g, K, kin["d_l"]
 
 
-def geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l) -> np.ndarray:
-    """``d(B^T f_l)/d d_g`` at fixed ``f_l``, by central differences of the analytic ``B``."""
+def geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l, B=None) -> np.ndarray:
+    """``d(B^T f_l)/d d_g`` at fixed ``f_l``, by forward differences of the analytic ``B``.
+
+    One perturbation per dof (12 evaluations of ``B`` per element, batched), step
+    ``GEOMETRIC_STEP`` relative: the truncation error is of that order of the geometric part.
+    """
     e = len(x1)
     h = GEOMETRIC_STEP * np.maximum(ref.l0, 1e-30)
     hr = np.full(e, GEOMETRIC_STEP)
-    X1 = np.broadcast_to(x1, (24, e, 3)).copy()
-    X2 = np.broadcast_to(x2, (24, e, 3)).copy()
-    G1 = np.broadcast_to(Rg1, (24, e, 3, 3)).copy()
-    G2 = np.broadcast_to(Rg2, (24, e, 3, 3)).copy()
+    X1 = np.broadcast_to(x1, (12, e, 3)).copy()
+    X2 = np.broadcast_to(x2, (12, e, 3)).copy()
+    G1 = np.broadcast_to(Rg1, (12, e, 3, 3)).copy()
+    G2 = np.broadcast_to(Rg2, (12, e, 3, 3)).copy()
     for k in range(3):
-        for s, sign in ((0, 1.0), (1, -1.0)):
-            X1[2 * k + s, :, k] += sign * h
-            X2[2 * (6 + k) + s, :, k] += sign * h
-            w = np.zeros((e, 3))
-            w[:, k] = sign * hr
-            G1[2 * (3 + k) + s] = _spin(Rg1, w)
-            G2[2 * (9 + k) + s] = _spin(Rg2, w)
-    kin = kinematics(X1, X2, G1, G2, ref.l0[None])
-    Bf = np.einsum("peki,ek->pei", transformation(kin), f_l)  # (24, e, 12)
+        X1[k, :, k] += h
+        X2[6 + k, :, k] += h
+        w = np.zeros((e, 3))
+        w[:, k] = hr
+        G1[3 + k] = _spin(Rg1, w)
+        G2[9 + k] = _spin(Rg2, w)
+    if B is None:
+        B = transformation(kinematics(x1, x2, Rg1, Rg2, ref.l0))
+    base = np.einsum("eki,ek->ei", B, f_l)
+    Bf = np.einsum("peki,ek->pei", transformation(kinematics(X1, X2, G1, G2, ref.l0[None])), f_l)  # (12, e, 12)
     steps = np.concatenate([np.repeat(h[None], 3, 0), np.repeat(hr[None], 3, 0)] * 2)  # (12, e)
-    diff = (Bf[0::2] - Bf[1::2]) / (2 * steps[..., None])  # (12 dofs, e, 12 rows)
+    diff = (Bf - base[None]) / steps[..., None]
     return np.transpose(diff, (1, 2, 0))
