@@ -16,6 +16,18 @@ def _pyplot():
     return plt
 
 
+def save_figure(fig, path: str | Path, ax=None, title: str | None = None) -> Path:
+    """Title ``ax``, write ``fig`` to ``path`` (folders made as needed) and close it."""
+    plt = _pyplot()
+    if title and ax is not None:
+        ax.set_title(title)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
 def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displacements: np.ndarray | None = None,
                  scale: float = 1.0, title: str | None = None, label: str | None = None) -> Path:
     """Draw every element of ``mesh`` as a 3D line (coloured by nodal ``values`` if given).
@@ -46,13 +58,7 @@ def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displ
     ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1]), ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
     ax.set_xlabel("x (um)"), ax.set_ylabel("z (um)"), ax.set_zlabel("y (um)")
-    if title:
-        ax.set_title(title)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, ax, title)
 
 
 def plot_stress_strain(path: str | Path, curves: list[tuple[np.ndarray, np.ndarray, str]],
@@ -73,10 +79,4 @@ def plot_stress_strain(path: str | Path, curves: list[tuple[np.ndarray, np.ndarr
     ax.set_ylabel("stress (Pa)")
     ax.grid(alpha=0.3)
     ax.legend(frameon=False)
-    if title:
-        ax.set_title(title)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, ax, title)
