@@ -124,3 +124,9 @@ def test_bad_values_and_other_sweep_in_the_same_dir(tmp_path):
     sweep(config({"cell_force_nn": [10]}, replicates=1), tmp_path / "b", workers=1, plots=False)
     with pytest.raises(pl.InputError, match="holds the results of a different sweep"):
         sweep(config({"cell_force_nn": [20]}, replicates=1), tmp_path / "b", workers=1)
+
+
+def test_sweep_accepts_the_corotational_formulation(tmp_path):
+    cfg = config({"cell_force_nn": [0.01]}, replicates=1, formulation="corotational", include_base=False)
+    r = sweep(cfg, tmp_path, workers=1, plots=False)["results"]
+    assert (r.status == "ok").all() and (r.formulation == "corotational").all() and "buckled_struts" in r
