@@ -121,3 +121,36 @@ def test_euler_buckling_of_a_pinned_column_with_a_small_imperfection():
     assert result.success
     np.testing.assert_allclose(max(forces), euler, rtol=0.01)
     assert p.U[n // 2, 2] > 10 * 1e-3 * L  # it buckled sideways, the imperfection grown tenfold
+
+
+def test_neo_hookean_uniaxial_response():
+    from pcslab.materials_hyperelastic import NeoHookean
+
+    m = NeoHookean(5.28, 0.3)
+    # thesis Table 2.2: mu = 2.03 MPa, K = 4.40 MPa, d = 0.45 MPa^-1 (Eq. 2.2-2.3)
+    np.testing.assert_allclose([m.mu_MPa, m.K_MPa, m.d_per_MPa], [2.03, 4.40, 0.45], atol=0.005)  # as printed
+    # small strain: the linear material, slope E
+    h = 1e-6
+    slope = (m.nominal_stress(np.array([1 + h])) - m.nominal_stress(np.array([1 - h]))) / (2 * h)
+    np.testing.assert_allclose(slope, 5.28, rtol=1e-6)
+    # incompressible limit: nominal stress mu (lam - lam^-2) (closed form)
+    lam = np.array([0.4, 0.7, 1.3, 2.0])
+    inc = NeoHookean(5.28, 0.5 - 1e-8)
+    np.testing.assert_allclose(inc.nominal_stress(lam), inc.mu_MPa * (lam - lam**-2), rtol=1e-6)
+    # compressible: the lateral stress really vanishes
+    lt = m.lateral_stretch(lam)
+    np.testing.assert_allclose(m._stresses(lam, lt)[1], 0.0, atol=1e-12)
+
+
+def test_neo_hookean_strut_in_tension_follows_its_law():
+    from pcslab.materials_hyperelastic import NeoHookean
+
+    L = 50.0
+    m = line_model([[0, 0, 0], [L, 0, 0]], divisions=2)
+    mat = NeoHookean(E, NU)
+    A = np.pi * D**2 / 4
+    lam = 1.4  # 40 % stretch, far from linear
+    bc = pl.Constraints().fix([0]).fix([1], ["uy", "uz", "rx", "ry", "rz"]).prescribe([1], "ux", (lam - 1) * L)
+    p = CorotationalProblem(m, bc, material=mat)
+    assert p.solve(steps=4).success
+    np.testing.assert_allclose(p.reactions()[1, 0], A * mat.nominal_stress(np.array([lam]))[0], rtol=1e-9)

@@ -68,6 +68,5 @@ def test_compress_cli_corotational(tmp_path):
                 "max_strain_reached"):
         assert key in s
     assert s["max_strain_reached"] == pytest.approx(0.05)
-    rc = main(["compress", "--material", "neo-hookean", "--formulation", "corotational", "--cells", "2",
-               "--out", str(tmp_path / "x")])
-    assert rc == 2
+    rc = main(["compress", "--material", "neo-hookean", "--cells", "2", "--out", str(tmp_path / "x")])
+    assert rc == 2  # neo-Hookean struts need the corotational formulation

@@ -114,10 +114,15 @@ class NonlinearResult:
 class CorotationalProblem:
     """A supported beam model in large displacements and rotations."""
 
-    def __init__(self, model, constraints: Constraints, loads: np.ndarray | None = None, local_law=None):
+    def __init__(self, model, constraints: Constraints, loads: np.ndarray | None = None, material=None):
+        """``material``: None for the linear local law, or a hyperelastic strut material (its axial law)."""
         self.model = model
         self.ref = CorotationalElements.from_properties(model.elements, model.properties)
-        self.local_law = local_law
+        self.local_law = None
+        if material is not None:
+            from pcslab.materials_hyperelastic import neo_hookean_axial_law
+
+            self.local_law = neo_hookean_axial_law(self.ref, material, model.properties.A)
         self.X = model.nodes
         n = model.n_nodes
         self.n_dofs = 6 * n
@@ -160,6 +165,12 @@ class CorotationalProblem:
         """Equilibrium at ``lam_target`` from the current state; the state moves only on success."""
         U, Rn = self.U, self.Rn
         du_p = (lam_target - self.lam) * self.fixed_values
+        if not len(self.free):  # everything prescribed: nothing to solve
+            du = np.zeros(self.n_dofs)
+            du[self.fixed] = du_p
+            self.U, self.Rn = self._apply(U, Rn, du)
+            self.lam = lam_target
+            return StepReport(lam_target, 0, [], True)
         f_ext = lam_target * self.F
         residuals = []
         scale = None

@@ -220,11 +220,14 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
     """
     if formulation not in ("linear", "corotational"):
         raise InputError(f"unknown formulation {formulation!r}; choose linear or corotational")
-    if material != "linear-elastic":
-        raise InputError(f"material {material!r} is not available yet; struts are linear-elastic")
+    if material not in ("linear-elastic", "neo-hookean"):
+        raise InputError(f"unknown material {material!r}; choose linear-elastic or neo-hookean")
+    if material == "neo-hookean" and formulation != "corotational":
+        raise InputError("material 'neo-hookean' needs formulation 'corotational' (a linear analysis has no "
+                         "finite strain)")
     if formulation == "corotational":
         return _large_strain(model, specimen, plate, strain, steps, axis, imperfection_um, seed, snapshot_every,
-                             snapshot_dir)
+                             snapshot_dir, material)
     if specimen not in SPECIMENS:
         raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
     if not 0 < strain < 1:
@@ -255,7 +258,9 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
                              spec.model, last)
 
 
-def _large_strain(model, specimen, plate, strain, steps, axis, imperfection_um, seed, snapshot_every, snapshot_dir):
+def _large_strain(model, specimen, plate, strain, steps, axis, imperfection_um, seed, snapshot_every, snapshot_dir,
+                  material="linear-elastic"):
+    from pcslab.materials_hyperelastic import NeoHookean
     from pcslab.studies.crush import crush
 
     if specimen == "periodic":
@@ -266,7 +271,9 @@ def _large_strain(model, specimen, plate, strain, steps, axis, imperfection_um, 
         raise InputError(f"strain must lie in (0, 1), got {strain}")
     make = full_specimen if specimen == "full" else eighth_specimen
     spec = make(model, axis, imperfection_um=imperfection_um, seed=seed)
-    r = crush(spec, plate, strain, steps=steps, snapshot_every=snapshot_every, snapshot_dir=snapshot_dir)
+    law = NeoHookean(model.material.E_MPa, model.material.nu) if material == "neo-hookean" else None
+    r = crush(spec, plate, strain, steps=steps, snapshot_every=snapshot_every, snapshot_dir=snapshot_dir,
+              material=law)
     if not r.success:
         log.warning("compression stopped at strain %.4g of %.4g: %s", r.strain[-1], strain, r.message)
     lm = r.landmarks.summary()

@@ -103,13 +103,13 @@ class CrushResult:
 
 
 def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int = 0,
-          snapshot_dir: Path | None = None, local_law=None, max_iterations: int = 25) -> CrushResult:
+          snapshot_dir: Path | None = None, material=None, max_iterations: int = 25) -> CrushResult:
     """Drive the plate of ``spec`` (a :class:`~pcslab.studies.compression.Specimen`) to ``strain``."""
     from pcslab.fem.nonlinear import CorotationalProblem
     from pcslab.studies.compression import plate_supports
 
     delta = strain * spec.height_um
-    problem = CorotationalProblem(spec.model, plate_supports(spec, plate, delta), local_law=local_law)
+    problem = CorotationalProblem(spec.model, plate_supports(spec, plate, delta), material=material)
     strains, forces, snapshots = [0.0], [0.0], []
     a = spec.axis
 

@@ -89,8 +89,8 @@ class CorotationalFormulation:
 
     name = "corotational"
 
-    def __init__(self, model, constraints, steps: int = 4):
-        self.model, self.constraints, self.steps = model, constraints, steps
+    def __init__(self, model, constraints, steps: int = 4, material=None):
+        self.model, self.constraints, self.steps, self.material = model, constraints, steps, material
         self.last = None
 
     def solve_many(self, loads: np.ndarray):
@@ -98,7 +98,7 @@ class CorotationalFormulation:
 
         U, R = np.zeros_like(loads), np.zeros_like(loads)
         for j in range(loads.shape[1]):
-            p = CorotationalProblem(self.model, self.constraints, loads[:, j])
+            p = CorotationalProblem(self.model, self.constraints, loads[:, j], material=self.material)
             res = p.solve(steps=self.steps)
             if not res.success:
                 raise ModelError(f"the nonlinear cell simulation did not converge: {res.message}")
@@ -159,13 +159,18 @@ def contraction_plane(supports: str) -> tuple[str, str]:
 class CellStudy:
     """A scaffold with supports and a solver, ready for any number of cell placements."""
 
-    def __init__(self, cfg: CellsConfig, formulation: str = "linear", backend: str = "auto"):
+    def __init__(self, cfg: CellsConfig, formulation: str = "linear", backend: str = "auto",
+                 material: str = "linear-elastic"):
         from pcslab.geometry.density import density_summary
         from pcslab.mesh import mesh_lattice
         from pcslab.scaffold import build_mesh
 
         if formulation not in FORMULATIONS:
             raise InputError(f"formulation {formulation!r} is not available for cell studies; choose {FORMULATIONS}")
+        if material not in ("linear-elastic", "neo-hookean"):
+            raise InputError(f"unknown material {material!r}; choose linear-elastic or neo-hookean")
+        if material == "neo-hookean" and formulation != "corotational":
+            raise InputError("material 'neo-hookean' needs formulation 'corotational'")
         t0 = time.perf_counter()
         self.cfg = cfg
         lattice = build_lattice(cfg)
@@ -187,7 +192,12 @@ class CellStudy:
             if self.free_floating:
                 raise InputError("free-floating supports need follower cell forces in large displacements; "
                                  "use fixed faces with formulation 'corotational'")
-            self.solver = CorotationalFormulation(self.model, self.constraints)
+            law = None
+            if material == "neo-hookean":
+                from pcslab.materials_hyperelastic import NeoHookean
+
+                law = NeoHookean(cfg.strut_modulus_mpa, cfg.poisson_ratio)
+            self.solver = CorotationalFormulation(self.model, self.constraints, material=law)
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
         self.scaffold_summary = {**lattice.summary(), **mesh.summary(),
