@@ -8,6 +8,14 @@ from dataclasses import dataclass
 from pcslab.errors import InputError
 
 
+def check_elastic_constants(E_MPa: float, nu: float) -> None:
+    """Young's modulus positive and finite, Poisson's ratio in (-1, 0.5)."""
+    if not (math.isfinite(E_MPa) and E_MPa > 0):
+        raise InputError(f"strut modulus must be positive, got {E_MPa} MPa")
+    if not (-1.0 < nu < 0.5):
+        raise InputError(f"poisson_ratio must lie in (-1, 0.5), got {nu}")
+
+
 @dataclass(frozen=True)
 class LinearElastic:
     """Isotropic linear elastic strut material: Young's modulus ``E_MPa``, Poisson's ratio ``nu``."""
@@ -16,10 +24,7 @@ class LinearElastic:
     nu: float = 0.3
 
     def __post_init__(self):
-        if not (math.isfinite(self.E_MPa) and self.E_MPa > 0):
-            raise InputError(f"strut modulus must be positive, got {self.E_MPa} MPa")
-        if not (-1.0 < self.nu < 0.5):
-            raise InputError(f"poisson_ratio must lie in (-1, 0.5), got {self.nu}")
+        check_elastic_constants(self.E_MPa, self.nu)
 
     @property
     def G_MPa(self) -> float:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.materials import check_elastic_constants
 
 
 @dataclass(frozen=True)
@@ -31,10 +31,7 @@ class NeoHookean:
     nu: float = 0.3
 
     def __post_init__(self):
-        if not self.E_MPa > 0:
-            raise InputError(f"strut modulus must be positive, got {self.E_MPa} MPa")
-        if not (-1.0 < self.nu < 0.5):
-            raise InputError(f"poisson_ratio must lie in (-1, 0.5), got {self.nu}")
+        check_elastic_constants(self.E_MPa, self.nu)
 
     @property
     def mu_MPa(self) -> float:
