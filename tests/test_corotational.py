@@ -154,3 +154,17 @@ def test_neo_hookean_strut_in_tension_follows_its_law():
     p = CorotationalProblem(m, bc, material=mat)
     assert p.solve(steps=4).success
     np.testing.assert_allclose(p.reactions()[1, 0], A * mat.nominal_stress(np.array([lam]))[0], rtol=1e-9)
+
+
+def test_linear_buckling_of_a_pinned_column():
+    # Euler: P_n = n^2 pi^2 EI / L^2 (two equal planes for a circular section)
+    L, n = 100.0, 20
+    x = np.linspace(0, L, n + 1)
+    m = line_model(np.column_stack([np.zeros(n + 1), x, np.zeros(n + 1)]))
+    euler = np.pi**2 * E * (np.pi * D**4 / 64) / L**2
+    bc = pl.Constraints().fix([0], ["ux", "uy", "uz", "ry"]).fix([n], ["ux", "uz"])
+    r = pl.linear_buckling(m, bc, pl.Loads().force([n], fy=-1e-3).vector(m.n_dofs), modes=4)
+    np.testing.assert_allclose(r.load_factors * 1e-3, euler * np.array([1, 1, 4, 4]), rtol=0.01)
+    # the same column shortened: the critical strain is P_cr / (E A)
+    r2 = pl.linear_buckling(m, bc.prescribe([n], "uy", -1e-3 * L), modes=2)
+    np.testing.assert_allclose(r2.load_factors[0] * 1e-3, euler / (E * np.pi * D**2 / 4), rtol=0.01)
