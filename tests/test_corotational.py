@@ -168,3 +168,31 @@ def test_linear_buckling_of_a_pinned_column():
     # the same column shortened: the critical strain is P_cr / (E A)
     r2 = pl.linear_buckling(m, bc.prescribe([n], "uy", -1e-3 * L), modes=2)
     np.testing.assert_allclose(r2.load_factors[0] * 1e-3, euler / (E * np.pi * D**2 / 4), rtol=0.01)
+
+
+def shallow_arch(n=10, L=100.0, h=8.0):
+    left = np.column_stack([np.linspace(-L, 0, n + 1), np.linspace(0, h, n + 1), np.zeros(n + 1)])
+    right = np.column_stack([np.linspace(0, L, n + 1), np.linspace(h, 0, n + 1), np.zeros(n + 1)])[1:]
+    m = line_model(np.vstack([left, right]))
+    planar = pl.Constraints().fix([0, 2 * n]).fix(np.arange(2 * n + 1), ["uz", "rx", "ry"])
+    return m, planar, n
+
+
+def test_arc_length_follows_the_snap_through_of_a_shallow_arch():
+    m, planar, apex = shallow_arch()
+    # reference: the apex driven down by displacement control, the load read off as its reaction
+    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
+    loads = []
+    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
+    limit = max(loads[: len(loads) // 2])
+    # arc-length under a dead load: the load factor rises to the limit point, then falls (snap-through)
+    F = pl.Loads().force([apex], fy=-0.01).vector(m.n_dofs)
+    p = CorotationalProblem(m, planar, F)
+    path = []
+    res = p.solve_arc_length(arc_length=0.2, max_steps=400, lam_max=1.5,
+                             callback=lambda pr, rep: path.append(pr.lam * 0.01))
+    assert res.success
+    path = np.array(path)
+    peak = int(np.argmax(path[: len(path) // 2]))
+    np.testing.assert_allclose(path[peak], limit, rtol=0.01)
+    assert path[peak:].min() < 0.2 * path[peak]  # it went over the top and down the unstable branch
