@@ -196,3 +196,18 @@ def test_arc_length_follows_the_snap_through_of_a_shallow_arch():
     peak = int(np.argmax(path[: len(path) // 2]))
     np.testing.assert_allclose(path[peak], limit, rtol=0.01)
     assert path[peak:].min() < 0.2 * path[peak]  # it went over the top and down the unstable branch
+
+
+def test_analytic_geometric_stiffness_equals_differences_of_B(rng):
+    from pcslab.fem.corotational import (element_state, geometric_stiffness, geometric_stiffness_analytic,
+                                         kinematics, local_response)
+
+    lat = pl.custom_lattice([[0, 0, 0], [30, 10, -5], [10, 40, 20], [-20, 5, 30]], [[0, 1], [1, 2], [2, 3]])
+    m = pl.Model(pl.mesh_lattice(lat, 1), pl.CircularSection(D), pl.LinearElastic(E, NU))
+    ref = CorotationalElements.from_properties(m.elements, m.properties)
+    U, Rn = rng.normal(size=(4, 3)) * 3, exp_so3(rng.normal(size=(4, 3)) * 0.6)
+    x1, x2, G1, G2 = element_state(ref, m.nodes, U, Rn)
+    kin = kinematics(x1, x2, G1, G2, ref.l0)
+    f_l, _ = local_response(ref, kin["d_l"])
+    fd = geometric_stiffness(ref, x1, x2, G1, G2, f_l)
+    np.testing.assert_allclose(geometric_stiffness_analytic(kin, f_l), fd, rtol=0, atol=1e-6 * np.abs(fd).max())

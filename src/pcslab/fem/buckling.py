@@ -17,7 +17,7 @@ import scipy.sparse as sp
 from pcslab.errors import ModelError
 from pcslab.fem.assemble import stiffness_matrix
 from pcslab.fem.constraints import Constraints
-from pcslab.fem.corotational import CorotationalElements, geometric_stiffness, kinematics, transformation
+from pcslab.fem.corotational import CorotationalElements, geometric_stiffness_analytic, kinematics, transformation
 from pcslab.fem.dofs import element_dofs
 from pcslab.fem.linear import LinearSystem
 from pcslab.fem.nonlinear import SparsityPattern
@@ -40,10 +40,11 @@ def geometric_stiffness_matrix(model, u: np.ndarray) -> sp.csr_matrix:
     eye = np.broadcast_to(np.eye(3), (len(el), 3, 3))
     x1, x2 = X[el[:, 0]], X[el[:, 1]]
     Rg1, Rg2 = eye @ ref.R0, eye @ ref.R0
-    B = transformation(kinematics(x1, x2, Rg1, Rg2, ref.l0))
+    kin = kinematics(x1, x2, Rg1, Rg2, ref.l0)
+    B = transformation(kin)
     d_l = np.einsum("eij,ej->ei", B, u[element_dofs(el)])  # linearised local deformations
     f_l = np.einsum("eij,ej->ei", ref.K_l, d_l)
-    k_sigma = geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l, B)
+    k_sigma = geometric_stiffness_analytic(kin, f_l)
     k_sigma = 0.5 * (k_sigma + np.transpose(k_sigma, (0, 2, 1)))  # symmetric at equilibrium
     return SparsityPattern(el, model.n_dofs).matrix(k_sigma)
 

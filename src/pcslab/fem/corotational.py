@@ -12,9 +12,10 @@ Three separately testable parts, all batched over elements:
    ``d_g = (u1, w1, u2, w2)`` (translations and spatial spins), ``f_g = B^T f_l``.
 
 ``B`` is analytic (derivation in ``docs/conventions.md``). The tangent is
-``K = B^T K_l B + K_sigma``: the material part analytic, the geometric part ``K_sigma =
-d(B^T) / d d_g : f_l`` by forward differences of the analytic ``B`` (step 1e-8 relative), which
-keeps it consistent to about 1e-7 of its size: Newton converges quadratically to that level.
+``K = B^T K_l B + K_sigma``, both parts analytic: ``K_sigma = d(B^T)/d d_g : f_l`` from the
+variations of the chord, the corotated frame, ``P`` and ``T_s^-T`` (:func:`geometric_stiffness_analytic`;
+only the 3x3 derivative of ``T_s^-T m`` is taken by central differences of its closed form).
+:func:`geometric_stiffness` (forward differences of ``B``) is kept as its independent check.
 
 References: J.-M. Battini, C. Pacoste, "Co-rotational beam elements with warping effects in
 instability problems", CMAME 191 (2002) 1755-1789; M. A. Crisfield, *Non-linear Finite Element
@@ -144,8 +145,9 @@ def forces_and_tangents(ref: CorotationalElements, X: np.ndarray, U: np.ndarray,
     f_g = np.einsum("eki,ek->ei", B, f_l)
     if not tangent:
         return f_g, None, kin["d_l"]
-    K = np.einsum("eki,ekl,elj->eij", B, k_l, B)
-    K += geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l, B)
+    Bt = np.transpose(B, (0, 2, 1))
+    K = Bt @ (k_l @ B)
+    K += geometric_stiffness_analytic(kin, f_l)
     return f_g, K, kin["d_l"]
 
 
@@ -176,3 +178,95 @@ def geometric_stiffness(ref, x1, x2, Rg1, Rg2, f_l, B=None) -> np.ndarray:
     steps = np.concatenate([np.repeat(h[None], 3, 0), np.repeat(hr[None], 3, 0)] * 2)  # (12, e)
     diff = (Bf - base[None]) / steps[..., None]
     return np.transpose(diff, (1, 2, 0))
+
+
+def _d_inverse_transpose(theta: np.ndarray, m: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """``D = d(T_s^-T(theta) m) / d theta`` ``(e, 3, 3)`` at fixed ``m``, by central differences of
+    the closed-form ``T_s^-1`` (a smooth 3-vector function; error ~h^2)."""
+    cols = []
+    for k in range(3):
+        dt = np.zeros_like(theta)
+        dt[:, k] = h
+        plus = np.einsum("eji,ej->ei", inverse_spin_jacobian(theta + dt), m)
+        minus = np.einsum("eji,ej->ei", inverse_spin_jacobian(theta - dt), m)
+        cols.append((plus - minus) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
+def geometric_stiffness_analytic(kin, f_l: np.ndarray) -> np.ndarray:
+    """``d(B^T f_l)/d d_g`` at fixed ``f_l`` from the variations of ``r1``, ``R_r``, ``P`` and
+    ``T_s^-T`` (Battini & Pacoste 2002, section 4), ``(e, 12, 12)``; everything is built in the
+    corotated frame's components and rotated once at the end."""
+    from pcslab.fem.rotations import skew
+
+    Rr, l = kin["Rr"], kin["l"]
+    e = len(l)
+    qb = np.einsum("eji,ej->ei", Rr, kin["q"])
+    qb1 = np.einsum("eji,ej->ei", Rr, kin["q1"])
+    qb2 = np.einsum("eji,ej->ei", Rr, kin["q2"])
+    q2 = qb[:, 1]
+    eta = qb[:, 0] / q2
+    e11, e12, e21, e22 = qb1[:, 0] / q2, qb1[:, 1] / q2, qb2[:, 0] / q2, qb2[:, 1] / q2
+    GT = np.zeros((e, 3, 12))
+    GT[:, 0, 2], GT[:, 0, 3], GT[:, 0, 4] = eta / l, e12 / 2, -e11 / 2
+    GT[:, 0, 8], GT[:, 0, 9], GT[:, 0, 10] = -eta / l, e22 / 2, -e21 / 2
+    GT[:, 1, 2], GT[:, 1, 8] = 1 / l, -1 / l
+    GT[:, 2, 1], GT[:, 2, 7] = -1 / l, 1 / l
+    P = -np.concatenate([GT, GT], axis=1)
+    P[:, 0:3, 3:6] += np.eye(3)
+    P[:, 3:6, 9:12] += np.eye(3)
+    th1, th2 = kin["theta1"], kin["theta2"]
+    Ti = np.zeros((e, 6, 6))
+    Ti[:, 0:3, 0:3] = inverse_spin_jacobian(th1)
+    Ti[:, 3:6, 3:6] = inverse_spin_jacobian(th2)
+    N, mbar = f_l[:, 0], f_l[:, 1:]
+    m_a = np.einsum("eji,ej->ei", Ti, mbar)  # T^-T mbar, per node
+    v = np.einsum("eji,ej->ei", P, m_a)  # P^T m_a, local components (12)
+    s = m_a[:, 0:3] + m_a[:, 3:6]
+
+    # rows acting on the local components of d_g
+    dl = np.zeros((e, 12))
+    dl[:, 0], dl[:, 6] = -1.0, 1.0
+    W1 = np.zeros((e, 3, 12))
+    W1[:, :, 3:6] = np.eye(3)
+    W2 = np.zeros((e, 3, 12))
+    W2[:, :, 9:12] = np.eye(3)
+    Sq, Sq1, Sq2 = skew(qb), skew(qb1), skew(qb2)
+    dq = Sq @ GT - 0.5 * (Sq1 @ W1 + Sq2 @ W2)
+    dq1 = Sq1 @ (GT - W1)
+    dq2 = Sq2 @ (GT - W2)
+    d_eta = (dq[:, 0] - eta[:, None] * dq[:, 1]) / q2[:, None]
+    d11 = (dq1[:, 0] - e11[:, None] * dq[:, 1]) / q2[:, None]
+    d12 = (dq1[:, 1] - e12[:, None] * dq[:, 1]) / q2[:, None]
+    d21 = (dq2[:, 0] - e21[:, None] * dq[:, 1]) / q2[:, None]
+    d22 = (dq2[:, 1] - e22[:, None] * dq[:, 1]) / q2[:, None]
+    # (dG) s: the columns of G vary with eta, eta_ij and l
+    dGs = np.zeros((e, 12, 12))
+    d_eta_l = d_eta / l[:, None] - (eta / l**2)[:, None] * dl
+    s1 = s[:, 0][:, None]
+    dGs[:, 2] += s1 * d_eta_l
+    dGs[:, 8] -= s1 * d_eta_l
+    dGs[:, 3] += 0.5 * s1 * d12
+    dGs[:, 4] -= 0.5 * s1 * d11
+    dGs[:, 9] += 0.5 * s1 * d22
+    dGs[:, 10] -= 0.5 * s1 * d21
+    g23 = s[:, 1, None] * GT[:, 1] + s[:, 2, None] * GT[:, 2]  # (e, 12), both scale as 1/l
+    dGs -= np.einsum("ei,ej->eij", g23, dl) / l[:, None, None]
+    # the frame's rotation carries the vectors v along: -Q G^T, Q = [S(v_1); ...; S(v_4)]
+    Q = np.concatenate([skew(v[:, 3 * k:3 * k + 3]) for k in range(4)], axis=1)  # (e, 12, 3)
+    D = np.zeros((e, 6, 6))
+    D[:, 0:3, 0:3] = _d_inverse_transpose(th1, mbar[:, 0:3])
+    D[:, 3:6, 3:6] = _d_inverse_transpose(th2, mbar[:, 3:6])
+    Pt = np.transpose(P, (0, 2, 1))
+    K_loc = -Q @ GT - dGs + Pt @ D @ Ti @ P
+    # axial force turning with the chord: N (I - r1 r1^T) / l on the translations
+    A = np.zeros((e, 3, 3))
+    A[:, 1, 1] = A[:, 2, 2] = 1.0
+    NA = (N / l)[:, None, None] * A
+    for a, b, sign in ((0, 0, 1), (0, 2, -1), (2, 0, -1), (2, 2, 1)):
+        K_loc[:, 3 * a:3 * a + 3, 3 * b:3 * b + 3] += sign * NA
+    # back to global: E K_loc E^T with E = diag(R_r x 4)
+    E12 = np.zeros((e, 12, 12))
+    for k in range(4):
+        E12[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = Rr
+    return E12 @ K_loc @ np.transpose(E12, (0, 2, 1))
