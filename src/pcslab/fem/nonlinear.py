@@ -27,8 +27,8 @@ from pcslab.fem.rotations import exp_so3
 log = logging.getLogger(__name__)
 
 
-#: a residual that stops falling below this (relative) is accepted: the level at which the
-#: central-difference geometric stiffness limits Newton in strongly buckled states
+#: a residual that stops falling below this (relative) is accepted: in strongly buckled states
+#: round-off in the rotation updates can keep Newton from going lower
 STALL_TOLERANCE = 1e-5
 
 
