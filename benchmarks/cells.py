@@ -10,10 +10,13 @@ Last line: one JSON object of the figures (seconds as ``*_s``).
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _report import report  # noqa: E402
+
 import argparse
-import json
-import platform
-import resource
 import statistics
 import time
 
@@ -47,13 +50,8 @@ def main(argv=None) -> dict:
         "simulations_per_hour": 3600 / replicate_s,
         "k_ce_median_N_per_m": statistics.median(r.summary["k_ce_median_N_per_m"] for r in results),
         "percent_area_contraction_mean": statistics.mean(r.summary["percent_area_contraction"] for r in results),
-        "peak_rss_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "machine": f"{platform.machine()}, python {platform.python_version()}",
     }
-    for k, v in out.items():
-        print(f"{k:>30}: {v:.5g}" if isinstance(v, float) else f"{k:>30}: {v}")
-    print(json.dumps(out))
-    return out
+    return report(out)
 
 
 if __name__ == "__main__":

@@ -8,10 +8,13 @@ also its 1/8 corner. Last line: one JSON object of the figures (seconds as ``*_s
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _report import report  # noqa: E402
+
 import argparse
-import json
-import platform
-import resource
 import time
 
 
@@ -34,12 +37,8 @@ def main(argv=None) -> dict:
     eighth = compression(model, "eighth", "rough", strain=0.05, steps=10)
     t3 = time.perf_counter()
     out.update(model_s=t1 - t0, full_s=t2 - t1, eighth_s=t3 - t2, total_s=t3 - t0, E_star_full_Pa=full.E_star_Pa,
-               E_star_eighth_Pa=eighth.E_star_Pa, peak_rss_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-               machine=f"{platform.machine()}, python {platform.python_version()}")
-    for k, v in out.items():
-        print(f"{k:>18}: {v:.5g}" if isinstance(v, float) else f"{k:>18}: {v}")
-    print(json.dumps(out))
-    return out
+               E_star_eighth_Pa=eighth.E_star_Pa)
+    return report(out)
 
 
 if __name__ == "__main__":

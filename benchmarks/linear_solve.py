@@ -10,10 +10,13 @@ runs. The last line printed is one JSON object of the figures (seconds as ``*_s`
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _report import report  # noqa: E402
+
 import argparse
-import json
-import platform
-import resource
 import statistics
 import time
 
@@ -65,13 +68,8 @@ def main(argv=None) -> dict:
     runs = [run_once(args.cells, args.divisions, args.backend, not args.no_condense, args.extra, seed=r)
             for r in range(args.repeat)]
     out = {k: (statistics.median(r[k] for r in runs) if k.endswith("_s") else runs[0][k]) for k in runs[0]}
-    out.update(cells=args.cells, divisions=args.divisions, repeat=args.repeat,
-               peak_rss_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-               machine=f"{platform.machine()}, {platform.processor() or 'cpu'}, python {platform.python_version()}")
-    for k, v in out.items():
-        print(f"{k:>20}: {v:.4f}" if isinstance(v, float) else f"{k:>20}: {v}")
-    print(json.dumps(out))
-    return out
+    out.update(cells=args.cells, divisions=args.divisions, repeat=args.repeat)
+    return report(out)
 
 
 if __name__ == "__main__":

@@ -190,7 +190,7 @@ def test_supports_that_leave_no_cross_section_free():
 def test_a_far_too_soft_scaffold_is_flagged_outside_the_linear_range():
     soft = CellStudy(CellsConfig(**{**SMALL, "strut_modulus_mpa": 0.001})).run([1])[0].summary
     stiff = CellStudy(CellsConfig(**SMALL)).run([1])[0].summary
-    assert not soft["linear_valid"] and soft["displacement_over_strut_length"] > 0.1
+    assert not soft["linear_valid"] and soft["displacement_over_strut_length"] > 1.0
     assert stiff["linear_valid"]
 
 

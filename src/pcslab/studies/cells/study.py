@@ -27,8 +27,11 @@ from pcslab.studies.cells.supports import cell_supports, parse_supports, remove_
 log = logging.getLogger(__name__)
 
 FORMULATIONS = ("linear", "corotational")
-#: a linear answer is flagged when nodes move by more than this fraction of a strut's length
-LINEAR_VALIDITY_LIMIT = 0.1
+#: a linear answer is flagged when a node moves by more than this many strut lengths: a clear
+#: breakdown (the thesis' collapsed cases move 12 and 21). The nominal case moves its most
+#: displaced node 0.26 strut lengths, already enough for the corotational answer to differ
+#: (docs/validation.md), so the flag marks the hopeless cases, not the doubtful ones.
+LINEAR_VALIDITY_LIMIT = 1.0
 
 
 class CellSpaceConfig(BaseModel):

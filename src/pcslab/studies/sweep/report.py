@@ -127,7 +127,7 @@ def write_report(out: Path, summary, results, meta: dict) -> Path:
         flag = " (outside the linear range)" if getattr(r, "linear_valid_share", 1.0) < 1 else ""
         lines.append(f"| {r.variable} | {r.value}{flag} | {r.k_ce_median_N_per_m:.4g} | {r.k_ce_abs_mean_N_per_m:.4g} "
                      f"+- {r.k_ce_abs_mean_sd_N_per_m:.3g} | {tk} | {r.percent_area_contraction_mean:.4g} | {tac} |")
-    lines += ["", "Cases marked *outside the linear range* move nodes by more than 0.1 strut lengths "
+    lines += ["", "Cases marked *outside the linear range* move a node by more than one strut length "
               "(`displacement_over_strut_length`): a linear analysis does not describe them, and k_ce measured "
               "with the exact distance L1 is a geometric artefact there (`k_ce_linear_*` is the linear model's own).",
               "", _force_check(results), ""]
