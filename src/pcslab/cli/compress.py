@@ -22,10 +22,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def require_compression_fits(cfg) -> str:
     """Refuse, before building, a compression that would not fit in memory (the whole lattice is
-    built, then the specimen solved: the 1/8 corner has half the cells per axis). Returns the
-    solver that fits: ``direct``, or ``amg`` where only the iterative one does."""
+    built, then the specimen solved: the 1/8 corner has half the cells per axis; a disc is cut
+    from the box of cells around it, which bounds it). Returns the solver that fits: ``direct``,
+    or ``amg`` where only the iterative one does."""
     from pcslab.sizing import require_config_fits
 
+    if cfg.specimen in ("disc", "disc-full"):
+        hint = "a smaller disc, fewer divisions, --solver amg" + (", or --specimen disc (the 1/8 model)"
+                                                                   if cfg.specimen == "disc-full" else "")
+        box = disc_box_cells(cfg)
+        size = require_config_fits(cfg, solve=cfg.formulation, cells=box, what=f"the {cfg.specimen} specimen",
+                                   hint=hint)
+        return size.solver
     hint = "fewer cells per axis, fewer divisions" + (", or --specimen eighth (1/8 of the unknowns)"
                                                       if cfg.specimen == "full" else "")
     require_config_fits(cfg, what="the lattice", hint=hint)
@@ -33,6 +41,19 @@ def require_compression_fits(cfg) -> str:
     size = require_config_fits(cfg, solve=cfg.formulation, cells=solved, what=f"the {cfg.specimen} specimen",
                                hint=hint)
     return size.solver
+
+
+def disc_box_cells(cfg) -> tuple:
+    """Cells per axis of the box a disc specimen of ``cfg`` is cut from (refusing a disc too thin or
+    too narrow, in one line)."""
+    from pcslab.geometry.select import AXES
+    from pcslab.geometry.unitcells import kelvin_cell_from_strut_length, unit_cell
+    from pcslab.studies.discs import disc_cell_counts
+
+    unit = (kelvin_cell_from_strut_length(cfg.strut_length_um, cfg.aspect_ratio) if cfg.strut_length_um
+            else unit_cell(cfg.cell, cfg.pore_size_um, cfg.aspect_ratio))
+    return disc_cell_counts(unit.pitch, AXES[cfg.axis], 1000 * cfg.diameter_mm, 1000 * cfg.thickness_mm,
+                            whole=cfg.specimen == "disc-full")
 
 
 def compression_validity(cfg, result, lattice) -> dict:
@@ -64,16 +85,20 @@ def run_compression(cfg, out: Path, plot: bool = True) -> dict:
     from pcslab.studies.compression import compression
     from pcslab.studies.validation import modulus_comparison
 
-    model = build_model(cfg)
+    disc = cfg.specimen in ("disc", "disc-full")
+    # a disc is cut from the period of the lattice: one cell is its template
+    model = build_model(cfg.model_copy(update={"cells": (1, 1, 1)}) if disc else cfg)
     lat = model.mesh.lattice
     out.mkdir(parents=True, exist_ok=True)
     result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, **cfg.options())
     dens = density_summary(lat, cfg.strut_thickness_um)
-    # the density of what was simulated: the infinite lattice for the periodic specimen
-    rho = dens["relative_density_periodic"] if cfg.specimen == "periodic" else dens["relative_density"]
+    # the density of what was simulated: the infinite lattice for the periodic specimen and for a
+    # disc (its material; the cut box's own envelope is not the disc's)
+    rho = dens["relative_density_periodic"] if cfg.specimen == "periodic" or disc else dens["relative_density"]
     summary = {**result.summary(), "relative_density": rho,
                "relative_density_eq13": dens["relative_density_eq13"], "porosity_percent": porosity_percent(rho),
-               "cells": list(lat.cells), "cell": lat.cell, "pore_size_um": lat.pore_size_um,
+               "cells": (result.specimen_facts or {}).get("disc_cells_in_box") if disc else list(lat.cells),
+               "cell": lat.cell, "pore_size_um": lat.pore_size_um,
                "strut_thickness_um": cfg.strut_thickness_um, "strut_modulus_mpa": cfg.strut_modulus_mpa,
                "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
     summary.update(compression_validity(cfg, result, lat))
@@ -165,6 +190,14 @@ def run(args: argparse.Namespace) -> int:
                       f"{s['max_plate_penetration_um']:.2g} um beyond its plane")
     else:
         console.print(f"E* = {s['E_star_Pa']:.5g} Pa, Poisson's ratio {s['poisson_ratio']:.3f}")
+    if "diameter_mm" in s:
+        console.print(f"disc {s['diameter_mm']:.4g} mm across, {s['thickness_mm']:.4g} mm thick (asked "
+                      f"{s['thickness_requested_mm']:.4g}: whole cells), {s['struts']:,} struts; the cut removed "
+                      f"{s['struts_removed_dangling']} dangling struts and {s['struts_removed_islands']} in islands")
+    if "friction_iterations" in s:
+        console.print(f"Coulomb friction (mu {cfg.friction_coefficient:g}): {100 * s['friction_stick_fraction']:.3g} % "
+                      f"of the plate nodes stick; {s['friction_iterations']} iterations, stick/slip error "
+                      f"{s['friction_complementarity']:.1e} of the plate displacement")
     console.print(results_line(out, res["files"]))
     if not s["valid"]:
         console.print(f"[bold red]INVALID RESULT[/]: {s['invalid_reason']}")

@@ -11,7 +11,7 @@ Eq. 2.4-2.5: ``stress = plate force / A`` with A the plate area of the model com
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Literal
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -25,6 +25,7 @@ from pcslab.model.model import Model
 from pcslab.configmodel import ConfigModel
 from pcslab.scaffold import AnalysisConfig, AnalysisKeys
 from pcslab.studies.curves import CompressionResult, initial_modulus  # noqa: F401  (re-exported)
+from pcslab.studies.discs import DISC_SPECIMENS, disc_specimen
 from pcslab.studies.specimens import (PLATES, SPECIMENS, Specimen, eighth_specimen, full_specimen,  # noqa: F401
                                       lateral_strain, plate_contacts, plate_supports)
 
@@ -67,7 +68,37 @@ def _refuse_ignored_keys(keys) -> None:
                              "'corotational' or leave them out")
 
 
-class CompressionOptions(StrainPathKeys, AnalysisKeys):
+class SpecimenKeys(ConfigModel):
+    """A disc specimen's size and a friction plate's coefficient (used by those only)."""
+
+    diameter_mm: Optional[float] = Field(None, gt=0, le=1000, description="disc diameter (specimen disc, "
+                                         "disc-full), mm")
+    thickness_mm: Optional[float] = Field(None, gt=0, le=1000, description="disc thickness (specimen disc, "
+                                          "disc-full), mm; rounded to whole cells")
+    friction_coefficient: Optional[float] = Field(None, ge=0, le=1e6, description="Coulomb coefficient of the "
+                                                  "plates (plate friction)")
+
+
+def _refuse_misplaced_specimen_keys(keys, specimen: str, plate: str) -> None:
+    disc = specimen in DISC_SPECIMENS
+    missing = [k for k in ("diameter_mm", "thickness_mm") if disc and getattr(keys, k) is None]
+    if missing:
+        raise ValueError(f"specimen {specimen!r} needs {' and '.join(missing)} (Harley's discs: diameter_mm 20, "
+                         "thickness_mm 3.4)")
+    stray = [k for k in ("diameter_mm", "thickness_mm") if not disc and getattr(keys, k) is not None]
+    if stray:
+        verb = "size" if len(stray) > 1 else "sizes"
+        raise ValueError(f"{' and '.join(stray)} {verb} a disc; add specimen 'disc' or 'disc-full' or leave them out")
+    if plate == "friction" and keys.friction_coefficient is None:
+        raise ValueError("plate 'friction' needs friction_coefficient (Coulomb's mu >= 0)")
+    if plate != "friction" and keys.friction_coefficient is not None:
+        raise ValueError(f"friction_coefficient acts on plate 'friction' only, not {plate!r}")
+    if plate == "friction" and keys.formulation != "linear":
+        raise ValueError("plate 'friction' (Coulomb) is solved in linear analyses; in large displacements use "
+                         "plate 'rough' or 'frictionless'")
+
+
+class CompressionOptions(SpecimenKeys, StrainPathKeys, AnalysisKeys):
     """The options of :func:`compression` beyond the specimen, the plate and the strain."""
 
     seed: int = Field(0, ge=0, description="seed of the imperfection")
@@ -78,11 +109,12 @@ class CompressionOptions(StrainPathKeys, AnalysisKeys):
         return self
 
 
-class CompressionConfig(StrainPathKeys, AnalysisConfig):
+class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
     """Scaffold keys plus the compression test's own."""
 
-    specimen: Literal["full", "eighth", "periodic"] = Field("full", description="specimen modelled")
-    plate: Literal["rough", "frictionless"] = Field("rough", description="plate contact")
+    specimen: Literal["full", "eighth", "periodic", "disc", "disc-full"] = Field(
+        "full", description="specimen modelled (disc: the 1/8 model of a disc)")
+    plate: Literal["rough", "frictionless", "friction"] = Field("rough", description="plate contact")
     strain: float = Field(0.05, gt=0, lt=1, description="final nominal strain")
 
     @model_validator(mode="after")
@@ -91,6 +123,7 @@ class CompressionConfig(StrainPathKeys, AnalysisConfig):
             raise ValueError(f"plate {self.plate!r} has no meaning for the periodic specimen (an infinite lattice "
                              "has no plates)")
         _refuse_ignored_keys(self)
+        _refuse_misplaced_specimen_keys(self, self.specimen, self.plate)
         return self
 
     def options(self) -> dict:
@@ -133,11 +166,24 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
         # no plates: the infinite lattice is strained uniformly
         return CompressionResult("periodic", None, axis, levels, stress, stress * 1e-6 * area, p.E_star_Pa,
                                  p.poisson_ratio, float(model.mesh.lattice.size_um[AXES[axis]]), area, model)
-    spec = full_specimen(model, axis) if specimen == "full" else eighth_specimen(model, axis)
+    if plate not in PLATES:
+        raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
+    _refuse_misplaced_specimen_keys(o, specimen, plate)
+    spec = make_specimen(model, specimen, o)
     delta = strain * spec.height_um
-    system = LinearSystem(spec.model, plate_supports(spec, plate, delta), backend=o.solver)
+    supports = plate_supports(spec, "frictionless" if plate == "friction" else plate, delta)
+    system = LinearSystem(spec.model, supports, backend=o.solver)
     scales = levels[1:] / strain
-    U, R = system.solve_many(np.zeros((spec.model.n_dofs, len(scales))), prescribed_scale=scales)
+    report = {}
+    if plate == "friction":  # homogeneous of degree 1 in the plate displacement: solved once, scaled
+        from pcslab.fem.friction import coulomb_plates
+
+        nodes, sign = spec.plate_nodes()
+        fr = coulomb_plates(system, nodes, spec.axis, sign, o.friction_coefficient, delta)
+        U, R = fr.U[:, None] * scales, fr.R[:, None] * scales
+        report = fr.summary()
+    else:
+        U, R = system.solve_many(np.zeros((spec.model.n_dofs, len(scales))), prescribed_scale=scales)
     force = -R.reshape(spec.model.n_nodes, 6, -1)[spec.top, spec.axis].sum(axis=0)  # uN, compression > 0
     force = np.concatenate([[0.0], force])
     stress = force / spec.area_um2 * 1e6  # MPa -> Pa
@@ -147,7 +193,18 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
 
     last = Solution(model=spec.model, u=U[:, -1], f=np.zeros(spec.model.n_dofs), r=R[:, -1])
     return CompressionResult(specimen, plate, axis, levels, stress, force, E, nu, spec.height_um, spec.area_um2,
-                             spec.model, last, solver_report=system.solver_summary())
+                             spec.model, last, solver_report={**system.solver_summary(), **report},
+                             specimen_facts=spec.facts)
+
+
+def make_specimen(model: Model, specimen: str, o: CompressionOptions, **perturbation) -> Specimen:
+    """The specimen ``specimen`` of ``model`` (``perturbation``: ``imperfection_um``, ``seed``)."""
+    if specimen in DISC_SPECIMENS:
+        if perturbation.get("imperfection_um"):
+            raise InputError("a disc specimen has no imperfection yet; use specimen 'full' or 'eighth'")
+        return disc_specimen(model, 1000 * o.diameter_mm, 1000 * o.thickness_mm, o.axis, whole=specimen == "disc-full")
+    make = full_specimen if specimen == "full" else eighth_specimen
+    return make(model, o.axis, **perturbation)
 
 
 def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapshot_dir):
@@ -160,8 +217,8 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
         raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
     if not 0 < strain < 1:
         raise InputError(f"strain must lie in (0, 1), got {strain}")
-    make = full_specimen if specimen == "full" else eighth_specimen
-    spec = make(model, o.axis, imperfection_um=o.imperfection_um, seed=o.seed)
+    _refuse_misplaced_specimen_keys(o, specimen, plate)
+    spec = make_specimen(model, specimen, o, imperfection_um=o.imperfection_um, seed=o.seed)
     if o.material == "neo-hookean" and not isinstance(spec.model.material, NeoHookean):
         spec = replace(spec, model=spec.model.with_(material=NeoHookean(model.material.E_MPa, model.material.nu)))
     r = crush(spec, plate, strain, steps=o.steps, snapshot_every=o.snapshot_every, snapshot_dir=snapshot_dir,

@@ -91,6 +91,7 @@ class CompressionResult:
     plates: tuple = ()  # large strain: the plates' contact terms, top first
     elapsed_s: float = 0.0
     solver_report: dict | None = None  # linear: the solver used (and an iterative one's iterations)
+    specimen_facts: dict | None = None  # a disc's dimensions and what its cut removed
 
     def curve_table(self):
         import pandas as pd
@@ -102,6 +103,7 @@ class CompressionResult:
                "poisson_ratio": self.poisson_ratio, "max_strain_reached": float(self.strain[-1]),
                "height_um": self.height_um, "area_um2": self.area_um2, "success": self.success}
         out.update(self.solver_report or {})
+        out.update(self.specimen_facts or {})
         if self.landmarks:
             out.update(self.landmarks, message=self.message, steps=self.steps, newton_iterations=self.newton_iterations,
                        stabilisation_energy_ratio=self.stabilisation_energy_ratio,

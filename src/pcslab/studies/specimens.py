@@ -1,14 +1,18 @@
 """Compression specimens and their plates: what is compressed, and how the plates hold it.
 
 Specimens: the ``full`` lattice, or its ``eighth`` (the 1/8 corner, thesis Fig. 2.6-2.7: the
-upper corner, cut by the three mid-planes, which become symmetry planes). Plates on the faces
+upper corner, cut by the three mid-planes, which become symmetry planes), or a disc cut from it
+(``disc``, its 1/8 model, and ``disc-full``: :mod:`pcslab.studies.discs`). Plates on the faces
 normal to ``axis``:
 
 * ``rough``: every node on the plate plane (strut-interior nodes of struts lying in it too) moves
   with the plate along the axis and not at all laterally;
 * ``frictionless``: those nodes move with the plate along the axis only; in the full specimen
   two bottom nodes are pinned laterally just enough to stop rigid sliding and spinning (they
-  carry no force, the specimen being symmetric).
+  carry no force, the specimen being symmetric);
+* ``friction``: those nodes move with the plate along the axis and stick or slip in its plane by
+  Coulomb's law (linear analyses, :mod:`pcslab.fem.friction`): the frictionless supports here,
+  the friction solved on them.
 
 The top plate moves down (towards the bottom); the bottom is the other plate (full specimen) or
 the mid-plane of symmetry (eighth). In large strain (:func:`plate_contacts`) every other node is
@@ -33,8 +37,8 @@ from pcslab.mesh import mesh_lattice
 from pcslab.mesh.imperfections import bowed_mesh
 from pcslab.model.model import Model
 
-SPECIMENS = ("full", "eighth", "periodic")
-PLATES = ("rough", "frictionless")
+SPECIMENS = ("full", "eighth", "periodic", "disc", "disc-full")
+PLATES = ("rough", "frictionless", "friction")
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +53,20 @@ class Specimen:
     height_um: float
     area_um2: float
     symmetry: list = field(default_factory=list)  # (axis name, plane value, nodes)
+    facts: dict = field(default_factory=dict)  # what the summary reports of it (a disc's dimensions)
+
+    @property
+    def bottom_plate(self) -> bool:
+        """A plate below too (else the bottom is a mid-plane of symmetry)."""
+        return all(name != "xyz"[self.axis] for name, _, _ in self.symmetry)
+
+    def plate_nodes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The nodes on the plates and the sign that turns their reaction along the axis into the
+        compressive normal force (-1 under the top plate, +1 on the bottom one)."""
+        if not self.bottom_plate:
+            return self.top, -np.ones(len(self.top))
+        return np.concatenate([self.top, self.bottom]), np.concatenate([-np.ones(len(self.top)),
+                                                                         np.ones(len(self.bottom))])
 
 
 def _lateral(axis: int) -> list[int]:
@@ -104,6 +122,29 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
                     symmetry=[(name, value, plane_nodes(mesh, name, value)) for name, value in planes])
 
 
+def _stop_rigid_sliding(spec: Specimen, bc: Constraints) -> Constraints:
+    """Between frictionless (or friction) plates the whole specimen could slide and spin: hold it
+    where the symmetric answer does not move, so the holds carry no force. On the mid-plane
+    ``b = centre`` (a mirror plane of the specimen) ``u_b`` is zero: two nodes of it, far apart
+    along ``c``, hold ``u_b`` (sliding along b, spinning); a node of the plane ``c = centre`` holds
+    ``u_c``. Without nodes on those planes, the nodes nearest the centre hold (statically
+    determinate, so still free of force where no lateral load acts, e.g. frictionless plates)."""
+    names = "xyz"
+    b, c = _lateral(spec.axis)
+    x = spec.model.nodes
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    on_b = plane_nodes(spec.model.mesh, names[b], centre[b])
+    on_c = plane_nodes(spec.model.mesh, names[c], centre[c])
+    if len(on_b) >= 2 and len(on_c) >= 1:
+        ends = on_b[[np.argmin(x[on_b, c]), np.argmax(x[on_b, c])]]
+        return bc.fix(ends, f"u{names[b]}").fix(on_c[[np.argmax(x[on_c, b])]], f"u{names[c]}")
+    bottom = x[spec.bottom]
+    first = spec.bottom[np.argmin(np.linalg.norm(bottom - centre, axis=1))]
+    second = spec.bottom[np.argmax(np.abs(bottom[:, c] - centre[c]))]
+    return bc.fix([first], [f"u{names[b]}", f"u{names[c]}"]).fix([second], f"u{names[b]}")
+
+
 def plate_supports(spec: Specimen, plate: str, displacement_um: float) -> Constraints:
     """Supports for a top-plate displacement ``displacement_um`` (positive = towards the bottom)."""
     if plate not in PLATES:
@@ -117,17 +158,12 @@ def plate_supports(spec: Specimen, plate: str, displacement_um: float) -> Constr
     bc = bc.prescribe(spec.top, f"u{names[a]}", -displacement_um)
     if plate == "rough":
         bc = bc.fix(spec.top, lateral)
-    if spec.kind == "full":
+    if spec.bottom_plate:
         bc = bc.fix(spec.bottom, f"u{names[a]}")
         if plate == "rough":
             bc = bc.fix(spec.bottom, lateral)
-        else:  # stop rigid sliding (node nearest the centre) and spinning (a node far off along c)
-            x = spec.model.nodes[spec.bottom]
-            centre = x.mean(axis=0)
-            b, c = _lateral(a)
-            first = spec.bottom[np.argmin(np.linalg.norm(x - centre, axis=1))]
-            second = spec.bottom[np.argmax(np.abs(x[:, c] - centre[c]))]
-            bc = bc.fix([first], lateral).fix([second], f"u{names[b]}")
+        else:
+            bc = _stop_rigid_sliding(spec, bc)
     return bc
 
 
@@ -141,6 +177,9 @@ def plate_contacts(spec: Specimen, plate: str, displacement_um: float, supports:
     :func:`~pcslab.fem.plate_contact.contact_penalty`."""
     from pcslab.fem.plate_contact import PlateContact, contact_penalty
 
+    if plate == "friction":
+        raise InputError("plate 'friction' (Coulomb) is solved in linear analyses; in large displacements the "
+                         "plates are 'rough' (sticking) or 'frictionless'")
     if plate not in PLATES:
         raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
     model, a = spec.model, spec.axis
@@ -151,7 +190,7 @@ def plate_contacts(spec: Specimen, plate: str, displacement_um: float, supports:
     stick = plate == "rough"
     out = [PlateContact(model.nodes, candidates, a, float(x[spec.top].max()), -displacement_um, side=1, penalty=k,
                         stick=stick)]
-    if spec.kind == "full":
+    if spec.bottom_plate:
         out.append(PlateContact(model.nodes, candidates, a, float(x[spec.bottom].min()), 0.0, side=-1, penalty=k,
                                 stick=stick))
     return out
