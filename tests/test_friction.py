@@ -136,3 +136,14 @@ def test_a_negative_friction_coefficient_is_refused():
     model, bc = v_frame()
     with pytest.raises(InputError, match="-0.1"):
         coulomb_plates(LinearSystem(model, bc), [0, 1], 1, [1, 1], -0.1, DELTA)
+
+
+def test_one_solve_per_iteration_gives_the_flexibility_matrix_answer(small_disc, monkeypatch):
+    # large plates iterate on the model's factorisation instead of the flexibility matrix
+    import pcslab.fem.friction as friction
+
+    dense = disc_E(small_disc, "disc", "friction", 0.3)
+    monkeypatch.setattr(friction, "DENSE_LIMIT", 0)
+    solved = disc_E(small_disc, "disc", "friction", 0.3)
+    np.testing.assert_allclose(solved.E_star_Pa, dense.E_star_Pa, rtol=1e-7)
+    assert solved.summary()["friction_iterations"] > 0

@@ -15,12 +15,18 @@ Oden 1988, ch. 10)
 
     min  1/2 q.F q + w0.q   over the discs  |q_i| <= g_i,
 
-whose gradient is ``w``. It is solved by projected gradients with Barzilai-Borwein steps and the
-exact line search of a quadratic (Birgin, Martinez & Raydan 2000); one linear solve (one load
-case on the model's one factorisation) gives ``F d`` for each search direction, and the
-displacements and normal reactions follow by linearity. Coulomb's radii depend on the solution:
-they are updated from ``N`` and the Tresca problem solved again from where it stood (the fixed
-point of Panagiotopoulos 1975), until the radii settle.
+whose gradient is ``w``. Two solvers:
+
+* plates of at most ``DENSE_LIMIT`` free in-plane dofs: ``F`` and ``G`` are built once (that
+  many load cases on the model's one factorisation, :meth:`LinearSystem.flexibility`), then
+  Coulomb's law is solved by semi-smooth Newton on them (:mod:`pcslab.fem.friction_newton`, a
+  few to a few tens of iterations);
+* larger plates, or where Newton stalls: conjugate gradients on the sticking nodes and projected
+  gradients with Barzilai-Borwein steps and the exact line search of a quadratic on the others
+  (Dostal's MPRGP, Kucera 2008 for discs; Birgin, Martinez & Raydan 2000), one linear solve per
+  iteration; Coulomb's radii are updated from ``N`` and the Tresca problem solved again from
+  where it stood (the fixed point of Panagiotopoulos 1975) until they settle. It takes hundreds to
+  thousands of iterations where many nodes slip.
 
 Converged means: every stick node's ``|w_i|`` and every slip node's misalignment
 ``|w_i + |w_i| q_i / |q_i||`` below ``tolerance`` times the plate displacement, and the radii from
@@ -41,6 +47,8 @@ from pcslab.errors import InputError, ModelError
 TOLERANCE = 1e-6
 MAX_ITERATIONS = 20_000
 MAX_RADIUS_UPDATES = 50
+#: plates with at most this many free in-plane dofs get their flexibility matrix built (module doc)
+DENSE_LIMIT = 6000
 
 
 @dataclass
@@ -55,9 +63,10 @@ class FrictionSolution:
     iterations: int
     radius_updates: int
     complementarity: float  # the largest stick slip / misalignment over the plate displacement
+    method: str = "none"
 
     def summary(self) -> dict:
-        return {"friction_iterations": self.iterations, "friction_radius_updates": self.radius_updates,
+        return {"friction_method": self.method, "friction_iterations": self.iterations, "friction_radius_updates": self.radius_updates,
                 "friction_complementarity": self.complementarity,
                 "friction_stick_fraction": float(self.stick.mean()) if len(self.stick) else 1.0}
 
@@ -107,6 +116,45 @@ def _complementarity(q, w, g, scale) -> tuple[float, np.ndarray]:
     return float(err.max(initial=0.0) / scale), ~(slip | loose) | (wn <= 0)
 
 
+class _Flexibility:
+    """``q -> (w, N)`` responses of the in-plane plate forces: by one linear solve each, or, for
+    plates of at most ``DENSE_LIMIT`` free in-plane dofs, from the flexibility matrix and the
+    normal-reaction matrix built once (one solve of that many load cases), after which an
+    iteration costs a small matrix product instead of a solve."""
+
+    def __init__(self, system, tdofs, free, ndofs, sign):
+        self.system, self.tdofs, self.ndofs, self.sign = system, tdofs, ndofs, sign
+        self.cols = np.flatnonzero(free.ravel())
+        self.dense = len(self.cols) <= DENSE_LIMIT
+        self.solves = 0
+        if self.dense:
+            W, N = system.flexibility(tdofs[self.cols], tdofs[self.cols], ndofs)
+            self.solves = len(self.cols)
+            self.F, self.G = W, sign[:, None] * N
+
+    def _loads(self, cols, values):
+        n = self.system.model.n_dofs
+        F = np.zeros((n, values.shape[1]))
+        F[self.tdofs[cols]] = values
+        self.solves += values.shape[1]
+        return self.system.solve_many(F, prescribed_scale=0.0)
+
+    def full(self, q: np.ndarray):
+        """Displacements and reactions ``(n_dofs,)`` of ``q (m, 2)`` (one solve)."""
+        U, R = self._loads(self.cols, q.ravel()[self.cols][:, None])
+        return U[:, 0], R[:, 0]
+
+    def __call__(self, q: np.ndarray):
+        """In-plane displacements ``(m, 2)`` and compressive normal reactions ``(m,)`` of ``q``."""
+        if self.dense:
+            x = q.ravel()[self.cols]
+            w = np.zeros(2 * len(self.ndofs))
+            w[self.cols] = self.F @ x
+            return w.reshape(-1, 2), self.G @ x
+        U, R = self.full(q)
+        return U[self.tdofs].reshape(-1, 2), self.sign * R[self.ndofs]
+
+
 def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacement_um: float,
                    tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS) -> FrictionSolution:
     """Coulomb friction of coefficient ``mu`` on ``nodes`` of a :class:`~pcslab.fem.linear.LinearSystem`
@@ -124,33 +172,61 @@ def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacemen
     lateral = [b for b in range(3) if b != axis]
     tdofs = (6 * nodes[:, None] + np.array(lateral)).ravel()
     ndofs = 6 * nodes + axis
-    n = system.model.n_dofs
     if not np.isin(ndofs, system.fixed).all():
         raise InputError("friction nodes need their normal dof prescribed by the supports")
     # in-plane dofs the supports hold (a symmetry plane's normal, a pin) take no friction force
     free = ~np.isin(tdofs, system.fixed).reshape(-1, 2)
     scale = max(abs(displacement_um), 1e-300)
-
-    def respond(q_flat):
-        """Displacements and reactions of the in-plane plate forces ``q`` alone (no plate motion)."""
-        F = np.zeros((n, 1))
-        F[tdofs, 0] = q_flat
-        U, R = system.solve_many(F, prescribed_scale=0.0)
-        return U[:, 0], R[:, 0]
-
-    U0, R0 = system.solve_many(np.zeros((n, 1)), prescribed_scale=1.0)
-    U, R = U0[:, 0], R0[:, 0]
+    U0, R0 = system.solve_many(np.zeros((system.model.n_dofs, 1)), prescribed_scale=1.0)
+    w0, N0 = U0[tdofs, 0].reshape(-1, 2), sign * R0[ndofs, 0]
     q = np.zeros((len(nodes), 2))
+    method = "none"
+    if mu > 0:
+        respond = _Flexibility(system, tdofs, free, ndofs, sign)
+        x = None
+        if respond.dense:  # semi-smooth Newton on the flexibility matrix; its force tolerance from
+            # the slip tolerance through the plate's mean flexibility
+            from pcslab.fem.friction_newton import coulomb_newton
+
+            force = tolerance * scale / max(float(np.mean(np.diag(respond.F))), 1e-300)
+            x, iterations = coulomb_newton(respond.F, respond.G, w0.ravel(), N0, mu, respond.cols, force)
+            updates = 0
+        if x is not None:
+            q = np.zeros(2 * len(nodes))
+            q[respond.cols] = x
+            q = q.reshape(-1, 2)
+            g = mu * np.maximum(N0 + respond.G @ x, 0.0)
+            method = "semi-smooth Newton"
+        else:
+            method = "projected conjugate gradients"
+            q, g, iterations, updates = _solve_dual(respond, w0, N0, sign, mu, free, scale, tolerance,
+                                                    max_iterations)
+        dU, dR = respond.full(q)  # the displacements afresh, by one solve
+    else:
+        iterations = updates = 0
+        g = np.zeros(len(nodes))
+        dU, dR = np.zeros_like(U0[:, 0]), np.zeros_like(R0[:, 0])
+    U, R = U0[:, 0] + dU, R0[:, 0] + dR
+    w, normal = U[tdofs].reshape(-1, 2), sign * R[ndofs]
+    # checked on the solution afresh, with the radii it converged on (those of the final normal
+    # forces agree with them to the tolerance)
+    error, stick = _complementarity(q, w, g, scale)
+    return FrictionSolution(U, R, q, normal, stick, iterations, updates, error, method)
+
+
+def _solve_dual(respond, w0, N0, sign, mu, free, scale, tolerance, max_iterations):
+    """The fixed point of Coulomb's radii around the Tresca dual (module doc): ``q`` and counts."""
+    q = np.zeros_like(w0)
+    w, N = w0.copy(), N0.copy()
     iterations = updates = 0
-    g = mu * np.maximum(sign * R[ndofs], 0.0)
+    g = mu * np.maximum(N, 0.0)
     step, p = None, None  # the projected-gradient step length; the conjugate direction
     while True:
-        w = U[tdofs].reshape(-1, 2)
-        error, stick = _complementarity(q, w, g, scale)
-        g_now = mu * np.maximum(sign * R[ndofs], 0.0)
+        error, _ = _complementarity(q, w, g, scale)
+        g_now = mu * np.maximum(N, 0.0)
         radii_settled = np.abs(g_now - g).max(initial=0.0) <= tolerance * max(g_now.max(initial=0.0), 1e-300)
         if error <= tolerance and radii_settled:
-            return FrictionSolution(U, R, q, sign * R[ndofs], stick, iterations, updates, error)
+            return q, g, iterations, updates
         if iterations >= max_iterations or (error <= tolerance and updates >= MAX_RADIUS_UPDATES):
             raise ModelError(f"Coulomb friction did not converge: after {iterations} iterations and {updates} "
                              f"updates of the normal forces the stick/slip error is {error:.2e} of the plate "
@@ -159,8 +235,8 @@ def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacemen
         if error <= tolerance:  # Coulomb: the radii from the normal forces reached, and on from there
             g, updates, p = g_now, updates + 1, None
             q = _project(q, g, free)
-            dU, dR = respond(q.ravel())  # afresh from the frictionless state: no drift from the updates
-            U, R = U0[:, 0] + dU, R0[:, 0] + dR
+            dw, dN = respond(q)  # afresh from the frictionless state: no drift from the updates
+            w, N = w0 + dw, N0 + dN
             continue
         inside = _inside(q, g)
         phi = w * free * inside[:, None]  # the gradient on the nodes that stick strictly inside their disc
@@ -169,33 +245,30 @@ def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacemen
             # proportional: conjugate gradients on the sticking nodes (Dostal's MPRGP, disc constraints
             # as Kucera 2008), until a node reaches its disc's rim
             p = phi if p is None else p
-            dU, dR = respond(p.ravel())
-            Ap = dU[tdofs].reshape(-1, 2)
+            Ap, Np = respond(p)
             pAp = float((p * Ap).sum())
             if pAp > 0:
                 cg = float((phi * p).sum()) / pAp
                 feasible = _step_to_rim(q, p, g, inside)
                 if cg <= feasible:
-                    q, U, R = q - cg * p, U - cg * dU, R - cg * dR
-                    phi_new = (w - cg * Ap) * free * inside[:, None]
+                    q, w, N = q - cg * p, w - cg * Ap, N - cg * Np
+                    phi_new = w * free * inside[:, None]
                     p = phi_new - (float((phi_new * Ap).sum()) / pAp) * p
                     continue
-                q, U, R = q - feasible * p, U - feasible * dU, R - feasible * dR  # to the rim: expand
-                w = U[tdofs].reshape(-1, 2)
+                q, w, N = q - feasible * p, w - feasible * Ap, N - feasible * Np  # to the rim: expand
             p = None
         # projected gradient (the gradient is w), Barzilai-Borwein step, exact line search
         if step is None:
-            step = 1.0 / max(np.abs(respond(w.ravel())[0][tdofs]).max() / max(np.abs(w).max(), 1e-300), 1e-300)
+            step = 1.0 / max(np.abs(respond(w * free)[0]).max() / max(np.abs(w * free).max(), 1e-300), 1e-300)
         # a step beyond a thousand times the largest disc only lands on the rims: no longer
         reach = 1e3 * max(g.max(initial=0.0), np.abs(q).max(initial=0.0)) / max(np.abs(w).max(), 1e-300)
         d = _project(q - min(step, reach) * w, g, free) - q
-        dU, dR = respond(d.ravel())
-        Fd = dU[tdofs]
-        curvature = float(d.ravel() @ Fd)
-        slope = float(d.ravel() @ w.ravel())
+        Fd, Nd = respond(d)
+        curvature = float((d * Fd).sum())
+        slope = float((d * w).sum())
         if curvature <= 0 or slope >= 0:
             step = 1.0 / max(np.abs(Fd).max() / max(np.abs(d).max(), 1e-300), 1e-300)
             continue
         t = min(1.0, -slope / curvature)
-        q, U, R = q + t * d, U + t * dU, R + t * dR
-        step = float(d.ravel() @ d.ravel()) / curvature
+        q, w, N = q + t * d, w + t * Fd, N + t * Nd
+        step = float((d * d).sum()) / curvature

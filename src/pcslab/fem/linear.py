@@ -118,6 +118,33 @@ class LinearSystem:
         self.timings["solve_s"] = time.perf_counter() - t0
         return U, reactions
 
+    def flexibility(self, loaded, displaced, reacting, chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
+        """Responses to unit forces on the free dofs ``loaded`` (of retained nodes), the prescribed
+        displacements held at zero: the displacements of the free dofs ``displaced`` and the
+        reactions of the constrained dofs ``reacting``, ``(len(displaced), len(loaded))`` and
+        ``(len(reacting), len(loaded))``. Solved ``chunk`` load cases at a time on the reduced
+        system, nothing expanded to the full model (a flexibility matrix, e.g. of plate nodes)."""
+        free_pos = np.full(self.reduction.K.shape[0], -1)
+        free_pos[self._free_r] = np.arange(len(self._free_r))
+        fixed_pos = np.full(self.reduction.K.shape[0], -1)
+        fixed_pos[self._fixed_r] = np.arange(len(self._fixed_r))
+        load = free_pos[self.reduction.dofs(np.asarray(loaded))]
+        shown = free_pos[self.reduction.dofs(np.asarray(displaced))]
+        react = fixed_pos[self.reduction.dofs(np.asarray(reacting))]
+        if np.any(load < 0) or np.any(shown < 0) or np.any(react < 0):
+            raise InputError("flexibility: loaded and displaced dofs must be free, reacting ones constrained")
+        K_pf = self.K_p[react][:, self._free_r]
+        W = np.empty((len(shown), len(load)))
+        N = np.empty((len(react), len(load)))
+        for start in range(0, len(load), chunk):
+            cols = load[start:start + chunk]
+            rhs = np.zeros((len(self._free_r), len(cols)))
+            rhs[cols, np.arange(len(cols))] = 1.0
+            u_f = self.factor.solve(rhs).reshape(len(self._free_r), len(cols))
+            W[:, start:start + len(cols)] = u_f[shown]
+            N[:, start:start + len(cols)] = K_pf @ u_f
+        return W, N
+
     def solve(self, loads=None, prescribed_scale: float = 1.0) -> Solution:
         """Solve one load case (default: no loads, only the prescribed displacements)."""
         F = self.load_matrix(np.zeros(self.model.n_dofs) if loads is None else loads)
