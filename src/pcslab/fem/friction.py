@@ -66,8 +66,8 @@ class FrictionSolution:
     method: str = "none"
 
     def summary(self) -> dict:
-        return {"friction_method": self.method, "friction_iterations": self.iterations, "friction_radius_updates": self.radius_updates,
-                "frictioncomplementarity": self.complementarity,
+        return {"friction_method": self.method, "friction_iterations": self.iterations,
+                "friction_radius_updates": self.radius_updates, "friction_complementarity": self.complementarity,
                 "friction_stick_fraction": float(self.stick.mean()) if len(self.stick) else 1.0}
 
 
