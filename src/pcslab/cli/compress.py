@@ -131,6 +131,8 @@ def plot_curve(path: Path, result, summary: dict) -> Path:
 
     s = summary
     plate = "" if s["specimen"] == "periodic" else f", {s['plate']} plate"
+    if s.get("plate") == "friction":
+        plate = f", Coulomb plates (mu {s['config']['friction_coefficient']:g})"
     curve = (result.strain, result.stress_Pa, f"pcslab, {s['specimen']} specimen{plate}, {s['config']['formulation']}")
     lines = [Line(result.E_star_Pa, 0.0, 0.0, np.inf, f"E* = {result.E_star_Pa:.4g} Pa (initial slope)", "C1")]
     points, zoom = [], None
