@@ -1,0 +1,76 @@
+"""Coulomb plate friction: semi-smooth Newton on the plate's flexibility matrix against the
+projected-gradient method (on the same matrix, and with one linear solve per iteration).
+
+A 1/8 disc of Kelvin cells (Ps 110 um, t 2.95 um, Es 5.28 MPa, Euler-Bernoulli), 1.5 mm across and
+1.1 mm thick, 5 % strain, mu = 0.1, 0.3, 0.5. Prints a table and, last, a JSON line of figures.
+
+    .venv/bin/python benchmarks/friction.py
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+from pcslab.fem import friction
+from pcslab.fem.friction import PlateFriction
+from pcslab.fem.linear import LinearSystem
+from pcslab.scaffold import build_model
+from pcslab.studies.compression import CompressionConfig
+from pcslab.studies.discs import disc_specimen
+from pcslab.studies.specimens import plate_supports
+
+STRAIN = 0.05
+
+
+def main() -> dict:
+    cfg = CompressionConfig(cells=1, pore_size_um=110, strut_thickness_um=2.95, strut_modulus_mpa=5.28,
+                            beam="euler-bernoulli")
+    spec = disc_specimen(build_model(cfg), 1500.0, 1100.0, "y")
+    delta = STRAIN * spec.height_um
+    system = LinearSystem(spec.model, plate_supports(spec, "frictionless", delta))
+    nodes, sign = spec.plate_nodes()
+    figures, rows = {"plate_nodes": len(nodes)}, []
+    t0 = time.perf_counter()
+    plates = PlateFriction(system, nodes, spec.axis, sign, delta)
+    plates.respond  # the flexibility matrix, built once
+    figures["flexibility_build_s"] = time.perf_counter() - t0
+    for mu in (0.1, 0.3, 0.5):
+        t = time.perf_counter()
+        newton = plates.solve(mu)
+        t_newton = time.perf_counter() - t
+        t = time.perf_counter()
+        gradient = _gradient(plates, mu)
+        t_gradient = time.perf_counter() - t
+        E_n = newton.normal[: len(spec.top)].sum() / spec.area_um2 * 1e6 / STRAIN
+        E_g = gradient.normal[: len(spec.top)].sum() / spec.area_um2 * 1e6 / STRAIN
+        rows.append((mu, E_n, newton.iterations, t_newton, gradient.iterations, t_gradient, abs(E_g / E_n - 1)))
+        figures.update({f"newton_iterations_mu_{mu}": newton.iterations, f"newton_mu_{mu}_s": t_newton,
+                        f"gradient_iterations_mu_{mu}": gradient.iterations, f"gradient_mu_{mu}_s": t_gradient,
+                        f"E_star_Pa_mu_{mu}": E_n, f"gradient_vs_newton_E_rel_mu_{mu}": abs(E_g / E_n - 1)})
+    print(f"1/8 disc 1.5 x 1.1 mm, {len(nodes)} plate nodes; flexibility matrix built in "
+          f"{figures['flexibility_build_s']:.1f} s")
+    print(" mu | E* (Pa) | Newton its | Newton s | gradient its | gradient s | |E_grad/E_newton - 1|")
+    for r in rows:
+        print(f"{r[0]:.1f} | {r[1]:.4f} | {r[2]} | {r[3]:.2f} | {r[4]} | {r[5]:.2f} | {r[6]:.1e}")
+    print(json.dumps(figures))
+    return figures
+
+
+def _gradient(plates: PlateFriction, mu: float):
+    """The projected-gradient solution on the same flexibility matrix (Newton switched off)."""
+    from pcslab.fem.friction_gradient import solve_dual
+    from pcslab.fem.friction import FrictionSolution, complementarity
+
+    r = plates.respond
+    q, g, iterations, updates = solve_dual(r, plates.w0, plates.N0, plates.sign, mu, plates.free, plates.scale,
+                                           friction.TOLERANCE, friction.MAX_ITERATIONS)
+    dU, dR = r.full(q)
+    U, R = plates.U0 + dU, plates.R0 + dR
+    w, normal = U[plates.tdofs].reshape(-1, 2), plates.sign * R[plates.ndofs]
+    error, stick = complementarity(q, w, g, plates.scale)
+    return FrictionSolution(U, R, q, normal, stick, iterations, updates, error, "gradient")
+
+
+if __name__ == "__main__":
+    main()
