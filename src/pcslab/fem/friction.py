@@ -165,13 +165,14 @@ class PlateFriction:
         q, g, iterations, updates, method = np.zeros((m, 2)), np.zeros(m), 0, 0, "none"
         dU, dR = np.zeros_like(self.U0), np.zeros_like(self.R0)
         if mu > 0:
-            respond, x = self.respond, None
+            respond, x, start = self.respond, None, None
             if respond.dense:  # semi-smooth Newton on the flexibility matrix; its force tolerance
                 # from the slip tolerance through the plate's mean flexibility
                 from pcslab.fem.friction_newton import coulomb_newton
 
                 force = tolerance * self.scale / max(float(np.mean(np.diag(respond.F))), 1e-300)
-                x, iterations = coulomb_newton(respond.F, respond.G, self.w0.ravel(), self.N0, mu, respond.cols, force)
+                x, iterations, start = coulomb_newton(respond.F, respond.G, self.w0.ravel(), self.N0, mu,
+                                                      respond.cols, force)
             if x is not None:
                 q = np.zeros(2 * m)
                 q[respond.cols] = x
@@ -181,8 +182,14 @@ class PlateFriction:
                 from pcslab.fem.friction_gradient import solve_dual
 
                 method = "projected conjugate gradients"
-                q, g, iterations, updates = solve_dual(respond, self.w0, self.N0, self.sign, mu, self.free,
-                                                        self.scale, tolerance, max_iterations)
+                q0 = None
+                if start is not None:  # on from Newton's best iterate
+                    q0 = np.zeros(2 * m)
+                    q0[respond.cols] = start
+                    q0 = q0.reshape(-1, 2)
+                q, g, its, updates = solve_dual(respond, self.w0, self.N0, self.sign, mu, self.free, self.scale,
+                                                tolerance, max_iterations, q0)
+                iterations += its
             dU, dR = respond.full(q)  # the displacements afresh, by one solve
         U, R = self.U0 + dU, self.R0 + dR
         w, normal = U[self.tdofs].reshape(-1, 2), self.sign * R[self.ndofs]

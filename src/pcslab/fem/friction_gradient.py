@@ -50,12 +50,18 @@ def _step_to_rim(q, p, g, inside) -> float:
     return float(((qp + root) / pp[on]).min())
 
 
-def solve_dual(respond, w0, N0, sign, mu, free, scale, tolerance, max_iterations):
+def solve_dual(respond, w0, N0, sign, mu, free, scale, tolerance, max_iterations, q0=None):
     """The fixed point of Coulomb's radii around the Tresca dual (module doc): ``q`` and counts."""
     q = np.zeros_like(w0)
     w, N = w0.copy(), N0.copy()
     iterations = updates = 0
     g = mu * np.maximum(N, 0.0)
+    if q0 is not None:  # a start (Newton's best iterate), on its own radii
+        dw, dN = respond(q0)
+        g = mu * np.maximum(N0 + dN, 0.0)
+        q = _project(q0, g, free)
+        dw, dN = respond(q)
+        w, N = w0 + dw, N0 + dN
     step, p = None, None  # the projected-gradient step length; the conjugate direction
     while True:
         error, _ = complementarity(q, w, g, scale)

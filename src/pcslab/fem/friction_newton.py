@@ -16,7 +16,7 @@ over the mean diagonal of ``F``, which makes both terms of ``z`` forces). Writte
 it is differentiable where no node sits on the switch, and Newton's method on it, with the set
 of sticking nodes taken from the current iterate, is the primal-dual active set method; the
 radii's dependence on ``N`` is in the Jacobian too, so Coulomb's law is solved at once, not by a
-fixed point. A backtracking line search on ``|r|`` makes it descend; it converges in a few
+fixed point. A backtracking line search on ``|r|`` makes it descend where it can; it converges in a few
 iterations once the sets are found, to the accuracy of ``F``.
 """
 
@@ -25,13 +25,16 @@ from __future__ import annotations
 import numpy as np
 
 MAX_NEWTON = 200
+#: Newton gives up after this many iterations without a new smallest residual
+STALL = 25
 
 
 def coulomb_newton(F, G, w0, N0, mu, cols, tolerance_force):
     """``x`` solving Coulomb's law for ``F (n, n)``, ``G (m, n)``, ``w0 (2m,)``, ``N0 (m,)`` with the
     free in-plane dofs ``cols`` (indices into the flattened ``(m, 2)`` nodal layout); stops when
-    ``max |r| <= tolerance_force`` (uN). Returns ``(x, iterations)``, or ``(None, iterations)`` if
-    it stalls (the caller then falls back on the projected-gradient method)."""
+    ``max |r| <= tolerance_force`` (uN). Returns ``(x, iterations, x)``, or ``(None, iterations,
+    best)`` if it stalls, ``best`` the iterate of smallest residual (the caller then goes on from it
+    by the projected-gradient method)."""
     m, n = len(N0), len(cols)
     c = 1.0 / max(float(np.mean(np.diag(F))), 1e-300)
     E = np.zeros((2 * m, n))
@@ -58,6 +61,7 @@ def coulomb_newton(F, G, w0, N0, mu, cols, tolerance_force):
 
     x = np.zeros(n)
     r, state = residual(x)
+    best, best_norm, since_best = x, float(np.linalg.norm(r)), 0
     for it in range(1, MAX_NEWTON + 1):
         q, w, N, g, z, zn, slip, zhat = state
         # Jacobian rows, (m, 2, n): stick c F; slip E - (g/|z|)(I - zz^T)(E - c F) - zhat mu dN+/dx
@@ -70,16 +74,26 @@ def coulomb_newton(F, G, w0, N0, mu, cols, tolerance_force):
         try:
             dx = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
-            return None, it
-        t, norm0 = 1.0, float(np.linalg.norm(r))
-        while True:
+            return None, it, best
+        # backtracking on |r|; where no step descends (the sets predicted wrongly: |r| is not
+        # smooth there) the full step is taken all the same, and the best iterate kept
+        norm0, t = float(np.linalg.norm(r)), 1.0
+        while t >= 1e-3:
             r_new, state_new = residual(x + t * dx)
-            if np.linalg.norm(r_new) < (1 - 1e-4 * t) * norm0 or t < 1e-6:
+            if np.linalg.norm(r_new) < (1 - 1e-4 * t) * norm0:
                 break
             t *= 0.5
-        if t < 1e-6:
-            return None, it
+        else:
+            t = 1.0
+            r_new, state_new = residual(x + dx)
         x, r, state = x + t * dx, r_new, state_new
+        norm = float(np.linalg.norm(r))
+        if norm < best_norm:
+            best, best_norm, since_best = x, norm, 0
+        else:
+            since_best += 1
         if np.abs(r).max(initial=0.0) <= tolerance_force:
-            return x, it
-    return None, MAX_NEWTON
+            return x, it, x
+        if since_best > STALL:
+            return None, it, best
+    return None, MAX_NEWTON, best
