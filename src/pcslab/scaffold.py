@@ -114,7 +114,8 @@ class AnalysisKeys(ConfigModel):
     material: Literal["linear-elastic", "neo-hookean"] = Field(
         "linear-elastic", description="strut material law (neo-hookean: thesis Eq. 2.1-2.3, needs corotational)")
     solver: str = Field("auto", description="linear solver: auto or direct (the best factorisation here), pardiso, "
-                        "cholmod, splu, or amg (iterative: CG with smoothed-aggregation multigrid)")
+                        "cholmod, splu, amg (iterative: CG with smoothed-aggregation multigrid) or petsc (CG with "
+                        "PETSc's GAMG, distributed over the ranks of mpiexec)")
 
     @field_validator("solver")
     @classmethod
@@ -130,9 +131,9 @@ class AnalysisKeys(ConfigModel):
         if self.material == "neo-hookean" and self.formulation != "corotational":
             raise ValueError("material 'neo-hookean' needs formulation 'corotational' (a linear analysis has no "
                              "finite strain for the law to act on)")
-        if self.solver == "amg" and self.formulation != "linear":
-            raise ValueError("solver 'amg' solves the symmetric systems of a linear analysis; large displacements "
-                             "factorise their tangents directly (solver auto)")
+        if self.solver in ("amg", "petsc") and self.formulation != "linear":
+            raise ValueError(f"solver {self.solver!r} solves the symmetric systems of a linear analysis; large "
+                             "displacements factorise their tangents directly (solver auto)")
         return self
 
 

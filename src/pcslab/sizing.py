@@ -127,7 +127,7 @@ def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int =
     args = (cfg.cell, cfg.cells if cells is None else cells, cfg.divisions, cfg.aspect_ratio,
             getattr(cfg, "fine_divisions", None), solve, extra_solved_nodes, what)
     chosen = getattr(cfg, "solver", "auto")
-    if solve == "linear" and chosen == "amg":
+    if solve == "linear" and chosen in ("amg", "petsc"):  # iterative: no fill-in (petsc: per rank at most)
         return require_fits(estimate(*args, solver="amg"), hint)
     direct = estimate(*args)
     if solve == "linear" and chosen == "auto" and direct.peak_bytes > available_memory_bytes():

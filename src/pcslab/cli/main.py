@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
+import os
 import sys
 
 from pcslab import __version__
@@ -45,39 +47,94 @@ def main(argv: list[str] | None = None) -> int:
     args, extra = parser.parse_known_args(argv)
     if extra:  # named by the subcommand they were given to
         args._parser.error(f"unrecognized arguments: {' '.join(extra)}")
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING, format="%(name)s: %(message)s")
+    from pcslab import mpi
     from pcslab.errors import InputError, ModelError
 
     try:
-        if getattr(args, "out", None) is None:
-            return int(args._run(args) or 0)
-        from pcslab.io.outdir import hold, prepare_out, remove_if_unused
+        root = mpi.is_root()  # rank 0 of a parallel run writes and speaks; the others stay silent
+    except InputError as e:  # started by mpiexec without mpi4py
+        print(f"pcslab {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    level = logging.ERROR if not root else logging.DEBUG if args.verbose else logging.WARNING
+    logging.basicConfig(level=level, format="%(name)s: %(message)s")
 
+    def say(message: str) -> None:
+        if root:
+            print(message, file=sys.stderr)
+
+    try:
+        if not root:
+            with open(os.devnull, "w") as devnull, contextlib.redirect_stdout(devnull):
+                return _follow(args)
+        return _run_in_out(args)
+    except KeyboardInterrupt:
+        say(f"pcslab {args.command}: interrupted; results written so far are kept (run the same command to "
+            "resume a sweep or an optimisation)")
+        return 130
+    except MemoryError:
+        say(f"pcslab {args.command}: error: out of memory; try a smaller model (fewer cells or divisions) or a "
+            "symmetric specimen")
+        return 2
+    except (InputError, ModelError) as e:
+        say(f"pcslab {args.command}: error: {_cut_long_words(str(e))}")
+        return 2
+    except OSError as e:  # unwritable --out, a file where a directory should be, ...
+        say(f"pcslab {args.command}: error: {e.strerror or e}: {e.filename or ''}".rstrip(": "))
+        return 2
+
+
+def _run_in_out(args) -> int:
+    """The command, in its ``--out`` directory held for this run; in a parallel run rank 0 alone
+    holds it and tells the other ranks whether it could."""
+    from pcslab import mpi
+
+    if getattr(args, "out", None) is None:
+        return int(args._run(args) or 0)
+    from pcslab.io.outdir import hold, prepare_out, remove_if_unused
+
+    told = False
+    try:
         out = prepare_out(args.out)  # checked before any work
         try:
             with hold(out, f"pcslab {args.command}"):  # one run per DIR, one command's results per DIR
+                told = mpi.share(True)
                 return int(args._run(args) or 0)
         except BaseException:
             remove_if_unused(out)
             raise
-    except KeyboardInterrupt:
-        print(f"pcslab {args.command}: interrupted; results written so far are kept (run the same command to "
-              "resume a sweep or an optimisation)", file=sys.stderr)
-        return 130
-    except MemoryError:
-        print(f"pcslab {args.command}: error: out of memory; try a smaller model (fewer cells or divisions) or a "
-              "symmetric specimen", file=sys.stderr)
+    finally:
+        if not told:
+            mpi.share(False)
+
+
+def _follow(args) -> int:
+    """Another rank of a parallel run: its share of the work, its files into a scratch directory."""
+    import tempfile
+
+    from pcslab import mpi
+
+    if getattr(args, "out", None) is None:
+        return int(args._run(args) or 0)
+    if not mpi.share(None):  # rank 0 could not take --out and says why
         return 2
-    except (InputError, ModelError) as e:
-        print(f"pcslab {args.command}: error: {_cut_long_words(str(e))}", file=sys.stderr)
-        return 2
-    except OSError as e:  # unwritable --out, a file where a directory should be, ...
-        print(f"pcslab {args.command}: error: {e.strerror or e}: {e.filename or ''}".rstrip(": "), file=sys.stderr)
-        return 2
+    with tempfile.TemporaryDirectory(prefix=f"pcslab-rank{mpi.rank()}-") as scratch:
+        args.out = scratch
+        return int(args._run(args) or 0)
 
 
 def entry() -> None:
-    sys.exit(main())
+    from pcslab import mpi
+
+    try:
+        status = main()
+    except Exception:
+        if mpi.size() > 1:  # the other ranks would wait for this one in PETSc's collective calls forever
+            import traceback
+
+            traceback.print_exc()
+            mpi.comm().Abort(1)
+        raise
+    sys.exit(status)
 
 
 if __name__ == "__main__":

@@ -71,9 +71,13 @@ def _chain_matrices(p: ElementProperties, m: int, n_groups: int) -> tuple[np.nda
 
 
 class StrutCondensation:
-    """The model reduced to its vertices and the nodes of struts that cannot be condensed."""
+    """The model reduced to its vertices and the nodes of struts that cannot be condensed.
 
-    def __init__(self, model, constrained_dofs: np.ndarray):
+    ``rows`` (bool per node of the mesh), for a rank of a distributed solve: only the elements
+    and struts with an end among them are assembled, so ``K``'s rows of those nodes are complete
+    and the others are not."""
+
+    def __init__(self, model, constrained_dofs: np.ndarray, rows: np.ndarray | None = None):
         mesh, p = model.mesh, model.properties
         n_nodes = mesh.n_nodes
         m = mesh.strut_divisions
@@ -91,6 +95,8 @@ class StrutCondensation:
         self.new_index[self.retained] = np.arange(len(self.retained))
 
         keep_elem = ~condensed[mesh.element_strut]
+        if rows is not None:
+            keep_elem &= rows[mesh.elements].any(axis=1)
         el = mesh.elements[keep_elem]
         first_elem = np.concatenate([[0], np.cumsum(m)[:-1]])
         sel = np.flatnonzero(keep_elem)
@@ -112,8 +118,9 @@ class StrutCondensation:
             ends = lat.struts[struts]
             R, _ = element_frames(lat.vertices[ends[:, 0]], lat.vertices[ends[:, 1]])
             label = label.reshape(-1)
-            blocks.append(to_global(S[label], R))
-            block_elems.append(self.new_index[ends])
+            own = slice(None) if rows is None else rows[ends].any(axis=1)
+            blocks.append(to_global(S[label[own]], R[own]))
+            block_elems.append(self.new_index[ends[own]])
             inner_nodes = mesh.strut_inner_start[struts][:, None] + np.arange(mm - 1)[None, :]
             flat = inner_nodes.reshape(-1)
             span = slice(flat[0], flat[-1] + 1) if np.array_equal(flat, np.arange(flat[0], flat[-1] + 1)) else None
@@ -178,8 +185,8 @@ class StrutCondensation:
 class NoCondensation:
     """The full model, for comparison and for models with nothing to condense."""
 
-    def __init__(self, model, constrained_dofs: np.ndarray):
-        from pcslab.fem.assembly import stiffness_matrix
+    def __init__(self, model, constrained_dofs: np.ndarray, rows: np.ndarray | None = None):
+        from pcslab.fem.assembly import stiffness_matrix  # every row: ``rows`` is not used
 
         self.K = stiffness_matrix(model)
         self.n_condensed_struts = 0
@@ -203,7 +210,9 @@ def _take(p: ElementProperties, idx: np.ndarray, local: bool = False) -> Element
                              shear_deformable=p.shear_deformable)
 
 
-def reduction(model, constrained_dofs: np.ndarray, condense: bool = True):
-    """The exact reduction to use for this model and its supports."""
-    return StrutCondensation(model, constrained_dofs) if condense else NoCondensation(model, constrained_dofs)
+def reduction(model, constrained_dofs: np.ndarray, condense: bool = True, rows: np.ndarray | None = None):
+    """The exact reduction to use for this model and its supports (``rows``: the nodes whose
+    rows of ``K`` are wanted, None for all)."""
+    make = StrutCondensation if condense else NoCondensation
+    return make(model, constrained_dofs, rows)
 

@@ -34,9 +34,10 @@ class LinearSystem:
     constraints : Constraints
         Fixed and prescribed dofs. Rigid-body modes they leave free raise
         :class:`~pcslab.errors.ModelError` before anything is factorised.
-    backend : {"auto", "direct", "pardiso", "cholmod", "splu", "amg"} or a registered name
+    backend : {"auto", "direct", "pardiso", "cholmod", "splu", "amg", "petsc"} or a registered name
         The solver (:mod:`pcslab.fem.linalg`); ``auto`` and ``direct`` try pardiso, cholmod,
-        splu; ``amg`` is conjugate gradients with smoothed-aggregation multigrid.
+        splu; ``amg`` is conjugate gradients with smoothed-aggregation multigrid, ``petsc`` CG
+        with PETSc's GAMG on ``K_ff`` (:func:`linear_system` gives the distributed solve).
     condense : bool
         Condense unsupported strut-interior nodes exactly (default).
     """
@@ -133,6 +134,16 @@ class LinearSystem:
         return [Solution(model=self.model, u=U[:, j], f=F[:, j], r=R[:, j]) for j in range(F.shape[1])]
 
 
+def linear_system(model, constraints: Constraints, backend: str = "auto", condense: bool = True) -> LinearSystem:
+    """A :class:`LinearSystem`; for ``backend="petsc"`` the distributed one
+    (:class:`pcslab.fem.distributed.DistributedSystem`: each MPI rank assembles its own rows)."""
+    if backend == "petsc":
+        from pcslab.fem.distributed import DistributedSystem
+
+        return DistributedSystem(model, constraints, condense)
+    return LinearSystem(model, constraints, backend, condense)
+
+
 def solve_linear(model, constraints: Constraints, loads=None, backend: str = "auto", condense: bool = True) -> Solution:
     """Check, reduce, factor and solve one load case."""
-    return LinearSystem(model, constraints, backend, condense).solve(loads)
+    return linear_system(model, constraints, backend, condense).solve(loads)

@@ -19,7 +19,7 @@ from pydantic import Field, model_validator
 import logging
 
 from pcslab.errors import InputError
-from pcslab.fem.linear import LinearSystem
+from pcslab.fem.linear import linear_system
 from pcslab.geometry.select import AXES
 from pcslab.model.model import Model
 from pcslab.configmodel import ConfigModel
@@ -135,7 +135,7 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
                                  p.poisson_ratio, float(model.mesh.lattice.size_um[AXES[axis]]), area, model)
     spec = full_specimen(model, axis) if specimen == "full" else eighth_specimen(model, axis)
     delta = strain * spec.height_um
-    system = LinearSystem(spec.model, plate_supports(spec, plate, delta), backend=o.solver)
+    system = linear_system(spec.model, plate_supports(spec, plate, delta), backend=o.solver)
     scales = levels[1:] / strain
     U, R = system.solve_many(np.zeros((spec.model.n_dofs, len(scales))), prescribed_scale=scales)
     force = -R.reshape(spec.model.n_nodes, 6, -1)[spec.top, spec.axis].sum(axis=0)  # uN, compression > 0

@@ -67,6 +67,12 @@ def _amg_spd(K, near_null=None):
     return AMGSolver(K, near_null)
 
 
+def _petsc_spd(K, near_null=None):
+    from pcslab.fem.linalg.petsc import PetscSolver
+
+    return PetscSolver(K, near_null)
+
+
 def _splu_general():
     from pcslab.fem.linalg.superlu import SuperLU
 
@@ -77,9 +83,10 @@ register_backend("pardiso", spd=_pardiso_spd, general=_pardiso_general)
 register_backend("cholmod", spd=_cholmod_spd)
 register_backend("splu", spd=_splu_spd, general=_splu_general)
 register_backend("amg", spd=_amg_spd)  # iterative; not in AUTO_ORDER: chosen by name
+register_backend("petsc", spd=_petsc_spd)  # iterative, PETSc's CG + GAMG; chosen by name
 
 #: backends that use a near-null space (the rigid-body modes) when given one
-NEAR_NULL_BACKENDS = {"amg"}
+NEAR_NULL_BACKENDS = {"amg", "petsc"}
 
 
 class EmptyFactor:
@@ -116,7 +123,7 @@ def _first_that_loads(backend: str, kind: str, build):
 
 def factorize(K: sp.spmatrix, backend: str = "auto", near_null=None):
     """Factor the SPD matrix ``K`` with the named backend (``auto``: pardiso, cholmod, splu;
-    ``direct``: the same; ``amg``: the iterative solver, given the ``near_null`` space)."""
+    ``direct``: the same; ``amg``, ``petsc``: the iterative solvers, given the ``near_null`` space)."""
     if K.shape[0] == 0:
         return EmptyFactor()
     backend = "auto" if backend == "direct" else backend
