@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= results/demo
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench mpi test-mpi clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,28 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -q -e ".[test]"
 	touch $@ $(VENV)/.installed
+
+# `--solver petsc` (distributed solves): MPICH and OpenBLAS from the system packages where missing,
+# then PETSc built from source by pip, and petsc4py against it without an isolated build (which
+# would compile PETSc a second time); mpi4py from source too, its binary wheel looking for another
+# MPICH library name than Debian's. Cold: about 25 minutes; pip's wheel cache makes it quick after.
+PETSC_CONFIGURE_OPTIONS ?= --with-fc=0 --with-debugging=0 --with-cuda=0
+PETSC_VERSION ?= 3.26
+$(VENV)/.installed-mpi: | $(VENV)/.installed
+	if command -v apt-get >/dev/null 2>&1 && ! (command -v mpicc >/dev/null 2>&1 && ldconfig -p | grep -q libopenblas); then \
+	  apt-get update -qq && apt-get install -y -qq mpich libmpich-dev libopenblas-dev >/dev/null; fi
+	$(BIN)/python -m pip install -q "cython>=3" "setuptools>=70" wheel numpy
+	MPICC=mpicc $(BIN)/python -m pip install -q --no-binary=mpi4py mpi4py  # against the system's MPICH
+	PETSC_CONFIGURE_OPTIONS="$(PETSC_CONFIGURE_OPTIONS)" MPICC=mpicc $(BIN)/python -m pip install -q "petsc==$(PETSC_VERSION).*"
+	PETSC_CONFIGURE_OPTIONS="$(PETSC_CONFIGURE_OPTIONS)" MPICC=mpicc \
+	  $(BIN)/python -m pip install -q --no-build-isolation "petsc4py==$(PETSC_VERSION).*"
+	touch $@
+
+mpi: $(VENV)/.installed-mpi
+
+# the distributed solver's tests, which then fail rather than skip
+test-mpi: $(VENV)/.installed-test $(VENV)/.installed-mpi
+	PCSLAB_REQUIRE_MPI=1 $(BIN)/python -m pytest -q tests/test_petsc.py
 
 demo: $(VENV)/.installed
 	$(BIN)/pcslab demo --out $(OUT)

@@ -94,9 +94,10 @@ def test_rigid_body_modes_are_the_null_space_of_the_unconstrained_matrix(petsc4p
     # and on the matrix the ranks assemble, in its own (slab) numbering
     spec = full_specimen(model, "y")
     system = DistributedSystem(spec.model, plate_supports(spec, "rough", 1.0))
-    n = system.K.getSize()[0]
-    KB = np.column_stack([system._times_K(B[system._dof_of][:, [j]])[:, 0] for j in range(6)])
-    assert n == len(B) and np.abs(KB).max() < 1e-12 * scale
+    nodes = spec.model.nodes[system.reduction.retained]  # plate struts' interior nodes kept too
+    B = rigid_body_modes(nodes, nodes.mean(axis=0))
+    KB = system._times_K(B[system._local])
+    assert system.K.getSize()[0] == len(B) > len(red.K.indptr) - 1 and np.abs(KB).max() < 1e-12 * scale
 
 
 def test_petsc_equals_the_direct_solver(petsc4py):

@@ -36,8 +36,8 @@ def comm():
         return None
     try:
         from mpi4py import MPI
-    except ImportError:
-        raise InputError(f"started by mpiexec with {launched_size()} ranks, but mpi4py is not installed; "
+    except ImportError as e:
+        raise InputError(f"started by mpiexec with {launched_size()} ranks, but mpi4py cannot be imported ({e}); "
                          f"{INSTALL_HINT}") from None
     return MPI.COMM_WORLD
 

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from pcslab.fem.checks import check_supports
+from pcslab.fem.checks import check_supports, rigid_body_modes
 from pcslab.fem.condense import reduction
 from pcslab.fem.constraints import Constraints
 from pcslab.fem.dofs import DOFS_PER_NODE
@@ -37,9 +37,14 @@ def _node_dofs(nodes: np.ndarray) -> np.ndarray:
 
 class DistributedSystem(LinearSystem):
     """:class:`~pcslab.fem.linear.LinearSystem` over PETSc's ``COMM_WORLD`` (one rank or many):
-    the same ``solve_many``/``solve``/``solutions``, the same answer on every rank."""
+    the same ``solve_many``/``solve``/``solutions``, the same answer on every rank.
 
-    def __init__(self, model, constraints: Constraints, condense: bool = True):
+    ``near_null``: ``"coordinates"`` (GAMG builds the rigid-body modes from the nodes'),
+    ``"modes"`` (pcslab's :func:`~pcslab.fem.checks.rigid_body_modes`, given explicitly) or
+    ``"none"`` (GAMG's default for block size 6: one constant per dof component).
+    """
+
+    def __init__(self, model, constraints: Constraints, condense: bool = True, near_null: str = "coordinates"):
         PETSc = petsc()
         world = PETSc.COMM_WORLD
         self.model = model
@@ -73,12 +78,15 @@ class DistributedSystem(LinearSystem):
         self._free_r = np.flatnonzero(free)
         A = self.K.duplicate(copy=True)
         diagonal = self.K.getDiagonal()
-        A.zeroRowsColumns(np.flatnonzero(self._fixed_local).astype(PETSc.IntType) + lo, diag=1.0)
+        A.zeroRowsColumns((np.flatnonzero(self._fixed_local) + lo).astype(PETSc.IntType), diag=1.0)
         A.setDiagonal(diagonal)  # the constrained rows keep their scale
         t2 = time.perf_counter()
         nodes = model.nodes[red.retained]
-        local_nodes = self._local[::DOFS_PER_NODE] // DOFS_PER_NODE
-        self.factor = GamgCG(A, coordinates=nodes[local_nodes] - nodes.mean(axis=0))
+        mine = nodes[self._local[::DOFS_PER_NODE] // DOFS_PER_NODE] - nodes.mean(axis=0)
+        if near_null not in ("coordinates", "modes", "none"):
+            raise ValueError(f"near_null must be 'coordinates', 'modes' or 'none', got {near_null!r}")
+        self.factor = GamgCG(A, coordinates=mine if near_null == "coordinates" else None,
+                             modes=rigid_body_modes(mine, np.zeros(3)) if near_null == "modes" else None)
         t3 = time.perf_counter()
         self.timings.update(check_s=t1 - t0, assembly_s=t2 - t1, factor_s=t3 - t2)
         log.debug("distributed linear system: %d free dofs of %d on %d ranks, rank %d rows %d..%d",
