@@ -162,3 +162,19 @@ def test_two_ranks_refused_output_directory_stops_both(petsc4py, tmp_path):
                           "--solver", "petsc", "--out", str(out)], env=env, capture_output=True, text=True,
                          timeout=300)
     assert run.returncode == 2 and run.stderr.count("is a file, not a directory") == 1
+
+
+def test_cells_on_two_ranks(petsc4py, tmp_path):
+    mpiexec = shutil.which("mpiexec")
+    need(mpiexec is not None, "mpiexec")
+    tiny = ["--cells", "2", "--cell-count", "20", "--cell-space-radius-um", "100", "--fine-divisions", "2",
+            "--no-plot", "--solver", "petsc"]
+    assert main(["cells", *tiny, "--out", str(tmp_path / "one")]) == 0
+    env = {**os.environ, "PYTHONPATH": str(Path(pcslab.__file__).parents[1])}
+    run = subprocess.run([mpiexec, "-n", "2", sys.executable, "-m", "pcslab.cli.main", "cells", *tiny, "--out",
+                          str(tmp_path / "two")], env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    one, two = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("one", "two"))
+    assert (one["mpi_ranks"], two["mpi_ranks"], two["solver_used"]) == (1, 2, "petsc")
+    for key in ("k_ce_median_N_per_m", "k_ce_geomean_N_per_m", "percent_area_contraction"):
+        np.testing.assert_allclose(two[key], one[key], rtol=1e-6)

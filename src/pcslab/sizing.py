@@ -35,6 +35,8 @@ FILL_CONSTANT = {"kelvin": 100.0, "cubic": 200.0}
 #: multigrid hierarchy (operator complexity of smoothed aggregation, about 1.3-2): taken as two
 #: more matrices, no fill-in
 AMG_MATRICES = 2
+#: the iterative solvers: no fill-in (``petsc``: the most any one rank holds)
+ITERATIVE = ("amg", "petsc")
 #: the interpreter with numpy, scipy, MKL and pandas loaded
 BASE_BYTES = 200e6
 DOFS_PER_NODE = 6
@@ -100,7 +102,7 @@ def estimate(cell: str, cells, divisions: int, aspect_ratio: float = 1.0, fine_d
     if solve is not None:
         vertex_dofs = DOFS_PER_NODE * v
         solved = DOFS_PER_NODE * (min(nodes, v + extra_solved_nodes) if solve == "linear" else nodes)
-        if solve == "linear" and solver == "amg":
+        if solve == "linear" and solver in ITERATIVE:
             peak += (1 + AMG_MATRICES) * ASSEMBLY_BYTES_PER_ELEMENT * elements
         else:
             peak += (ASSEMBLY_BYTES_PER_ELEMENT * elements + FILL_CONSTANT.get(cell, 200.0) * vertex_dofs ** (4 / 3)
@@ -127,8 +129,8 @@ def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int =
     args = (cfg.cell, cfg.cells if cells is None else cells, cfg.divisions, cfg.aspect_ratio,
             getattr(cfg, "fine_divisions", None), solve, extra_solved_nodes, what)
     chosen = getattr(cfg, "solver", "auto")
-    if solve == "linear" and chosen in ("amg", "petsc"):  # iterative: no fill-in (petsc: per rank at most)
-        return require_fits(estimate(*args, solver="amg"), hint)
+    if solve == "linear" and chosen in ITERATIVE:
+        return require_fits(estimate(*args, solver=chosen), hint)
     direct = estimate(*args)
     if solve == "linear" and chosen == "auto" and direct.peak_bytes > available_memory_bytes():
         iterative = estimate(*args, solver="amg")

@@ -19,9 +19,9 @@ class LinearFormulation:
     name = "linear"
 
     def __init__(self, model, constraints, backend="auto"):
-        from pcslab.fem.linear import LinearSystem
+        from pcslab.fem.linear import linear_system
 
-        self.system = LinearSystem(model, constraints, backend=backend)
+        self.system = linear_system(model, constraints, backend=backend)  # petsc: on every MPI rank
 
     def solve_many(self, loads: np.ndarray):
         U, R = self.system.solve_many(loads)
