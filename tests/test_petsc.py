@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import pcslab
 from pcslab.cli.main import main
@@ -79,10 +80,10 @@ def test_missing_petsc4py_is_one_line_saying_how_to_install(monkeypatch, tmp_pat
     assert "solver 'petsc' needs petsc4py" in err and "make mpi" in err and err.count("\n") == 1
 
 
-def test_rigid_body_modes_are_the_null_space_of_the_unconstrained_matrix(petsc4py):
+def test_rigid_body_modes_are_the_null_space_of_the_unconstrained_matrix():
     from pcslab.fem.checks import rigid_body_modes
     from pcslab.fem.condense import reduction
-    from pcslab.fem.distributed import DistributedSystem
+    from pcslab.fem.distributed import rank_rows
     from pcslab.studies.specimens import full_specimen, plate_supports
 
     model = block_model(3)
@@ -91,13 +92,19 @@ def test_rigid_body_modes_are_the_null_space_of_the_unconstrained_matrix(petsc4p
     B = rigid_body_modes(nodes, nodes.mean(axis=0))
     scale = abs(red.K).max() * np.abs(B).max()
     assert np.abs(red.K @ B).max() < 1e-12 * scale
-    # and on the matrix the ranks assemble, in its own (slab) numbering
+    # the rows two ranks assemble, each only its slab's elements and struts: together the whole
+    # matrix of the supported specimen (whose plate struts keep their interior nodes), renumbered
     spec = full_specimen(model, "y")
-    system = DistributedSystem(spec.model, plate_supports(spec, "rough", 1.0))
-    nodes = spec.model.nodes[system.reduction.retained]  # plate struts' interior nodes kept too
-    B = rigid_body_modes(nodes, nodes.mean(axis=0))
-    KB = system._times_K(B[system._local])
-    assert system.K.getSize()[0] == len(B) > len(red.K.indptr) - 1 and np.abs(KB).max() < 1e-12 * scale
+    fixed, _ = plate_supports(spec, "rough", 1.0).resolved(spec.model.n_dofs)
+    whole = reduction(spec.model, fixed)
+    shares = [rank_rows(spec.model, fixed, True, 2, r) for r in (0, 1)]
+    assert np.array_equal(shares[0].dof_of, shares[1].dof_of) and 0 < shares[0].rows.shape[0] < whole.K.shape[0]
+    K = sp.vstack([s.rows for s in shares]).tocsr()
+    dof_of = shares[0].dof_of
+    assert abs(K - whole.K[dof_of][:, dof_of]).max() <= 1e-14 * abs(whole.K).max()
+    nodes = spec.model.nodes[whole.retained]
+    B = rigid_body_modes(nodes, nodes.mean(axis=0))[dof_of]
+    assert len(B) > len(red.K.indptr) - 1 and np.abs(K @ B).max() < 1e-12 * scale
 
 
 def test_petsc_equals_the_direct_solver(petsc4py):
