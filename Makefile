@@ -21,7 +21,7 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 # `--solver petsc` (distributed solves): MPICH and OpenBLAS from the system packages where missing,
 # then PETSc built from source by pip, and petsc4py against it without an isolated build (which
 # would compile PETSc a second time); mpi4py from source too, its binary wheel looking for another
-# MPICH library name than Debian's. Cold: about 25 minutes; pip's wheel cache makes it quick after.
+# MPICH library name than Debian's. Cold: about 23 minutes on 2 cores; from pip's wheel cache, 12 s.
 PETSC_CONFIGURE_OPTIONS ?= --with-fc=0 --with-debugging=0 --with-cuda=0
 PETSC_VERSION ?= 3.26
 $(VENV)/.installed-mpi: | $(VENV)/.installed
