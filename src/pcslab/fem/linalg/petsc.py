@@ -101,6 +101,7 @@ class GamgCG:
         ksp.setOperators(A)
         ksp.setTolerances(rtol=tolerance, atol=0.0, max_it=MAX_ITERATIONS)
         ksp.setFromOptions()
+        self.tolerance = ksp.getTolerances()[0]  # -pcslab_ksp_rtol may have changed it
         if coordinates is not None:
             ksp.getPC().setCoordinates(np.ascontiguousarray(coordinates, dtype=PETSc.RealType))
         ksp.setUp()
