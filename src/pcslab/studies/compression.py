@@ -19,7 +19,7 @@ from pydantic import Field, model_validator
 import logging
 
 from pcslab.errors import InputError
-from pcslab.fem.linear import LinearSystem
+from pcslab.fem.linear import linear_system
 from pcslab.geometry.select import AXES
 from pcslab.model.model import Model
 from pcslab.configmodel import ConfigModel
@@ -172,7 +172,10 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
     spec = make_specimen(model, specimen, o)
     delta = strain * spec.height_um
     supports = plate_supports(spec, "frictionless" if plate == "friction" else plate, delta)
-    system = LinearSystem(spec.model, supports, backend=o.solver)
+    if plate == "friction" and o.solver == "petsc":
+        raise InputError("plate 'friction' is solved in one process (solver auto, direct, pardiso, cholmod, splu or "
+                         "amg), not with 'petsc'")
+    system = linear_system(spec.model, supports, backend=o.solver)
     scales = levels[1:] / strain
     report = {}
     if plate == "friction":  # homogeneous of degree 1 in the plate displacement: solved once, scaled
