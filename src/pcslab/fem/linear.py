@@ -67,14 +67,14 @@ class LinearSystem:
                   self.K_ff.nnz, self.factor.name)
 
     def _near_null(self, backend: str):
-        """The rigid-body modes of the retained nodes on the free dofs, for iterative backends."""
-        from pcslab.fem.checks import rigid_body_modes
+        """The rigid-body modes of the retained nodes on the free dofs, with the node layout,
+        for iterative backends (:class:`~pcslab.fem.linalg.nodal.NodalNearNull`)."""
+        from pcslab.fem.linalg.nodal import nodal_near_null
         from pcslab.fem.linalg.registry import NEAR_NULL_BACKENDS
 
         if backend not in NEAR_NULL_BACKENDS:
             return None
-        nodes = self.model.nodes[self.reduction.retained]
-        return rigid_body_modes(nodes, nodes.mean(axis=0))[self._free_r]
+        return nodal_near_null(self.model.nodes[self.reduction.retained], self._free_r)
 
     def solver_summary(self) -> dict:
         """Which solver ran, and for an iterative one its tolerance, iterations and residual."""
