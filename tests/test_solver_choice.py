@@ -55,3 +55,81 @@ def test_solver_mistakes(tmp_path, capsys, argv, message):
     assert main(["cells", *TINY, *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_size_effect_takes_the_solver_key(tmp_path):
+    import pandas as pd
+
+    args = ["size-effect", "--sizes", "2", "3"]
+    assert main([*args, "--out", str(tmp_path / "d")]) == 0
+    assert main([*args, "--solver", "amg", "--out", str(tmp_path / "a")]) == 0
+    d = pd.read_csv(tmp_path / "d" / "size_effect.csv")
+    a = pd.read_csv(tmp_path / "a" / "size_effect.csv")
+    assert set(a["solver_used"]) == {"amg"} and "amg" not in set(d["solver_used"])
+    np.testing.assert_allclose(a["E_star_Pa"], d["E_star_Pa"], rtol=1e-6)
+
+
+def test_auto_takes_the_iterative_solver_where_it_is_predicted_faster(tmp_path, monkeypatch):
+    import pcslab.sizing as sizing
+
+    monkeypatch.setattr(sizing, "DIRECT_FACTOR_S", 1e6)  # a factorisation predicted to take days
+    assert main(["compress", "--cells", "2", "--steps", "2", "--no-plot", "--out", str(tmp_path / "o")]) == 0
+    s = summary(tmp_path / "o")
+    assert s["solver_used"] == "amg" and "predicted faster" in s["solver_reason"]
+    monkeypatch.setattr(sizing, "DIRECT_FACTOR_S", 1.6)
+    assert main(["compress", "--cells", "2", "--steps", "2", "--no-plot", "--out", str(tmp_path / "q")]) == 0
+    assert summary(tmp_path / "q")["solver_reason"].startswith("auto: direct")
+
+
+def _system(backend, cells=3):
+    import pcslab as pl
+    from pcslab.studies.specimens import full_specimen, plate_supports
+
+    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(pore_size_um=110.0, cells=cells), divisions=2),
+                     pl.CircularSection(2.95), pl.LinearElastic(E_MPa=5.28, nu=0.3))
+    spec = full_specimen(model, "y")
+    return spec, pl.LinearSystem(spec.model, plate_supports(spec, "frictionless", 1.0), backend=backend)
+
+
+def test_iterative_solver_many_load_cases_one_hierarchy():
+    # strain levels (one prescribed field scaled) are one CG solve; independent loads one each
+    spec, amg = _system("amg")
+    _, direct = _system("auto")
+    n = spec.model.n_dofs
+    rng = np.random.default_rng(0)
+    F = np.zeros((n, 3))
+    F[rng.choice(n, 40, replace=False), 1] = rng.normal(size=40) * 1e-3
+    F[rng.choice(n, 40, replace=False), 2] = rng.normal(size=40) * 1e-6  # a much smaller case, kept as exactly
+    scales = np.array([0.5, 1.0, 0.0])
+    Ua, Ra = amg.solve_many(F, prescribed_scale=scales)
+    Ud, Rd = direct.solve_many(F, prescribed_scale=scales)
+    for j in range(3):
+        np.testing.assert_allclose(Ua[:, j], Ud[:, j], rtol=0, atol=1e-6 * np.abs(Ud[:, j]).max())
+    ten = amg.factor
+    before = len(ten.iterations)
+    amg.solve_many(np.zeros((n, 10)), prescribed_scale=np.linspace(0.1, 1.0, 10))
+    assert len(ten.iterations) == before + 1
+
+
+def test_independent_columns_recombine_exactly():
+    from pcslab.fem.linalg.krylov import independent_columns
+
+    rng = np.random.default_rng(1)
+    a, b = rng.normal(size=(50, 1)), rng.normal(size=(50, 1))
+    B = np.hstack([a, 2 * a, a - 1e-7 * b, np.zeros((50, 1)), 1e-9 * b])
+    basis, coefficients = independent_columns(B)
+    assert basis.shape[1] == 2
+    np.testing.assert_allclose(basis @ coefficients, B, rtol=0, atol=1e-13 * np.abs(B).max())
+    np.testing.assert_allclose((basis @ coefficients)[:, 4], B[:, 4], rtol=1e-10)
+
+
+def test_nodal_and_per_dof_aggregation_agree():
+    # the block-6 hierarchy (constrained dofs as identity rows) and the per-dof one solve alike
+    from pcslab.fem.linalg.amg import AMGSolver
+
+    _, system = _system("amg")
+    near = system._near_null("amg")
+    b = -(system.K_fp @ system.fixed_values)
+    x_nodal = system.factor.solve(b)
+    x_dof = AMGSolver(system.K_ff, near.modes).solve(b)
+    np.testing.assert_allclose(x_dof, x_nodal, rtol=0, atol=1e-7 * np.abs(x_nodal).max())

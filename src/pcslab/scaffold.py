@@ -106,15 +106,12 @@ class ScaffoldConfig(ConfigModel):
         return self
 
 
-class AnalysisKeys(ConfigModel):
-    """The analysis: the same two keys, with one meaning, in every study."""
+class SolverKey(ConfigModel):
+    """The linear solver, by name (every command that solves has it)."""
 
-    formulation: Literal["linear", "corotational"] = Field(
-        "linear", description="linear (small displacements, the thesis) or corotational (large displacements)")
-    material: Literal["linear-elastic", "neo-hookean"] = Field(
-        "linear-elastic", description="strut material law (neo-hookean: thesis Eq. 2.1-2.3, needs corotational)")
-    solver: str = Field("auto", description="linear solver: auto or direct (the best factorisation here), pardiso, "
-                        "cholmod, splu, or amg (iterative: CG with smoothed-aggregation multigrid)")
+    solver: str = Field("auto", description="linear solver: auto (a factorisation, or the iterative solver where "
+                        "that is predicted faster or alone fits in memory), direct (the best factorisation here), "
+                        "pardiso, cholmod, splu, or amg (iterative: CG with smoothed-aggregation multigrid)")
 
     @field_validator("solver")
     @classmethod
@@ -124,6 +121,15 @@ class AnalysisKeys(ConfigModel):
         if v not in ("auto", "direct", *BACKENDS):
             raise ValueError(f"unknown solver {v!r}; choose one of {['auto', 'direct', *BACKENDS]}")
         return v
+
+
+class AnalysisKeys(SolverKey):
+    """The analysis: the same keys, with one meaning, in every study."""
+
+    formulation: Literal["linear", "corotational"] = Field(
+        "linear", description="linear (small displacements, the thesis) or corotational (large displacements)")
+    material: Literal["linear-elastic", "neo-hookean"] = Field(
+        "linear-elastic", description="strut material law (neo-hookean: thesis Eq. 2.1-2.3, needs corotational)")
 
     @model_validator(mode="after")
     def _material_needs_large_displacements(self):

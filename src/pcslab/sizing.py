@@ -15,17 +15,27 @@ own runs (docs/benchmarks.md, "Memory"):
   strut-interior unknowns that are not condensed (large displacements), which add no 3D fill.
 
 The estimate errs high: a model refused by it would need at least most of what it says.
+
+Time follows from the same counts, with models fitted to ``benchmarks/scale.py`` on the machine of
+docs/benchmarks.md ("Cost growth"): the factorisation ``c N^p`` (PARDISO; nested dissection's
+flop count grows as N^2 on a 3D graph, George 1973, the measured exponent is below that), each
+factorised solve ``c N``, the multigrid setup and each CG solve ``c N`` (flat iteration count).
+``solver = "auto"`` takes the iterative solver where the factorisation alone would not fit in
+memory, or where it is predicted slower (:func:`linear_solver_choice`).
 """
 
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+import logging
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from pcslab.errors import InputError
 from pcslab.memory import available_memory_bytes, gib_text
+
+log = logging.getLogger(__name__)
 
 MESH_BYTES_PER_NODE = 400
 ASSEMBLY_BYTES_PER_ELEMENT = 3_000
@@ -35,6 +45,14 @@ FILL_CONSTANT = {"kelvin": 100.0, "cubic": 200.0}
 #: multigrid hierarchy (operator complexity of smoothed aggregation, about 1.3-2): taken as two
 #: more matrices, no fill-in
 AMG_MATRICES = 2
+#: seconds of a factorisation of N unknowns, ``DIRECT_FACTOR_S * (N / 1e5) ** DIRECT_FACTOR_EXPONENT``
+DIRECT_FACTOR_S = 1.6
+DIRECT_FACTOR_EXPONENT = 1.7
+#: seconds per unknown of one factorised solve (forward and back substitution)
+DIRECT_SOLVE_S_PER_DOF = 2.2e-6
+#: seconds per unknown of the multigrid setup, and of one CG solve to the default tolerance
+AMG_SETUP_S_PER_DOF = 8e-6
+AMG_SOLVE_S_PER_DOF = 4e-5
 #: the interpreter with numpy, scipy, MKL and pandas loaded
 BASE_BYTES = 200e6
 DOFS_PER_NODE = 6
@@ -76,6 +94,8 @@ class SizeEstimate:
     solved_dofs: int
     peak_bytes: float
     solver: str = "direct"
+    seconds: float = 0.0  # predicted time of the linear solves (0: nothing solved)
+    solver_reason: str = ""
 
     def describe(self) -> str:
         solve = f", {self.solved_dofs:,} unknowns solved" if self.solved_dofs else ""
@@ -85,27 +105,31 @@ class SizeEstimate:
 
 def estimate(cell: str, cells, divisions: int, aspect_ratio: float = 1.0, fine_divisions: int | None = None,
              solve: str | None = None, extra_solved_nodes: int = 0, what: str = "the model",
-             solver: str = "direct") -> SizeEstimate:
+             solver: str = "direct", load_cases: int = 1) -> SizeEstimate:
     """Estimate a model of ``cells`` of ``cell``, every strut in ``max(divisions, fine_divisions)``
     elements (an upper bound where a fine zone covers part of it).
 
     ``solve``: None (build only), ``"linear"`` (strut interiors condensed, ``extra_solved_nodes``
-    kept, e.g. loaded ones) or ``"corotational"`` (every node solved).
+    kept, e.g. loaded ones) or ``"corotational"`` (every node solved). ``load_cases``: the
+    independent right-hand sides (each one a CG solve for the iterative solver).
     """
     v, s = lattice_counts(cell, cells, aspect_ratio)
     d = max(divisions, fine_divisions or 1)
     nodes, elements = v + s * (d - 1), s * d
     peak = BASE_BYTES + MESH_BYTES_PER_NODE * (nodes + elements)
-    solved = 0
+    solved, seconds = 0, 0.0
     if solve is not None:
         vertex_dofs = DOFS_PER_NODE * v
         solved = DOFS_PER_NODE * (min(nodes, v + extra_solved_nodes) if solve == "linear" else nodes)
         if solve == "linear" and solver == "amg":
             peak += (1 + AMG_MATRICES) * ASSEMBLY_BYTES_PER_ELEMENT * elements
+            seconds = (AMG_SETUP_S_PER_DOF + load_cases * AMG_SOLVE_S_PER_DOF) * solved
         else:
             peak += (ASSEMBLY_BYTES_PER_ELEMENT * elements + FILL_CONSTANT.get(cell, 200.0) * vertex_dofs ** (4 / 3)
                      + CHAIN_BYTES_PER_DOF * max(0, solved - vertex_dofs))
-    return SizeEstimate(what, v, s, nodes, elements, solved, float(peak), solver)
+            seconds = (DIRECT_FACTOR_S * (solved / 1e5) ** DIRECT_FACTOR_EXPONENT
+                       + load_cases * DIRECT_SOLVE_S_PER_DOF * solved)
+    return SizeEstimate(what, v, s, nodes, elements, solved, float(peak), solver, float(seconds))
 
 
 def require_fits(est: SizeEstimate, hint: str = "") -> SizeEstimate:
@@ -118,20 +142,40 @@ def require_fits(est: SizeEstimate, hint: str = "") -> SizeEstimate:
     return est
 
 
+def _seconds_text(t: float) -> str:
+    return f"{t:.2g} s" if t < 120 else f"{t / 60:.3g} min"
+
+
+def linear_solver_choice(direct: SizeEstimate, iterative: SizeEstimate, free: float) -> tuple[str, str]:
+    """``("direct" | "amg", reason)`` for a linear solve: the iterative solver where the
+    factorisation would not fit in ``free`` bytes but it would, or where it is predicted faster."""
+    d = f"a factorisation needs about {gib_text(direct.peak_bytes)} and {_seconds_text(direct.seconds)}"
+    i = f"the iterative solver about {gib_text(iterative.peak_bytes)} and {_seconds_text(iterative.seconds)}"
+    if direct.peak_bytes > free and iterative.peak_bytes <= free:
+        return "amg", f"auto: amg, since {d}, more memory than the {gib_text(free)} available, and {i}"
+    if direct.seconds > iterative.seconds and iterative.peak_bytes <= free:
+        return "amg", f"auto: amg, since {d}, {i} (predicted faster)"
+    return "direct", f"auto: direct, since {d}, {i}"
+
+
 def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int = 0, cells=None,
-                        what: str = "the model", hint: str = "") -> SizeEstimate:
+                        what: str = "the model", hint: str = "", load_cases: int = 1) -> SizeEstimate:
     """:func:`require_fits` for a scaffold config (``cells`` overrides its cells per axis).
 
-    A linear solve with ``solver = "auto"`` that a factorisation would not fit but the iterative
-    solver would is given the iterative one (the estimate's ``solver`` says which)."""
+    A linear solve with ``solver = "auto"`` is given the iterative solver where a factorisation
+    would not fit but the iterative solver would, or where the iterative one is predicted faster;
+    the estimate's ``solver`` and ``solver_reason`` say which and why (also logged at INFO)."""
     args = (cfg.cell, cfg.cells if cells is None else cells, cfg.divisions, cfg.aspect_ratio,
             getattr(cfg, "fine_divisions", None), solve, extra_solved_nodes, what)
     chosen = getattr(cfg, "solver", "auto")
-    if solve == "linear" and chosen == "amg":
-        return require_fits(estimate(*args, solver="amg"), hint)
-    direct = estimate(*args)
-    if solve == "linear" and chosen == "auto" and direct.peak_bytes > available_memory_bytes():
-        iterative = estimate(*args, solver="amg")
-        if iterative.peak_bytes <= available_memory_bytes():
-            return iterative
-    return require_fits(direct, hint)
+    if solve != "linear" or chosen not in ("auto", "amg"):
+        reason = f"{chosen}: named" if solve == "linear" else ""
+        return require_fits(replace(estimate(*args, load_cases=load_cases), solver_reason=reason), hint)
+    if chosen == "amg":
+        return require_fits(replace(estimate(*args, solver="amg", load_cases=load_cases), solver_reason="amg: named"),
+                            hint)
+    direct = estimate(*args, load_cases=load_cases)
+    iterative = estimate(*args, solver="amg", load_cases=load_cases)
+    name, reason = linear_solver_choice(direct, iterative, available_memory_bytes())
+    log.info("%s: %s", what, reason)
+    return require_fits(replace(iterative if name == "amg" else direct, solver_reason=reason), hint)

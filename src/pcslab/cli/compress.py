@@ -20,10 +20,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(parser, CompressionConfig, "compression")
 
 
-def require_compression_fits(cfg) -> str:
+def require_compression_fits(cfg):
     """Refuse, before building, a compression that would not fit in memory (the whole lattice is
     built, then the specimen solved: the 1/8 corner has half the cells per axis). Returns the
-    solver that fits: ``direct``, or ``amg`` where only the iterative one does."""
+    specimen's :class:`~pcslab.sizing.SizeEstimate`: its ``solver`` (``direct``, or ``amg`` where
+    only the iterative one fits or it is predicted faster) and ``solver_reason``."""
     from pcslab.sizing import require_config_fits
 
     hint = "fewer cells per axis, fewer divisions" + (", or --specimen eighth (1/8 of the unknowns)"
@@ -32,7 +33,7 @@ def require_compression_fits(cfg) -> str:
     solved = tuple(max(1, n // 2) for n in cfg.cells) if cfg.specimen == "eighth" else cfg.cells
     size = require_config_fits(cfg, solve=cfg.formulation, cells=solved, what=f"the {cfg.specimen} specimen",
                                hint=hint)
-    return size.solver
+    return size
 
 
 def compression_validity(cfg, result, lattice) -> dict:
@@ -51,9 +52,9 @@ def compression_validity(cfg, result, lattice) -> dict:
             "lengths in a linear analysis; use formulation 'corotational' or a smaller strain"}
 
 
-def run_compression(cfg, out: Path, plot: bool = True) -> dict:
+def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") -> dict:
     """Compress, then write curve, comparison, VTU, figure and summary into ``out``; returns the
-    summary, the comparison table and the ``files`` written."""
+    summary, the comparison table and the ``files`` written (``solver_reason``: why the solver)."""
     import pandas as pd
 
     from pcslab.geometry.density import density_summary, porosity_percent
@@ -77,6 +78,8 @@ def run_compression(cfg, out: Path, plot: bool = True) -> dict:
                "strut_thickness_um": cfg.strut_thickness_um, "strut_modulus_mpa": cfg.strut_modulus_mpa,
                "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
     summary.update(compression_validity(cfg, result, lat))
+    if solver_reason:
+        summary["solver_reason"] = solver_reason
     write_table(result.curve_table(), out / "curve.csv")
     comparison = pd.DataFrame(modulus_comparison(result.E_star_Pa, lat.pore_size_um, cfg.strut_modulus_mpa,
                                                  dens["relative_density_eq13"], rho))
@@ -143,10 +146,11 @@ def run(args: argparse.Namespace) -> int:
     from pcslab.studies.compression import CompressionConfig
 
     cfg = config_from_args(CompressionConfig, args, section="compression")
-    if require_compression_fits(cfg) == "amg" and cfg.solver == "auto":
-        cfg = cfg.model_copy(update={"solver": "amg"})  # a factorisation would not fit; the iterative solver does
+    size = require_compression_fits(cfg)
+    if size.solver == "amg" and cfg.solver == "auto":
+        cfg = cfg.model_copy(update={"solver": "amg"})  # a factorisation would not fit, or be slower
     out = Path(args.out)
-    res = run_compression(cfg, out, plot=not args.no_plot)
+    res = run_compression(cfg, out, plot=not args.no_plot, solver_reason=size.solver_reason)
     s = res["summary"]
     plate = "" if s["specimen"] == "periodic" else f", {s['plate']} plate"
     table = Table(title=f"E* of {s['cell']} Ps = {s['pore_size_um']:.4g} um, {s['specimen']} specimen{plate}")

@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 from pcslab.io.config import add_config_arguments, config_from_args
-from pcslab.scaffold import ScaffoldConfig
 
 HELP = "Size effect: E* of compressed specimens against cells per side, converging to the periodic value."
 
@@ -16,7 +15,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="output directory")
     parser.add_argument("--sizes", type=int, nargs="+", default=list(range(2, 13)), help="cells per side [2..12]")
     parser.add_argument("--axis", default="y", choices=["x", "y", "z"], help="loading direction [y]")
-    add_config_arguments(parser, ScaffoldConfig, "scaffold")
+    from pcslab.studies.size_effect import SizeEffectConfig
+
+    add_config_arguments(parser, SizeEffectConfig, "scaffold")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -26,9 +27,9 @@ def run(args: argparse.Namespace) -> int:
     from pcslab.cli.written import results_line
     from pcslab.io.files import write_json
     from pcslab.io.tables import table_paths, write_table
-    from pcslab.studies.size_effect import plot_size_effect, size_effect
+    from pcslab.studies.size_effect import SizeEffectConfig, plot_size_effect, size_effect
 
-    cfg = config_from_args(ScaffoldConfig, args, section="scaffold")
+    cfg = config_from_args(SizeEffectConfig, args, section="scaffold")
     from pcslab.errors import InputError
     from pcslab.sizing import require_config_fits
 

@@ -10,15 +10,30 @@ import time
 
 import numpy as np
 
-from pcslab.scaffold import ScaffoldConfig, build_model
+from pcslab.scaffold import ScaffoldConfig, SolverKey, build_model
 from pcslab.studies.compression import compression
 from pcslab.errors import InputError
 from pcslab.studies.periodic import periodic_properties
 
 
+class SizeEffectConfig(SolverKey, ScaffoldConfig):
+    """Scaffold keys and the linear solver (``auto`` chooses per specimen size)."""
+
+
+def specimen_solver(cfg: ScaffoldConfig, n: int) -> tuple[str, str]:
+    """The solver of the ``n``-cell specimen (solved as its 1/8 corner when ``n`` is even) and why."""
+    from pcslab.sizing import require_config_fits
+
+    solved = n // 2 if n % 2 == 0 else n
+    size = require_config_fits(cfg, solve="linear", cells=solved, what=f"the {n}-cell specimen")
+    chosen = getattr(cfg, "solver", "auto")
+    return ("amg" if size.solver == "amg" and chosen == "auto" else chosen), size.solver_reason
+
+
 def size_effect(cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frictionless"), axis: str = "y",
                 progress=None):
-    """A table (pandas DataFrame) of E* per cells per side and plate, with its ratio to periodic."""
+    """A table (pandas DataFrame) of E* per cells per side and plate, with its ratio to periodic,
+    and the solver used (``cfg.solver``, a :class:`SizeEffectConfig` key; default auto)."""
     import pandas as pd
 
     small = [n for n in sizes if n < 2]
@@ -30,12 +45,14 @@ def size_effect(cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frict
     for n in sizes:
         model = build_model(cfg.model_copy(update={"cells": (n, n, n)}))
         specimen = "eighth" if n % 2 == 0 else "full"
+        solver, reason = specimen_solver(cfg, n)
         for plate in plates:
             t0 = time.perf_counter()
-            r = compression(model, specimen, plate, strain=0.01, steps=1, axis=axis)
+            r = compression(model, specimen, plate, strain=0.01, steps=1, axis=axis, solver=solver)
             rows.append({"cells": n, "plate": plate, "specimen_solved": specimen, "E_star_Pa": r.E_star_Pa,
                          "E_over_periodic": r.E_star_Pa / periodic, "poisson_ratio": r.poisson_ratio,
-                         "solve_s": time.perf_counter() - t0})
+                         "solver_used": (r.solver_report or {}).get("solver_used", solver),
+                         "solver_reason": reason, "solve_s": time.perf_counter() - t0})
             if progress:
                 progress()
     frame = pd.DataFrame(rows)

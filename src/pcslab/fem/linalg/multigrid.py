@@ -42,7 +42,7 @@ class MultigridSettings:
 def _strength(A: sp.bsr_matrix, s: MultigridSettings):
     """pyamg's strength argument: on the finest level the node graph to the power ``aggregate_radius``."""
     coarse = ("symmetric", {"theta": s.strength_theta})
-    if s.aggregate_radius <= 1 or A.blocksize[0] == 1:
+    if s.aggregate_radius <= 1 or A.format != "bsr":
         return coarse
     n = A.shape[0] // A.blocksize[0]
     G = sp.csr_matrix((np.ones(len(A.indices), np.float32), A.indices, A.indptr), shape=(n, n))

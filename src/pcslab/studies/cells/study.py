@@ -73,7 +73,7 @@ class CellStudy:
         self._search = None
         t1 = time.perf_counter()
         if formulation == "linear":
-            if backend == "auto":  # the config's solver; auto: iterative where a factorisation would not fit
+            if backend == "auto":  # the config's solver; auto: iterative where a factorisation would not fit or be slower
                 backend = "amg" if size.solver == "amg" else cfg.solver
             self.solver = LinearFormulation(self.model, self.constraints, backend)
         else:
@@ -85,6 +85,8 @@ class CellStudy:
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
         self.scaffold_summary = {**lattice.summary(), **mesh.summary(),
                                  **density_summary(lattice, cfg.strut_thickness_um)}
+        if formulation == "linear" and size.solver_reason:
+            self.scaffold_summary["solver_reason"] = size.solver_reason
 
     def for_cells(self, cfg: CellsConfig) -> "CellStudy":
         """The same scaffold and factorisation with other cell keys (count, force, separation).
