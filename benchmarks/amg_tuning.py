@@ -37,7 +37,7 @@ VARIANTS = {
     "radius3": replace(DEFAULT, aggregate_radius=3),
     "sweeps2": replace(DEFAULT, sweeps=2),
     "unsmoothed": replace(DEFAULT, prolongation="none"),
-    "no_improve": replace(DEFAULT, improve_candidates=0),
+    "improve4": replace(DEFAULT, improve_candidates=4),
     "max_coarse1000": replace(DEFAULT, max_coarse=1000),
 }
 

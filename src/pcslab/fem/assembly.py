@@ -1,5 +1,12 @@
-"""Global assembly, the one place for it: element matrices -> one COO -> CSR conversion (linear
-solves), and a sparsity pattern built once and reused by every tangent of a nonlinear solve."""
+"""Global assembly, the one place for it: element matrices summed into a CSR matrix (linear
+solves), and a sparsity pattern built once and reused by every tangent of a nonlinear solve.
+
+Linear assembly is lean for large models: the nodal block pattern (a 6 x 6 block per pair of
+connected nodes) is found once from the element connectivity, element matrices are computed and
+summed into it ``BATCH`` elements at a time, and the result is CSR with 32-bit indices and without
+the blocks' exact zeros (about half of a beam's 6 x 6 blocks; a Kelvin strut in a coordinate plane
+has more). No full-size ``(e, 12, 12)`` stack or 64-bit COO index arrays are made.
+"""
 
 from __future__ import annotations
 
@@ -10,19 +17,57 @@ from pcslab.fem.beam import global_stiffness
 from pcslab.fem.dofs import element_dofs
 
 
+#: elements whose matrices are computed at once (their temporaries stay small)
+BATCH = 32_768
+
+
+def _block_pattern(pairs: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The nodal blocks of two-node elements ``pairs (e, 2)``: ``indptr``, ``indices`` of the block
+    CSR pattern and, per element, the positions of its blocks ii, ij, ji, jj ``(e, 4)``."""
+    i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    keys = np.stack([i * n_nodes + i, i * n_nodes + j, j * n_nodes + i, j * n_nodes + j], axis=1)
+    unique, position = np.unique(keys.reshape(-1), return_inverse=True)
+    del keys
+    rows, cols = np.divmod(unique, n_nodes)
+    indptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=n_nodes), out=indptr[1:])
+    return indptr, cols.astype(np.int32), position.reshape(-1, 4).astype(np.int32)
+
+
+def assemble_blocks(n_nodes: int, parts) -> sp.csr_matrix:
+    """Sum two-node element matrices into the ``(6 n_nodes)^2`` CSR matrix.
+
+    ``parts``: ``(pairs (e, 2), kernel)`` with ``kernel(idx) -> (len(idx), 12, 12)`` the global
+    matrices of elements ``idx`` of that part, called on batches of ``BATCH``.
+    """
+    parts = [(np.asarray(pairs), kernel) for pairs, kernel in parts if len(pairs)]
+    all_pairs = np.vstack([pairs for pairs, _ in parts]) if parts else np.zeros((0, 2), int)
+    indptr, indices, position = _block_pattern(all_pairs, n_nodes)
+    data = np.zeros((len(indices), 6, 6))
+    start = 0
+    for pairs, kernel in parts:
+        for lo in range(0, len(pairs), BATCH):  # over batches of elements, not over elements
+            idx = np.arange(lo, min(lo + BATCH, len(pairs)))
+            k = kernel(idx).reshape(len(idx), 2, 6, 2, 6).transpose(0, 1, 3, 2, 4).reshape(len(idx), 4, 6, 6)
+            np.add.at(data, position[start + idx].reshape(-1), k.reshape(-1, 6, 6))
+        start += len(pairs)
+    K = sp.bsr_matrix((data, indices, indptr.astype(np.int32)), shape=(6 * n_nodes, 6 * n_nodes)).tocsr()
+    del data
+    K.eliminate_zeros()
+    return K
+
+
 def assemble_matrix(elements: np.ndarray, k_global: np.ndarray, n_dofs: int) -> sp.csr_matrix:
     """Sum element matrices ``(e, 12, 12)`` into an ``(n_dofs, n_dofs)`` CSR matrix."""
-    dofs = element_dofs(elements)
-    rows = np.broadcast_to(dofs[:, :, None], k_global.shape).reshape(-1)
-    cols = np.broadcast_to(dofs[:, None, :], k_global.shape).reshape(-1)
-    K = sp.coo_matrix((k_global.reshape(-1), (rows, cols)), shape=(n_dofs, n_dofs)).tocsr()
-    K.sum_duplicates()
-    return K
+    return assemble_blocks(n_dofs // 6, [(elements, lambda idx: k_global[idx])])
 
 
 def stiffness_matrix(model) -> sp.csr_matrix:
     """The model's global stiffness matrix (symmetric, singular until supported)."""
-    return assemble_matrix(model.elements, global_stiffness(model.properties), model.n_dofs)
+    from pcslab.fem.condense import _take
+
+    p = model.properties
+    return assemble_blocks(model.n_nodes, [(model.elements, lambda idx: global_stiffness(_take(p, idx)))])
 
 
 class SparsityPattern:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pcslab.fem.assembly import assemble_matrix
+from pcslab.fem.assembly import assemble_blocks
 from pcslab.fem.beam import ElementProperties, global_stiffness, local_stiffness, to_global
 from pcslab.fem.dofs import DOFS_PER_NODE
 from pcslab.fem.frames import element_frames
@@ -94,11 +94,12 @@ class StrutCondensation:
         el = mesh.elements[keep_elem]
         first_elem = np.concatenate([[0], np.cumsum(m)[:-1]])
         sel = np.flatnonzero(keep_elem)
-        k_elem = global_stiffness(_take(p, sel)) if len(sel) else np.zeros((0, 12, 12))
 
         lat = mesh.lattice
         self.groups = []
-        blocks, block_elems = [k_elem], [self.new_index[el]]
+        # the condensed system is assembled straight from the kept elements and the per-strut Schur
+        # complements, rotated batch by batch (pcslab.fem.assembly.assemble_blocks)
+        parts = [(self.new_index[el], lambda idx, sel=sel: global_stiffness(_take(p, sel[idx])))]
         for mm in np.unique(m[condensed]):
             struts = np.flatnonzero(condensed & (m == mm))
             e0 = first_elem[struts]  # the first element stands for the strut's (equal) elements
@@ -112,15 +113,14 @@ class StrutCondensation:
             ends = lat.struts[struts]
             R, _ = element_frames(lat.vertices[ends[:, 0]], lat.vertices[ends[:, 1]])
             label = label.reshape(-1)
-            blocks.append(to_global(S[label], R))
-            block_elems.append(self.new_index[ends])
+            parts.append((self.new_index[ends], lambda idx, S=S, label=label, R=R: to_global(S[label[idx]], R[idx])))
             inner_nodes = mesh.strut_inner_start[struts][:, None] + np.arange(mm - 1)[None, :]
             flat = inner_nodes.reshape(-1)
             span = slice(flat[0], flat[-1] + 1) if np.array_equal(flat, np.arange(flat[0], flat[-1] + 1)) else None
             self.groups.append(dict(ends=ends, R=R, label=label, X=X, K_ii_inv=K_ii_inv, inner=inner_nodes,
                                     span=span))
 
-        self.K = assemble_matrix(np.vstack(block_elems), np.concatenate(blocks), DOFS_PER_NODE * len(self.retained))
+        self.K = assemble_blocks(len(self.retained), parts)
         self.n_condensed_struts = int(condensed.sum())
 
     def dofs(self, dofs: np.ndarray) -> np.ndarray:

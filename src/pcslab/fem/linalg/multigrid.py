@@ -9,7 +9,9 @@ settings are those measured best on Kelvin compression systems (docs/benchmarks.
 - Jacobi-smoothed prolongation, each row weighted by its Gershgorin bound (``local``), which
   needs no eigenvalue estimate;
 - symmetric point Gauss-Seidel, ``sweeps`` forward and backward before and after the coarse
-  correction, so the cycle is a symmetric preconditioner for CG.
+  correction, so the cycle is a symmetric preconditioner for CG;
+- the rigid-body modes used as they are (smoothing them first, pyamg's ``improve_candidates``,
+  cost 4.6 s of setup at 20^3 cells and saved no iteration).
 
 The cycle is written here, not pyamg's ``solve``: its matrices are CSR without stored zeros
 (a beam's 6x6 blocks are half zeros), in single precision by default (the cycle is memory-bound;
@@ -34,7 +36,7 @@ class MultigridSettings:
     prolongation: str = "jacobi"    # 'jacobi', 'energy' or 'none' (unsmoothed aggregation)
     jacobi_weighting: str = "local"  # 'local' (Gershgorin rows), 'diagonal' or 'block' (eigen-estimate)
     sweeps: int = 1                 # symmetric Gauss-Seidel sweeps before and after the correction
-    improve_candidates: int = 4     # Gauss-Seidel sweeps on the near-null modes before aggregating
+    improve_candidates: int = 0     # block Gauss-Seidel sweeps on the near-null modes before aggregating
     max_coarse: int = 100           # block rows (nodes) of the coarsest level, a dense Cholesky factor
     single_precision: bool = True   # the cycle's matrices in float32
 
