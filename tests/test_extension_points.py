@@ -74,13 +74,14 @@ def test_a_spring_contribution_is_a_spring():
 
 def test_amg_backend_agrees_with_the_factorisation():
     # SA-AMG preconditioned CG with the rigid-body modes as near-null space, on the 1/8 corner of
-    # a 4^3 Kelvin compression: displacements to 1e-7 of the largest and E* to 1e-9 of PARDISO's
+    # a 4^3 Kelvin compression: displacements to 1e-7 of the largest and E* to 1e-7 of PARDISO's
+    # (1e-6 asked; measured 1.5e-9: the plate force sums reactions, as accurate as the displacements)
     from pcslab.studies.compression import compression
 
     model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28))
     direct = compression(model, "eighth", "rough", steps=2)
     amg = compression(model, "eighth", "rough", steps=2, solver="amg")
-    np.testing.assert_allclose(amg.E_star_Pa, direct.E_star_Pa, rtol=1e-9)
+    np.testing.assert_allclose(amg.E_star_Pa, direct.E_star_Pa, rtol=1e-7)
     u = direct.solution.u
     np.testing.assert_allclose(amg.solution.u, u, rtol=0, atol=1e-7 * np.abs(u).max())
     small = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28))

@@ -7,8 +7,9 @@ own runs (docs/benchmarks.md, "Memory"):
 
 - lattice and mesh: about ``MESH_BYTES_PER_NODE`` per node and per element (coordinates, maps,
   the tiling's unmerged copies);
-- assembly: ``ASSEMBLY_BYTES_PER_ELEMENT`` (the 12 x 12 element matrices, their COO indices and
-  the CSR matrix);
+- assembly: ``ASSEMBLY_BYTES_PER_ELEMENT`` per element assembled (per strut for a linear solve,
+  whose strut interiors are condensed): the block pattern, the 6 x 6 blocks and the CSR matrix
+  (measured 1,960 B per element on Kelvin 20^3, 3,000 before the assembly was batched);
 - sparse direct factorisation of the ``N`` solved unknowns: ``c N^(4/3)`` bytes, the fill-in of a
   nested-dissection order on a 3D graph (George 1973; Kelvin c = 100, cubic c = 200, measured to
   within 30 % above the real peak on Kelvin 16^3 and cubic 40^3), plus ``CHAIN_BYTES_PER_DOF`` for
@@ -38,12 +39,12 @@ from pcslab.memory import available_memory_bytes, gib_text
 log = logging.getLogger(__name__)
 
 MESH_BYTES_PER_NODE = 400
-ASSEMBLY_BYTES_PER_ELEMENT = 3_000
+ASSEMBLY_BYTES_PER_ELEMENT = 2_000
 CHAIN_BYTES_PER_DOF = 2_000
 FILL_CONSTANT = {"kelvin": 100.0, "cubic": 200.0}
 #: the iterative solver (``amg``) holds, beyond the assembled matrix, its scaled copy and the
-#: multigrid hierarchy (operator complexity of smoothed aggregation, about 1.3-2): taken as two
-#: more matrices, no fill-in
+#: multigrid hierarchy (float32, operator complexity 1.5): taken as two more matrices, no fill-in
+#: (Kelvin 20^3: 1.38 GB measured, 1.50 GB estimated)
 AMG_MATRICES = 2
 #: seconds of a factorisation of N unknowns, ``DIRECT_FACTOR_S * (N / 1e5) ** DIRECT_FACTOR_EXPONENT``
 DIRECT_FACTOR_S = 1.6
@@ -121,11 +122,12 @@ def estimate(cell: str, cells, divisions: int, aspect_ratio: float = 1.0, fine_d
     if solve is not None:
         vertex_dofs = DOFS_PER_NODE * v
         solved = DOFS_PER_NODE * (min(nodes, v + extra_solved_nodes) if solve == "linear" else nodes)
+        assembled = s if solve == "linear" else elements  # a linear system is assembled per condensed strut
         if solve == "linear" and solver == "amg":
-            peak += (1 + AMG_MATRICES) * ASSEMBLY_BYTES_PER_ELEMENT * elements
+            peak += (1 + AMG_MATRICES) * ASSEMBLY_BYTES_PER_ELEMENT * assembled
             seconds = (AMG_SETUP_S_PER_DOF + load_cases * AMG_SOLVE_S_PER_DOF) * solved
         else:
-            peak += (ASSEMBLY_BYTES_PER_ELEMENT * elements + FILL_CONSTANT.get(cell, 200.0) * vertex_dofs ** (4 / 3)
+            peak += (ASSEMBLY_BYTES_PER_ELEMENT * assembled + FILL_CONSTANT.get(cell, 200.0) * vertex_dofs ** (4 / 3)
                      + CHAIN_BYTES_PER_DOF * max(0, solved - vertex_dofs))
             seconds = (DIRECT_FACTOR_S * (solved / 1e5) ** DIRECT_FACTOR_EXPONENT
                        + load_cases * DIRECT_SOLVE_S_PER_DOF * solved)

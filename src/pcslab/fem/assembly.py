@@ -3,9 +3,11 @@ solves), and a sparsity pattern built once and reused by every tangent of a nonl
 
 Linear assembly is lean for large models: the nodal block pattern (a 6 x 6 block per pair of
 connected nodes) is found once from the element connectivity, element matrices are computed and
-summed into it ``BATCH`` elements at a time, and the result is CSR with 32-bit indices and without
-the blocks' exact zeros (about half of a beam's 6 x 6 blocks; a Kelvin strut in a coordinate plane
-has more). No full-size ``(e, 12, 12)`` stack or 64-bit COO index arrays are made.
+summed into it ``BATCH`` elements at a time, and the result is CSR with 32-bit indices. No
+full-size ``(e, 12, 12)`` stack or 64-bit COO index arrays are made. The blocks' exact zeros (about
+half of a Kelvin lattice's entries) are kept: PARDISO factorises the whole-block pattern 1.2-5x
+faster than the same matrix without them (its supernodes follow the nodes); the multigrid cycle
+drops them from its own copies.
 """
 
 from __future__ import annotations
@@ -51,10 +53,7 @@ def assemble_blocks(n_nodes: int, parts) -> sp.csr_matrix:
             k = kernel(idx).reshape(len(idx), 2, 6, 2, 6).transpose(0, 1, 3, 2, 4).reshape(len(idx), 4, 6, 6)
             np.add.at(data, position[start + idx].reshape(-1), k.reshape(-1, 6, 6))
         start += len(pairs)
-    K = sp.bsr_matrix((data, indices, indptr.astype(np.int32)), shape=(6 * n_nodes, 6 * n_nodes)).tocsr()
-    del data
-    K.eliminate_zeros()
-    return K
+    return sp.bsr_matrix((data, indices, indptr.astype(np.int32)), shape=(6 * n_nodes, 6 * n_nodes)).tocsr()
 
 
 def assemble_matrix(elements: np.ndarray, k_global: np.ndarray, n_dofs: int) -> sp.csr_matrix:

@@ -77,6 +77,28 @@ def build_hierarchy(A: sp.spmatrix, B: np.ndarray, settings: MultigridSettings):
         max_levels=12)
 
 
+class CoarseSolver:
+    """The coarsest level solved exactly: a dense Cholesky factor, or the pseudo-inverse where the
+    level is only semidefinite. Aggregates whose modes vanish (nodes with every dof constrained)
+    give zero rows; they are decoupled with a unit diagonal (their right-hand side is zero too)."""
+
+    def __init__(self, A: sp.spmatrix):
+        C = A.toarray().astype(np.float64)
+        empty = np.flatnonzero(np.diag(C) <= 0)
+        C[empty, empty] = 1.0
+        self.nbytes = C.nbytes
+        try:
+            self.factor, self.inverse = scipy.linalg.cho_factor(C), None
+        except np.linalg.LinAlgError:
+            self.factor, self.inverse = None, scipy.linalg.pinvh(C)
+
+    def __call__(self, b: np.ndarray) -> np.ndarray:
+        b = b.astype(np.float64)
+        if self.factor is not None:
+            return scipy.linalg.cho_solve(self.factor, b, check_finite=False)
+        return self.inverse @ b
+
+
 def _lean(M: sp.spmatrix, dtype) -> sp.csr_matrix:
     M = sp.csr_matrix(M, dtype=dtype)
     M.eliminate_zeros()
@@ -95,7 +117,7 @@ class VCycle:
         self.A = [_lean(lv.A, dtype) for lv in levels[:-1]]
         self.P = [_lean(lv.P, dtype) for lv in levels[:-1]]
         self.R = [p.T.tocsr() for p in self.P]
-        self.coarse = scipy.linalg.cho_factor(levels[-1].A.toarray().astype(np.float64))
+        self.coarse = CoarseSolver(levels[-1].A)
         self.sizes = [lv.A.shape[0] for lv in levels]
         self.nonzeros = [m.nnz for m in self.A] + [_lean(levels[-1].A, dtype).nnz]
 
@@ -107,7 +129,7 @@ class VCycle:
     @property
     def nbytes(self) -> int:
         mats = [*self.A, *self.P, *self.R]
-        return int(sum(m.data.nbytes + m.indices.nbytes + m.indptr.nbytes for m in mats) + self.coarse[0].nbytes)
+        return int(sum(m.data.nbytes + m.indices.nbytes + m.indptr.nbytes for m in mats) + self.coarse.nbytes)
 
     def _smooth(self, level: int, x: np.ndarray, b: np.ndarray, sweep: str) -> None:
         from pyamg.relaxation.relaxation import gauss_seidel
@@ -116,7 +138,7 @@ class VCycle:
 
     def _cycle(self, b: np.ndarray, level: int) -> np.ndarray:
         if level == len(self.A):
-            return scipy.linalg.cho_solve(self.coarse, b.astype(np.float64), check_finite=False).astype(self.dtype)
+            return self.coarse(b).astype(self.dtype)
         A = self.A[level]
         x = np.zeros_like(b)
         self._smooth(level, x, b, "symmetric")
