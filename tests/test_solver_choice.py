@@ -76,7 +76,7 @@ def test_auto_takes_the_iterative_solver_where_it_is_predicted_faster(tmp_path, 
     assert main(["compress", "--cells", "2", "--steps", "2", "--no-plot", "--out", str(tmp_path / "o")]) == 0
     s = summary(tmp_path / "o")
     assert s["solver_used"] == "amg" and "predicted faster" in s["solver_reason"]
-    monkeypatch.setattr(sizing, "DIRECT_FACTOR_S", 1.6)
+    monkeypatch.undo()
     assert main(["compress", "--cells", "2", "--steps", "2", "--no-plot", "--out", str(tmp_path / "q")]) == 0
     assert summary(tmp_path / "q")["solver_reason"].startswith("auto: direct")
 

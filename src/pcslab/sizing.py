@@ -46,14 +46,18 @@ FILL_CONSTANT = {"kelvin": 100.0, "cubic": 200.0}
 #: multigrid hierarchy (float32, operator complexity 1.5): taken as two more matrices, no fill-in
 #: (Kelvin 20^3: 1.38 GB measured, 1.50 GB estimated)
 AMG_MATRICES = 2
-#: seconds of a factorisation of N unknowns, ``DIRECT_FACTOR_S * (N / 1e5) ** DIRECT_FACTOR_EXPONENT``
-DIRECT_FACTOR_S = 1.6
-DIRECT_FACTOR_EXPONENT = 1.7
-#: seconds per unknown of one factorised solve (forward and back substitution)
-DIRECT_SOLVE_S_PER_DOF = 2.2e-6
+#: seconds of a factorised linear solve of N unknowns (assembly, PARDISO's factorisation):
+#: ``DIRECT_FACTOR_S * (N / 1e5) ** DIRECT_FACTOR_EXPONENT``, fitted to Kelvin 10^3-24^3 cells
+#: (benchmarks/scale.py, 2026-12-16, on the shared 2-core machine: a quiet machine is 2-4x faster,
+#: for both solvers, so the choice between them holds)
+DIRECT_FACTOR_S = 4.5
+DIRECT_FACTOR_EXPONENT = 1.65
+#: seconds per unknown of each factorised right-hand side (forward and back substitution)
+DIRECT_SOLVE_S_PER_DOF = 5e-6
 #: seconds per unknown of the multigrid setup, and of one CG solve to the default tolerance
-AMG_SETUP_S_PER_DOF = 8e-6
-AMG_SOLVE_S_PER_DOF = 4e-5
+#: (Kelvin 20^3-30^3: 1.2-1.6e-5 and 5.8-6.7e-5; the iterations grow from 134 to 169 over 10^3-30^3)
+AMG_SETUP_S_PER_DOF = 1.5e-5
+AMG_SOLVE_S_PER_DOF = 6.5e-5
 #: the interpreter with numpy, scipy, MKL and pandas loaded
 BASE_BYTES = 200e6
 DOFS_PER_NODE = 6
