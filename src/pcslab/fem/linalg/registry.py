@@ -70,7 +70,8 @@ def _amg_spd(K, near_null=None):
 def _petsc_spd(K, near_null=None):
     from pcslab.fem.linalg.petsc import PetscSolver
 
-    return PetscSolver(K, near_null)
+    # the rigid-body modes themselves (a NodalNearNull carries them with the node layout)
+    return PetscSolver(K, getattr(near_null, "modes", near_null))
 
 
 def _splu_general():
