@@ -50,7 +50,7 @@ AMG_MATRICES = 2
 ITERATIVE = ("amg", "petsc")
 #: seconds of a factorised linear solve of N unknowns (assembly, PARDISO's factorisation):
 #: ``DIRECT_FACTOR_S * (N / 1e5) ** DIRECT_FACTOR_EXPONENT``, fitted to Kelvin 10^3-24^3 cells
-#: (benchmarks/scale.py, 2026-12-16, on the shared 2-core machine: a quiet machine is 2-4x faster,
+#: (benchmarks/scale.py, 2026-12-15, on the shared 2-core machine: a quiet machine is 2-4x faster,
 #: for both solvers, so the choice between them holds)
 DIRECT_FACTOR_S = 4.5
 DIRECT_FACTOR_EXPONENT = 1.65
