@@ -342,10 +342,24 @@ def test_a_directory_holds_one_command_s_results(tmp_path, capsys):
 
 
 def test_linear_compression_far_outside_its_range_is_invalid(tmp_path, capsys):
-    # the plate moves 0.9 x 2 cells x 150 um = 270 um against struts of 53 um: 5 strut lengths
+    # the plate moves 0.9 x 2 cells x 150 um = 270 um against struts of 53 um: 5 strut lengths,
+    # and the struts' ends move by more than half their length relative to one another
     assert main(["compress", "--cells", "2", "--strain", "0.9", "--no-plot", "--out", str(tmp_path / "o")]) == 3
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert summary["valid"] is False and summary["displacement_over_strut_length"] > 1
+    assert summary["valid"] is False and summary["element_motion_over_length"] > 0.5
+    assert summary["displacement_over_strut_length"] > 1
+
+
+def test_a_large_specimen_spreading_under_its_plates_is_still_linear(tmp_path):
+    # a 1/8 disc 5 mm across at 5 % strain: its rim moves by more than a strut length, its struts
+    # barely deform (frictionless plates, Poisson's ratio about 0.5)
+    args = ["compress", "--pore-size-um", "110", "--strut-thickness-um", "2.95", "--specimen", "disc",
+            "--diameter-mm", "5", "--thickness-mm", "0.44", "--plate", "frictionless", "--no-plot",
+            "--out", str(tmp_path / "d")]
+    assert main(args) == 0
+    summary = json.loads((tmp_path / "d" / "summary.json").read_text())
+    assert summary["valid"] and summary["displacement_over_strut_length"] > 1
+    assert summary["element_motion_over_length"] < 0.2
 
 
 def test_sweep_with_no_usable_result_exits_3(tmp_path, capsys):

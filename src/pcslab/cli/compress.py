@@ -57,19 +57,24 @@ def disc_box_cells(cfg) -> tuple:
 
 
 def compression_validity(cfg, result, lattice) -> dict:
-    """``valid`` (and ``invalid_reason``): a linear curve whose nodes move by more than
-    ``LINEAR_VALIDITY_LIMIT`` strut lengths is not an answer (the periodic cell is always valid)."""
+    """``valid`` (and ``invalid_reason``): a linear curve in which a strut element's ends move
+    apart or round one another by more than ``ELEMENT_MOTION_LIMIT`` of its length is not an
+    answer (the periodic cell is always valid). How far the farthest node moved, in strut
+    lengths, is reported beside it."""
     import numpy as np
 
-    from pcslab.studies.validity import linear_validity
+    from pcslab.studies.validity import ELEMENT_MOTION_LIMIT, element_motion_validity
 
     if cfg.formulation != "linear" or result.solution is None:
         return {"valid": True}
-    v = linear_validity(float(np.abs(result.solution.displacements).max()), lattice.strut_length_um)
+    sol, mesh = result.solution, result.model.mesh
+    v = element_motion_validity(sol.displacements, mesh.elements, mesh.element_lengths_um)
+    v["displacement_over_strut_length"] = float(np.abs(sol.displacements).max()) / lattice.strut_length_um
     if v["linear_valid"]:
         return {**v, "valid": True}
-    return {**v, "valid": False, "invalid_reason": f"nodes move by {v['displacement_over_strut_length']:.3g} strut "
-            "lengths in a linear analysis; use formulation 'corotational' or a smaller strain"}
+    return {**v, "valid": False, "invalid_reason": f"strut elements deform by {v['element_motion_over_length']:.3g} "
+            f"of their length (more than {ELEMENT_MOTION_LIMIT:g}) in a linear analysis; use formulation "
+            "'corotational' or a smaller strain"}
 
 
 def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") -> dict:
