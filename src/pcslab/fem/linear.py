@@ -50,16 +50,20 @@ class LinearSystem:
         check_supports(model.nodes, model.elements, self.fixed)
         t1 = time.perf_counter()
         self.reduction = reduction(model, self.fixed, condense)
-        K = self.reduction.K
-        n = K.shape[0]
+        # the reduced matrix is sliced into its free and constrained parts and then let go, so
+        # that no more than two copies of it live at once (7 M unknowns: 5 GB each)
+        K, self.reduction.K = self.reduction.K, None
+        n = self.n_reduced = K.shape[0]
         self._fixed_r = self.reduction.dofs(self.fixed)
         free_mask = np.ones(n, dtype=bool)
         free_mask[self._fixed_r] = False
         self._free_r = np.flatnonzero(free_mask)
+        self.K_p = K[self._fixed_r]
         K_f = K[self._free_r]
+        del K
         self.K_ff = K_f[:, self._free_r]
         self.K_fp = K_f[:, self._fixed_r]
-        self.K_p = K[self._fixed_r]
+        del K_f
         t2 = time.perf_counter()
         self.factor = factorize(self.K_ff, backend, near_null=self._near_null(backend))
         t3 = time.perf_counter()
@@ -125,9 +129,9 @@ class LinearSystem:
         reactions of the constrained dofs ``reacting``, ``(len(displaced), len(loaded))`` and
         ``(len(reacting), len(loaded))``. Solved ``chunk`` load cases at a time on the reduced
         system, nothing expanded to the full model (a flexibility matrix, e.g. of plate nodes)."""
-        free_pos = np.full(self.reduction.K.shape[0], -1)
+        free_pos = np.full(self.n_reduced, -1)
         free_pos[self._free_r] = np.arange(len(self._free_r))
-        fixed_pos = np.full(self.reduction.K.shape[0], -1)
+        fixed_pos = np.full(self.n_reduced, -1)
         fixed_pos[self._fixed_r] = np.arange(len(self._fixed_r))
         load = free_pos[self.reduction.dofs(np.asarray(loaded))]
         shown = free_pos[self.reduction.dofs(np.asarray(displaced))]
