@@ -24,12 +24,12 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from pcslab.fem.checks import check_supports, rigid_body_modes
+from pcslab.fem.checks import rigid_body_modes
 from pcslab.fem.condense import reduction
 from pcslab.fem.constraints import Constraints
 from pcslab.fem.dofs import DOFS_PER_NODE
 from pcslab.fem.linalg.petsc import GamgCG, matrix, petsc
-from pcslab.fem.linear import LinearSystem
+from pcslab.fem.linear import LinearSystem, checked_supports
 from pcslab.fem.partition import ownership_order, slab_owners
 
 log = logging.getLogger(__name__)
@@ -88,9 +88,8 @@ class DistributedSystem(LinearSystem):
         world = PETSc.COMM_WORLD
         self.model = model
         self.timings: dict[str, float] = {}
-        self.fixed, self.fixed_values = constraints.resolved(model.n_dofs)
         t0 = time.perf_counter()
-        check_supports(model.nodes, model.elements, self.fixed)
+        self.fixed, self.fixed_values = checked_supports(model, constraints)
         t1 = time.perf_counter()
         share = rank_rows(model, self.fixed, condense, world.getSize(), world.getRank())
         self.reduction, self._dof_of = share.reduction, share.dof_of

@@ -25,6 +25,14 @@ from pcslab.fem.solution import Solution
 log = logging.getLogger(__name__)
 
 
+def checked_supports(model, constraints: Constraints) -> tuple[np.ndarray, np.ndarray]:
+    """The constrained dofs of ``model`` and their values, once the supports are known to hold
+    every rigid-body mode (:func:`~pcslab.fem.checks.check_supports`)."""
+    fixed, values = constraints.resolved(model.n_dofs)
+    check_supports(model.nodes, model.elements, fixed)
+    return fixed, values
+
+
 class LinearSystem:
     """A supported model, factorised once; :meth:`solve_many` takes any number of load cases.
 
@@ -44,11 +52,10 @@ class LinearSystem:
 
     def __init__(self, model, constraints: Constraints, backend: str = "auto", condense: bool = True):
         self.model = model
-        self.timings: dict[str, float] = {}
-        self.fixed, self.fixed_values = constraints.resolved(model.n_dofs)
         t0 = time.perf_counter()
-        check_supports(model.nodes, model.elements, self.fixed)
+        self.fixed, self.fixed_values = checked_supports(model, constraints)
         t1 = time.perf_counter()
+        self.timings: dict[str, float] = {"check_s": t1 - t0}
         self.reduction = reduction(model, self.fixed, condense)
         # the reduced matrix is sliced into its free and constrained parts and then let go, so
         # that no more than two copies of it live at once (7 M unknowns: 5 GB each)
@@ -67,7 +74,7 @@ class LinearSystem:
         t2 = time.perf_counter()
         self.factor = factorize(self.K_ff, backend, near_null=self._near_null(backend))
         t3 = time.perf_counter()
-        self.timings.update(check_s=t1 - t0, assembly_s=t2 - t1, factor_s=t3 - t2)
+        self.timings.update(assembly_s=t2 - t1, factor_s=t3 - t2)
         log.debug("linear system: %d free dofs of %d, %d nonzeros, %s", len(self._free_r), model.n_dofs,
                   self.K_ff.nnz, self.factor.name)
 
