@@ -86,3 +86,15 @@ def test_bad_discs_and_plates_are_refused_in_one_line(tmp_path, capsys, argv, me
     assert main(["compress", "--pore-size-um", "110", *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_a_bonded_flat_disc_is_stiffened_as_gent_and_lindley_say(template):
+    # a bonded, nearly incompressible disc of shape factor S = D / (4 H) has E_c = E (1 + 2 S^2)
+    # (Gent & Lindley, Proc. Inst. Mech. Eng. 173, 1959); the Kelvin lattice's nu is 0.496 and E
+    # its frictionless disc's. Harley's disc scaled by 1/8: 2.5 mm x 0.44 mm, S = 1.42
+    disc = dict(diameter_mm=2.5, thickness_mm=0.44)
+    free = compression(template, "disc", "frictionless", 0.01, steps=1, **disc)
+    bonded = compression(template, "disc", "rough", 0.01, steps=1, **disc)
+    assert free.poisson_ratio == pytest.approx(0.5, abs=0.01)
+    S = 2.5 / (4 * 2 * free.height_um / 1000)
+    np.testing.assert_allclose(bonded.E_star_Pa / free.E_star_Pa, 1 + 2 * S**2, rtol=0.03)
