@@ -184,6 +184,11 @@ def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int =
                                     solver_reason=f"{chosen}: named"), hint)
     direct = estimate(*args, load_cases=load_cases)
     iterative = estimate(*args, solver="amg", load_cases=load_cases)
-    name, reason = linear_solver_choice(direct, iterative, available_memory_bytes())
+    free = available_memory_bytes()
+    name, reason = linear_solver_choice(direct, iterative, free)
     log.info("%s: %s", what, reason)
+    if min(direct.peak_bytes, iterative.peak_bytes) > free:  # neither fits: say what the leaner one needs
+        return require_fits(replace(iterative, solver_reason=reason),
+                            "a smaller model, a machine with more memory, or --solver petsc on MPI ranks "
+                            "across machines")
     return require_fits(replace(iterative if name == "amg" else direct, solver_reason=reason), hint)
