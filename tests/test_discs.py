@@ -98,3 +98,20 @@ def test_a_bonded_flat_disc_is_stiffened_as_gent_and_lindley_say(template):
     assert free.poisson_ratio == pytest.approx(0.5, abs=0.01)
     S = 2.5 / (4 * 2 * free.height_um / 1000)
     np.testing.assert_allclose(bonded.E_star_Pa / free.E_star_Pa, 1 + 2 * S**2, rtol=0.03)
+
+
+def test_the_size_estimate_of_a_disc_counts_about_the_nodes_built(template):
+    # the estimate takes a box of as many cells as the disc holds (pi/4 of its bounding square);
+    # the cut keeps only the struts wholly within the radius, so the rim's cells are incomplete and
+    # the estimate errs high, most for small discs
+    # (Harley's 1/8 disc at Ps 110 um: 1.217 M estimated, 1.199 M built; this 3 mm disc: 18 %)
+    from pcslab.cli.compress import disc_equivalent_cells
+    from pcslab.sizing import estimate
+    from pcslab.studies.compression import CompressionConfig
+    from pcslab.studies.discs import disc_specimen
+
+    cfg = CompressionConfig(pore_size_um=110, strut_thickness_um=2.95, specimen="disc", diameter_mm=3.0,
+                            thickness_mm=0.88)
+    est = estimate("kelvin", disc_equivalent_cells(cfg), 1, solve="linear")
+    built = disc_specimen(template, 3000.0, 880.0, "y").model.n_nodes
+    assert built <= est.nodes <= 1.25 * built
