@@ -48,8 +48,10 @@ def coulomb_newton(F, G, w0, N0, mu, cols, tolerance_force):
     free = free.reshape(m, 2)
 
     def residual(x):
-        q = (E @ x).reshape(m, 2)
-        w = (w0z + Fz @ x).reshape(m, 2)
+        q, w = np.zeros(2 * m), w0z.copy()
+        q[cols] = x
+        w[cols] += F @ x
+        q, w = q.reshape(m, 2), w.reshape(m, 2)
         N = N0 + G @ x
         g = mu * np.maximum(N, 0.0)
         z = (q - c * w) * free
