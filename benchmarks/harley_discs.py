@@ -30,12 +30,13 @@ STRAIN = 0.05
 
 
 def template(pore_size_um: float, cells=(1, 1, 1)):
+    from pcslab.geometry.density import EQ13_COEFFICIENT
     from pcslab.reference import HARLEY_2007A
     from pcslab.scaffold import build_model
     from pcslab.studies.compression import CompressionConfig
 
     rho = HARLEY_2007A[int(pore_size_um)]["relative_density"][0]
-    t = pore_size_um * math.sqrt(rho / 8.19)  # Eq. 1.3
+    t = pore_size_um * math.sqrt(rho / EQ13_COEFFICIENT)  # Eq. 1.3
     cfg = CompressionConfig(cells=cells, pore_size_um=pore_size_um, strut_thickness_um=round(t, 3),
                             strut_modulus_mpa=5.28, beam="euler-bernoulli")
     return build_model(cfg), round(t, 3)

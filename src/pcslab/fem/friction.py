@@ -202,6 +202,4 @@ class PlateFriction:
 def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacement_um: float,
                    tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS) -> FrictionSolution:
     """:class:`PlateFriction` ``(system, nodes, axis, normal_sign, displacement_um).solve(mu)``."""
-    if not mu >= 0:
-        raise InputError(f"the friction coefficient must be >= 0, got {mu}")
     return PlateFriction(system, nodes, axis, normal_sign, displacement_um).solve(mu, tolerance, max_iterations)
