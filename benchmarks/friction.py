@@ -1,14 +1,17 @@
 """Coulomb plate friction: semi-smooth Newton on the plate's flexibility matrix against the
-projected-gradient method (on the same matrix, and with one linear solve per iteration).
+projected-gradient method on the same matrix, and against active-set Newton on the displacements
+(what plates too large for the matrix take: CG on the model, one solve of ``K + H`` per iteration).
 
-A 1/8 disc of Kelvin cells (Ps 110 um, t 2.95 um, Es 5.28 MPa, Euler-Bernoulli), 1.5 mm across and
-1.1 mm thick, 5 % strain, mu = 0.1, 0.3, 0.5. Prints a table and, last, a JSON line of figures.
+A 1/8 disc of Kelvin cells (Ps 110 um, t 2.95 um, Es 5.28 MPa, Euler-Bernoulli), by default 1.5 mm
+across and 1.1 mm thick, 5 % strain, mu = 0.1, 0.3, 0.5. Prints a table and, last, a JSON line of
+figures.
 
-    .venv/bin/python benchmarks/friction.py
+    .venv/bin/python benchmarks/friction.py [--diameter-mm 2.5 --thickness-mm 0.44]
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 
@@ -23,10 +26,14 @@ from pcslab.studies.specimens import plate_supports
 STRAIN = 0.05
 
 
-def main() -> dict:
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--diameter-mm", type=float, default=1.5)
+    parser.add_argument("--thickness-mm", type=float, default=1.1)
+    args = parser.parse_args(argv)
     cfg = CompressionConfig(cells=1, pore_size_um=110, strut_thickness_um=2.95, strut_modulus_mpa=5.28,
                             beam="euler-bernoulli")
-    spec = disc_specimen(build_model(cfg), 1500.0, 1100.0, "y")
+    spec = disc_specimen(build_model(cfg), 1000 * args.diameter_mm, 1000 * args.thickness_mm, "y")
     delta = STRAIN * spec.height_um
     system = LinearSystem(spec.model, plate_supports(spec, "frictionless", delta))
     nodes, sign = spec.plate_nodes()
@@ -42,19 +49,32 @@ def main() -> dict:
         t = time.perf_counter()
         gradient = _gradient(plates, mu)
         t_gradient = time.perf_counter() - t
-        E_n = newton.normal[: len(spec.top)].sum() / spec.area_um2 * 1e6 / STRAIN
-        E_g = gradient.normal[: len(spec.top)].sum() / spec.area_um2 * 1e6 / STRAIN
-        rows.append((mu, E_n, newton.iterations, t_newton, gradient.iterations, t_gradient, abs(E_g / E_n - 1)))
+        t = time.perf_counter()
+        primal = plates.solve_displacement_newton(mu, friction.TOLERANCE)
+        t_primal = time.perf_counter() - t
+        E_n, E_g, E_p = (_E(s.normal, spec) for s in (newton, gradient, primal))
+        rows.append((mu, E_n, newton.iterations, t_newton, gradient.iterations, t_gradient, abs(E_g / E_n - 1),
+                     primal.iterations, primal.cg_iterations, t_primal, abs(E_p / E_n - 1)))
         figures.update({f"newton_iterations_mu_{mu}": newton.iterations, f"newton_mu_{mu}_s": t_newton,
                         f"gradient_iterations_mu_{mu}": gradient.iterations, f"gradient_mu_{mu}_s": t_gradient,
-                        f"E_star_Pa_mu_{mu}": E_n, f"gradient_vs_newton_E_rel_mu_{mu}": abs(E_g / E_n - 1)})
-    print(f"1/8 disc 1.5 x 1.1 mm, {len(nodes)} plate nodes; flexibility matrix built in "
-          f"{figures['flexibility_build_s']:.1f} s")
-    print(" mu | E* (Pa) | Newton its | Newton s | gradient its | gradient s | |E_grad/E_newton - 1|")
+                        f"E_star_Pa_mu_{mu}": E_n, f"gradient_vs_newton_E_rel_mu_{mu}": abs(E_g / E_n - 1),
+                        f"primal_iterations_mu_{mu}": primal.iterations,
+                        f"primal_cg_iterations_mu_{mu}": primal.cg_iterations, f"primal_mu_{mu}_s": t_primal,
+                        f"primal_vs_newton_E_rel_mu_{mu}": abs(E_p / E_n - 1)})
+    print(f"1/8 disc {args.diameter_mm} x {args.thickness_mm} mm, {len(nodes)} plate nodes, {system.n_free} "
+          f"unknowns; flexibility matrix built in {figures['flexibility_build_s']:.1f} s")
+    print(" mu | E* (Pa) | Newton its | Newton s | gradient its | gradient s | |E_grad/E_newton - 1| | "
+          "displacement Newton its (CG) | s | |E_disp/E_newton - 1|")
     for r in rows:
-        print(f"{r[0]:.1f} | {r[1]:.4f} | {r[2]} | {r[3]:.2f} | {r[4]} | {r[5]:.2f} | {r[6]:.1e}")
+        print(f"{r[0]:.1f} | {r[1]:.4f} | {r[2]} | {r[3]:.2f} | {r[4]} | {r[5]:.2f} | {r[6]:.1e} | {r[7]} ({r[8]}) | "
+              f"{r[9]:.2f} | {r[10]:.1e}")
     print(json.dumps(figures))
     return figures
+
+
+def _E(normal, spec) -> float:
+    """E* (Pa) from the top plate's normal reactions (uN over um^2 is MPa)."""
+    return normal[: len(spec.top)].sum() / spec.area_um2 * 1e6 / STRAIN
 
 
 def _gradient(plates: PlateFriction, mu: float):

@@ -138,12 +138,44 @@ def test_a_negative_friction_coefficient_is_refused():
         coulomb_plates(LinearSystem(model, bc), [0, 1], 1, [1, 1], -0.1, DELTA)
 
 
-def test_one_solve_per_iteration_gives_the_flexibility_matrix_answer(small_disc, monkeypatch):
-    # large plates iterate on the model's factorisation instead of the flexibility matrix
+def test_newton_on_the_displacements_gives_the_flexibility_matrix_answer(small_disc, monkeypatch):
+    # plates beyond DENSE_LIMIT take Newton on the displacements; the flexibility-matrix Newton is
+    # the independent solver here, both to the friction tolerance (1e-6 of the plate displacement)
     import pcslab.fem.friction as friction
+
+    for mu in (0.1, 0.5):
+        monkeypatch.setattr(friction, "DENSE_LIMIT", 6000)
+        dense = disc_E(small_disc, "disc", "friction", mu)
+        monkeypatch.setattr(friction, "DENSE_LIMIT", 0)
+        solved = disc_E(small_disc, "disc", "friction", mu)
+        s = solved.summary()
+        assert s["friction_method"] == "active-set Newton on the displacements"
+        assert s["friction_complementarity"] <= 1e-6 and s["friction_cg_iterations"] > 0
+        np.testing.assert_allclose(solved.E_star_Pa, dense.E_star_Pa, rtol=1e-6)
+
+
+@pytest.mark.parametrize("mu", [0.05, 0.2, 10.0])
+def test_newton_on_the_displacements_matches_beam_theory(mu, monkeypatch):
+    import pcslab.fem.friction as friction
+
+    monkeypatch.setattr(friction, "DENSE_LIMIT", 0)
+    model, bc = v_frame()
+    fr = coulomb_plates(LinearSystem(model, bc), [0, 1], 1, [1, 1], mu, DELTA)
+    assert fr.method == "active-set Newton on the displacements"
+    H, N, s = beam_theory_foot(mu)  # the foot's forces and slip, as in the test above
+    np.testing.assert_allclose(fr.normal[0], N, rtol=5e-6)
+    np.testing.assert_allclose(fr.q[0], [H, 0.0], rtol=5e-6, atol=1e-9 * abs(N))
+    np.testing.assert_allclose(-fr.U[0], s, rtol=1e-5, atol=1e-9)
+    assert bool(fr.stick[0]) == (s == 0.0)
+
+
+def test_projected_gradients_take_over_where_newton_does_not_converge(small_disc, monkeypatch):
+    import pcslab.fem.friction as friction
+    import pcslab.fem.friction_primal as primal
 
     dense = disc_E(small_disc, "disc", "friction", 0.3)
     monkeypatch.setattr(friction, "DENSE_LIMIT", 0)
+    monkeypatch.setattr(primal, "MAX_NEWTON", 1)  # stopped before it converges
     solved = disc_E(small_disc, "disc", "friction", 0.3)
-    np.testing.assert_allclose(solved.E_star_Pa, dense.E_star_Pa, rtol=1e-7)
-    assert solved.summary()["friction_iterations"] > 0
+    assert solved.summary()["friction_method"] == "projected conjugate gradients"
+    np.testing.assert_allclose(solved.E_star_Pa, dense.E_star_Pa, rtol=1e-6)

@@ -133,3 +133,18 @@ def test_nodal_and_per_dof_aggregation_agree():
     x_nodal = system.factor.solve(b)
     x_dof = AMGSolver(system.K_ff, near.modes).solve(b)
     np.testing.assert_allclose(x_dof, x_nodal, rtol=0, atol=1e-7 * np.abs(x_nodal).max())
+
+
+def test_cg_from_a_start_needs_no_iteration_at_the_answer_and_converges_from_elsewhere():
+    import scipy.sparse as sp
+
+    from pcslab.fem.linalg.krylov import pcg
+
+    n = 50  # the 1-D Laplacian, SPD; its solution by a factorisation is the reference
+    A = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tocsr()
+    b = np.linspace(1.0, 2.0, n)
+    x = np.linalg.solve(A.toarray(), b)
+    assert pcg(A, b, lambda r: r, 1e-10, 500, x0=x).iterations == 0
+    result = pcg(A, b, lambda r: r / 2.0, 1e-10, 500, x0=x + 0.1)
+    assert 0 < result.iterations <= n
+    np.testing.assert_allclose(result.x, x, rtol=1e-8)

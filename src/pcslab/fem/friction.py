@@ -64,10 +64,12 @@ class FrictionSolution:
     radius_updates: int
     complementarity: float  # the largest stick slip / misalignment over the plate displacement
     method: str = "none"
+    cg_iterations: int = 0  # conjugate-gradient iterations of the displacement Newton method
 
     def summary(self) -> dict:
         return {"friction_method": self.method, "friction_iterations": self.iterations,
                 "friction_radius_updates": self.radius_updates, "friction_complementarity": self.complementarity,
+                "friction_cg_iterations": self.cg_iterations,
                 "friction_stick_fraction": float(self.stick.mean()) if len(self.stick) else 1.0}
 
 
@@ -149,6 +151,7 @@ class PlateFriction:
         self.U0, self.R0 = U0[:, 0], R0[:, 0]
         self.w0, self.N0 = self.U0[self.tdofs].reshape(-1, 2), self.sign * self.R0[self.ndofs]
         self._respond = None
+        self._primal_start = None
 
     @property
     def respond(self) -> "_Flexibility":
@@ -164,6 +167,10 @@ class PlateFriction:
         m = len(self.nodes)
         q, g, iterations, updates, method = np.zeros((m, 2)), np.zeros(m), 0, 0, "none"
         dU, dR = np.zeros_like(self.U0), np.zeros_like(self.R0)
+        if mu > 0 and not self.respond.dense:  # a large plate: Newton on the displacements
+            solved = self.solve_displacement_newton(mu, tolerance)
+            if solved is not None:
+                return solved
         if mu > 0:
             respond, x, start = self.respond, None, None
             if respond.dense:  # semi-smooth Newton on the flexibility matrix; its force tolerance
@@ -173,6 +180,8 @@ class PlateFriction:
                 force = tolerance * self.scale / max(float(np.mean(np.diag(respond.F))), 1e-300)
                 x, iterations, start = coulomb_newton(respond.F, respond.G, self.w0.ravel(), self.N0, mu,
                                                       respond.cols, force)
+            elif self._primal_start is not None:  # on from the displacement Newton's best iterate
+                start = self._primal_start.ravel()[respond.cols]
             if x is not None:
                 q = np.zeros(2 * m)
                 q[respond.cols] = x
@@ -198,6 +207,21 @@ class PlateFriction:
         error, stick = complementarity(q, w, g, self.scale)
         return FrictionSolution(U, R, q, normal, stick, iterations, updates, error, method)
 
+    def solve_displacement_newton(self, mu: float, tolerance: float = TOLERANCE) -> FrictionSolution | None:
+        """:func:`~pcslab.fem.friction_primal.coulomb_primal`, or None (its best iterate kept as
+        the projected gradients' start) where it does not converge."""
+        from pcslab.fem.friction_primal import coulomb_primal
+
+        u, q, g, newton, updates, cg, worst = coulomb_primal(self.system, self.tdofs.reshape(-1, 2), self.ndofs,
+                                                             self.sign, mu, self.U0, self.scale, tolerance)
+        if worst > tolerance:
+            self._primal_start = q
+            return None
+        U, R = self.system.complete(u)
+        w, normal = U[self.tdofs].reshape(-1, 2), self.sign * R[self.ndofs]
+        error, stick = complementarity(q, w, g, self.scale)
+        return FrictionSolution(U, R, q, normal, stick, newton, updates, error, "active-set Newton on the displacements",
+                                cg_iterations=cg)
 
 def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacement_um: float,
                    tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS) -> FrictionSolution:

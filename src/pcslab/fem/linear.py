@@ -14,6 +14,7 @@ import logging
 import time
 
 import numpy as np
+import scipy.sparse as sp
 
 from pcslab.errors import InputError
 from pcslab.fem.checks import check_supports
@@ -121,14 +122,60 @@ class LinearSystem:
         F_r = self.reduction.loads(F)
         rhs = F_r[self._free_r] - self.K_fp @ u_p
         u_f = self.factor.solve(np.ascontiguousarray(rhs)).reshape(len(self._free_r), k)
+        U, reactions = self._completed(u_f, u_p, F, F_r)
+        self.timings["solve_s"] = time.perf_counter() - t0
+        return U, reactions
+
+    def _completed(self, u_f, u_p, F, F_r) -> tuple[np.ndarray, np.ndarray]:
+        """Free unknowns ``(n_free, k)`` -> displacements and reactions of the whole model."""
         U_r = np.zeros_like(F_r)
         U_r[self._free_r] = u_f
         U_r[self._fixed_r] = u_p
         reactions = np.zeros_like(F)
         reactions[self.fixed] = self.K_p @ U_r - F_r[self._fixed_r]
-        U = self.reduction.expand(U_r, F)
-        self.timings["solve_s"] = time.perf_counter() - t0
-        return U, reactions
+        return self.reduction.expand(U_r, F), reactions
+
+    # -- the free unknowns themselves, for solvers that iterate on them (plate friction) --
+
+    def free_positions(self, dofs) -> np.ndarray:
+        """Where full-model ``dofs`` (on retained nodes) sit among the free unknowns; -1 for
+        constrained ones."""
+        position = np.full(self.n_reduced, -1)
+        position[self._free_r] = np.arange(len(self._free_r))
+        return position[self.reduction.dofs(np.asarray(dofs))]
+
+    def free_part(self, U: np.ndarray) -> np.ndarray:
+        """The free unknowns of full-model displacements ``U (n_dofs,)``."""
+        return U.reshape(-1, 6)[self.reduction.retained].ravel()[self._free_r]
+
+    def prescribed_rhs(self, prescribed_scale: float = 1.0) -> np.ndarray:
+        """``-K_fp u_p``: the free unknowns' right-hand side of the prescribed displacements."""
+        return -(self.K_fp @ (prescribed_scale * self.fixed_values))
+
+    def reaction_map(self, dofs, prescribed_scale: float = 1.0) -> tuple["sp.csr_matrix", np.ndarray]:
+        """The reactions of constrained ``dofs`` as ``rows @ u_f + offset`` (no loads on them):
+        ``rows`` of ``K_pf``, ``offset = K_pp u_p``."""
+        position = np.full(self.n_reduced, -1)
+        position[self._fixed_r] = np.arange(len(self._fixed_r))
+        rows = position[self.reduction.dofs(np.asarray(dofs))]
+        if np.any(rows < 0):
+            raise InputError("reaction_map: the dofs must be constrained")
+        K_rows = self.K_p[rows]
+        return K_rows[:, self._free_r], K_rows[:, self._fixed_r] @ (prescribed_scale * self.fixed_values)
+
+    def complete(self, u_f: np.ndarray, prescribed_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """Displacements and reactions ``(n_dofs,)`` of the free unknowns ``u_f`` (no loads
+        but those on the free unknowns that ``u_f`` balances)."""
+        F = np.zeros((self.model.n_dofs, 1))
+        U, R = self._completed(u_f[:, None], prescribed_scale * self.fixed_values[:, None], F,
+                               self.reduction.loads(F))
+        return U[:, 0], R[:, 0]
+
+    def preconditioner(self):
+        """``r -> z``, about ``K_ff^-1 r``: one multigrid cycle for AMG, the factorisation's solve
+        for a direct solver."""
+        cycle = getattr(self.factor, "precondition", None)
+        return cycle if cycle is not None else self.factor.solve
 
     def flexibility(self, loaded, displaced, reacting, chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
         """Responses to unit forces on the free dofs ``loaded`` (of retained nodes), the prescribed

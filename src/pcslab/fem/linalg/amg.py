@@ -100,6 +100,14 @@ class AMGSolver:
         self.solve_s += time.perf_counter() - t0
         return x[:, 0] if one else x
 
+    def precondition(self, r: np.ndarray) -> np.ndarray:
+        """One V-cycle on the unscaled free unknowns ``r (n,)``: about ``K^-1 r``."""
+        b = self.scale * r
+        if self.layout is not None:
+            b = self.layout.pad_vectors(b)
+        z = self.cycle(b)
+        return self.scale * (z if self.layout is None else z[self.layout.free])
+
     def _free_matvec(self, x: np.ndarray) -> np.ndarray:
         if self.layout is None:
             return self.A @ x

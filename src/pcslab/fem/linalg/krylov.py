@@ -26,17 +26,20 @@ class CGResult:
     relative_residual: float
 
 
-def pcg(A, b: np.ndarray, precondition, tolerance: float, max_iterations: int) -> CGResult:
-    """Solve the SPD ``A x = b`` by CG preconditioned with ``precondition(r) -> z``."""
+def pcg(A, b: np.ndarray, precondition, tolerance: float, max_iterations: int, x0=None) -> CGResult:
+    """Solve the SPD ``A x = b`` by CG preconditioned with ``precondition(r) -> z``, from ``x0``
+    (default zero)."""
     norm_b = float(np.linalg.norm(b))
     if norm_b == 0.0:
         return CGResult(np.zeros_like(b), 0, 0.0)
-    x = np.zeros_like(b)
-    r = b.copy()
+    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=b.dtype)
+    r = b.copy() if x0 is None else b - A @ x
+    goal = tolerance * norm_b
+    if np.linalg.norm(r) <= goal:  # the start is already the answer
+        return CGResult(x, 0, float(np.linalg.norm(r)) / norm_b)
     z = precondition(r)
     p = z.copy()
     rz = float(r @ z)
-    goal = tolerance * norm_b
     k = 0
     while k < max_iterations:
         q = A @ p
