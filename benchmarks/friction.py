@@ -15,6 +15,9 @@ import argparse
 import json
 import time
 
+import numpy as np
+
+from pcslab.errors import ModelError
 from pcslab.fem import friction
 from pcslab.fem.friction import PlateFriction
 from pcslab.fem.linear import LinearSystem
@@ -47,19 +50,25 @@ def main(argv=None) -> dict:
         newton = plates.solve(mu)
         t_newton = time.perf_counter() - t
         t = time.perf_counter()
-        gradient = _gradient(plates, mu)
+        try:
+            gradient = _gradient(plates, mu)
+        except ModelError as e:  # recorded, not raised: the comparison is the point
+            print(f"mu {mu}: projected gradients: {e}")
+            gradient = None
         t_gradient = time.perf_counter() - t
         t = time.perf_counter()
         primal = plates.solve_displacement_newton(mu, friction.TOLERANCE)
         t_primal = time.perf_counter() - t
-        E_n, E_g, E_p = (_E(s.normal, spec) for s in (newton, gradient, primal))
-        rows.append((mu, E_n, newton.iterations, t_newton, gradient.iterations, t_gradient, abs(E_g / E_n - 1),
-                     primal.iterations, primal.cg_iterations, t_primal, abs(E_p / E_n - 1)))
+        E_n, E_g, E_p = (_E(s.normal, spec) if s is not None else np.nan for s in (newton, gradient, primal))
+        primal_cg = primal.cg_iterations if primal is not None else -1
+        g_its = gradient.iterations if gradient is not None else friction.MAX_ITERATIONS
+        p_its = primal.iterations if primal is not None else -1
+        rows.append((mu, E_n, newton.iterations, t_newton, g_its, t_gradient, abs(E_g / E_n - 1), p_its, primal_cg,
+                     t_primal, abs(E_p / E_n - 1)))
         figures.update({f"newton_iterations_mu_{mu}": newton.iterations, f"newton_mu_{mu}_s": t_newton,
-                        f"gradient_iterations_mu_{mu}": gradient.iterations, f"gradient_mu_{mu}_s": t_gradient,
+                        f"gradient_iterations_mu_{mu}": g_its, f"gradient_mu_{mu}_s": t_gradient,
                         f"E_star_Pa_mu_{mu}": E_n, f"gradient_vs_newton_E_rel_mu_{mu}": abs(E_g / E_n - 1),
-                        f"primal_iterations_mu_{mu}": primal.iterations,
-                        f"primal_cg_iterations_mu_{mu}": primal.cg_iterations, f"primal_mu_{mu}_s": t_primal,
+                        f"primal_iterations_mu_{mu}": p_its, f"primal_cg_iterations_mu_{mu}": primal_cg, f"primal_mu_{mu}_s": t_primal,
                         f"primal_vs_newton_E_rel_mu_{mu}": abs(E_p / E_n - 1)})
     print(f"1/8 disc {args.diameter_mm} x {args.thickness_mm} mm, {len(nodes)} plate nodes, {system.n_free} "
           f"unknowns; flexibility matrix built in {figures['flexibility_build_s']:.1f} s")
@@ -68,7 +77,7 @@ def main(argv=None) -> dict:
     for r in rows:
         print(f"{r[0]:.1f} | {r[1]:.4f} | {r[2]} | {r[3]:.2f} | {r[4]} | {r[5]:.2f} | {r[6]:.1e} | {r[7]} ({r[8]}) | "
               f"{r[9]:.2f} | {r[10]:.1e}")
-    print(json.dumps(figures))
+    print(json.dumps({k: (None if isinstance(v, float) and np.isnan(v) else v) for k, v in figures.items()}))
     return figures
 
 
