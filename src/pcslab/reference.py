@@ -140,6 +140,12 @@ def cubic_spring_modulus_Pa(strut_modulus_mpa: float, strut_thickness_um: float,
     return k_t * height / area * 1e6
 
 
+def cubic_periodic_modulus_Pa(strut_modulus_mpa: float, strut_thickness_um: float, pore_size_um: float) -> float:
+    """Eq. 2.6-2.9 for infinitely many cells: one strut of stiffness ``Es A / Ps`` per cell face
+    ``Ps^2`` and one per cell height, so ``E* = Es A / Ps^2`` (Pa)."""
+    return strut_modulus_mpa * math.pi * strut_thickness_um**2 / 4 / pore_size_um**2 * 1e6
+
+
 def kelvin_periodic_modulus_Pa(strut_modulus_mpa: float, strut_thickness_um: float, strut_length_um: float) -> float:
     """Kelvin foam with uniform circular struts loaded along [001] (Zhu, Knott & Mills 1997):
 

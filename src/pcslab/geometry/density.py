@@ -25,7 +25,7 @@ from pcslab.geometry.lattice import Lattice
 #: Coefficient of Eq. 1.3 (thesis; Harley et al. 2007a).
 EQ13_COEFFICIENT = 8.19
 
-DEFINITIONS = ("exact", "eq13")
+DEFINITIONS = ("exact", "eq13", "periodic")
 
 
 def check_strut_thickness(lattice: Lattice, strut_thickness_um: float) -> float:
@@ -56,14 +56,18 @@ def periodic_relative_density(lattice: Lattice, strut_thickness_um: float) -> fl
     cell; Kelvin: 12 connecting struts + 24 square-face ones shared by two cells, so 24)."""
     if not lattice.periodic:
         return float("nan")
+    length, volume = _strut_length_per_period(lattice)
+    return length * math.pi * float(strut_thickness_um) ** 2 / 4.0 / volume
+
+
+def _strut_length_per_period(lattice: Lattice) -> tuple[float, float]:
+    """The strut length of one period (each periodic copy once, um) and the period's volume (um^3)."""
     from pcslab.geometry.periodicity import periodic_classes
 
     mid = 0.5 * (lattice.vertices[lattice.struts[:, 0]] + lattice.vertices[lattice.struts[:, 1]])
     label, _ = periodic_classes(mid, lattice.period_um, lattice.box_um[0], lattice.merge_tolerance_um)
     _, first = np.unique(label, return_index=True)
-    length = float(lattice.strut_lengths_um[first].sum())
-    volume = abs(float(np.linalg.det(lattice.period_um)))
-    return length * math.pi * float(strut_thickness_um) ** 2 / 4.0 / volume
+    return float(lattice.strut_lengths_um[first].sum()), abs(float(np.linalg.det(lattice.period_um)))
 
 
 def porosity_percent(relative_density_value: float) -> float:
@@ -79,15 +83,22 @@ def _check_fraction(name: str, value: float) -> float:
 
 
 def thickness_for_relative_density(lattice: Lattice, target: float, definition: str = "exact") -> float:
-    """Strut thickness (um) that gives relative density ``target`` by the chosen definition.
+    """Strut thickness (um) that gives relative density ``target`` by the chosen definition
+    (``exact``: of the lattice's own box; ``eq13``; ``periodic``: of the infinite lattice whose
+    period it carries, the same for any number of cells).
 
-    Both definitions are proportional to t^2, so the inverse is closed-form.
+    All are proportional to t^2, so the inverse is closed-form.
     """
     rho = _check_fraction("relative density target", target)
     if definition == "eq13":
         t = lattice.pore_size_um * math.sqrt(rho / EQ13_COEFFICIENT)
     elif definition == "exact":
         t = math.sqrt(4.0 * rho * lattice.volume_um3 / (math.pi * lattice.strut_lengths_um.sum()))
+    elif definition == "periodic":  # the infinite lattice's (:func:`periodic_relative_density`)
+        if not lattice.periodic:
+            raise InputError(f"a {lattice.cell} lattice has no period: use the 'exact' density definition")
+        length, volume = _strut_length_per_period(lattice)
+        t = math.sqrt(4.0 * rho * volume / (math.pi * length))
     else:
         raise InputError(f"unknown density definition {definition!r}; choose one of {DEFINITIONS}")
     return check_strut_thickness(lattice, t)

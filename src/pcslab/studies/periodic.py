@@ -105,6 +105,34 @@ class PeriodicCell:
         stress[3:] /= 2.0  # the conjugate of a tensor shear strain is 2 V sigma_ij
         return strain, stress
 
+    def stiffness_matrix(self, value: float = 1e-3) -> np.ndarray:
+        """The effective stiffness ``C (6, 6)`` MPa in Voigt notation (normals, then yz, xz, xy
+        with engineering shear strains): column ``j`` the stresses of unit strain ``j`` with the
+        other five held at zero."""
+        n = self.K.shape[0]
+        fixed = np.concatenate([self.anchor, self.strain_dofs])
+        free = np.setdiff1d(np.arange(n), fixed)
+        q = np.zeros((n, 6))
+        q[self.strain_dofs, np.arange(6)] = value
+        solver = factorize(self.K[free][:, free])
+        q[free] = solver.solve(-self.K[free][:, fixed] @ q[fixed]).reshape(len(free), 6)
+        conjugate = (self.K @ q)[self.strain_dofs]  # V sigma_ij, 2 V sigma_ij for shears
+        stress = conjugate / self.volume
+        stress[3:] /= 2.0
+        engineering = np.where(np.arange(6) >= 3, 2.0 * value, value)  # gamma = 2 E_ij
+        return stress / engineering[None, :]
+
+    def elastic_constants(self) -> dict:
+        """Young's moduli ``E_x, E_y, E_z``, Poisson's ratios ``nu_ij`` (strain j over strain i
+        under stress along i) and shear moduli ``G_yz, G_xz, G_xy`` (Pa) from the compliance
+        ``S = C^-1``: ``E_i = 1 / S_ii``, ``nu_ij = -S_ji / S_ii``, ``G = 1 / S_kk``."""
+        S = np.linalg.inv(self.stiffness_matrix())
+        out = {f"E_{a}_Pa": float(1e6 / S[i, i]) for i, a in enumerate("xyz")}
+        out.update({f"nu_{a}{b}": float(-S[j, i] / S[i, i]) for i, a in enumerate("xyz")
+                    for j, b in enumerate("xyz") if i != j})
+        out.update({f"G_{c}_Pa": float(1e6 / S[k, k]) for k, c in zip((3, 4, 5), ("yz", "xz", "xy"))})
+        return out
+
     def properties(self, axis: str = "y") -> PeriodicProperties:
         a = AXES[axis]
         strain, stress = self.solve_strain(a)
