@@ -42,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
                         progress=lambda done, total: bar.update(task, completed=done, total=total))
     if best.get("params"):
         params = ", ".join(f"{k} = {v:.4g}" for k, v in best["params"].items())
+        if best.get("derived"):
+            params += " (derived: " + ", ".join(f"{k} = {v:.4g}" for k, v in best["derived"].items()) + ")"
         console.print(f"best feasible design (trial {best['trial']}): {params}; "
                       f"%AC = {best.get('percent_area_contraction', float('nan')):.4g}, "
                       f"porosity (Eq. 1.3) = {best.get('porosity_percent_eq13', float('nan')):.3f} %, "

@@ -10,6 +10,10 @@
     strut_thickness_um = [1.0, 8.0]
     [optimize.constraints]          # any summary key, with a bound
     porosity_percent_eq13 = { min = 98.0 }
+    [optimize.derived.strut_thickness_um]   # a key that follows a variable (derived.py)
+    of = "strut_modulus_mpa"
+    relation = "eq11-eq13"
+    target_E_star_Pa = 206.0
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from pydantic import Field, field_validator, model_validator
 from pcslab.configmodel import ConfigModel
 
 from pcslab.studies.cells import CellsConfig
+from pcslab.studies.optimize.derived import DerivedVariable
 
 #: summary keys that can be constrained or optimised without simulating anything
 GEOMETRIC_KEYS = ("porosity_percent", "porosity_percent_eq13", "relative_density", "relative_density_eq13")
@@ -56,6 +61,9 @@ class OptimizeSettings(ConfigModel):
     scaffold_size_um: Optional[float] = Field(None, gt=0, description="scale cells per axis to this size")
     candidates: int = Field(10, ge=1, description="best feasible designs listed in candidates.csv")
 
+    derived: dict[str, DerivedVariable] = Field(default_factory=dict,
+                                                description="keys that follow a variable by a relation")
+
     @field_validator("variables")
     @classmethod
     def _variables(cls, v):
@@ -63,12 +71,38 @@ class OptimizeSettings(ConfigModel):
             raise ValueError("give at least one design variable with bounds, e.g. [optimize.variables] "
                              "strut_modulus_mpa = [1.0, 10.0]")
         for key, (lo, hi) in v.items():
-            field = CellsConfig.model_fields.get(key)
-            if field is None or field.annotation not in (int, float) or key == "seed":
-                raise ValueError(f"{key!r} is not a numeric cell-matrix key that can be a design variable")
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
                 raise ValueError(f"bounds of {key!r} must be two finite numbers, low < high, got [{lo}, {hi}]")
         return v
+
+    @model_validator(mode="after")
+    def _keys(self):
+        """Variables are numeric cell-matrix keys, or latent ones that derived keys read; derived
+        keys are numeric cell-matrix keys that are not variables themselves."""
+        def numeric(key):
+            field = CellsConfig.model_fields.get(key)
+            return field is not None and field.annotation in (int, float) and key != "seed"
+
+        sources = {r.of for r in self.derived.values()}
+        for key in self.variables:
+            if not numeric(key) and not (key not in CellsConfig.model_fields and key in sources):
+                raise ValueError(f"{key!r} is not a numeric cell-matrix key that can be a design variable "
+                                 "(or a latent variable that a derived key follows)")
+        for key, relation in self.derived.items():
+            if not numeric(key):
+                raise ValueError(f"the derived key {key!r} is not a numeric cell-matrix key")
+            if key in self.variables:
+                raise ValueError(f"{key!r} is both a design variable and derived: give it once")
+            if relation.of not in self.variables:
+                raise ValueError(f"the derived key {key!r} follows {relation.of!r}, which is not a design variable")
+            if relation.relation == "eq11-eq13" and (key, relation.of) != ("strut_thickness_um", "strut_modulus_mpa"):
+                raise ValueError("the eq11-eq13 relation gives strut_thickness_um of strut_modulus_mpa")
+        return self
+
+    @property
+    def searched(self) -> dict:
+        """The independent variables the optimiser samples (every variable: derived keys are not)."""
+        return self.variables
 
     @field_validator("sampler")
     @classmethod
@@ -123,14 +157,29 @@ class OptimizeConfig(ConfigModel):
         from pcslab.errors import InputError
         from pcslab.io.config import build_config
 
+        from pcslab.studies.optimize.derived import check, is_latent
+
         base = self.base.model_dump()
+
+        def valid(key, value, what="the bound", geometry=False):
+            try:
+                design = build_config(CellsConfig, {**base, key: value})
+                if geometry:  # the struts it gives exist (t below the strut length)
+                    from pcslab.geometry.density import check_strut_thickness
+                    from pcslab.scaffold import build_lattice
+
+                    check_strut_thickness(build_lattice(design.model_copy(update={"cells": 1})),
+                                          design.strut_thickness_um)
+            except InputError as e:
+                raise ValueError(f"{what} {value:.6g} of {key!r} is not a valid design: "
+                                 f"{str(e).removeprefix('invalid config: ')}") from None
+
         for key, bounds in self.optimize.variables.items():
-            for value in bounds:
-                try:
-                    build_config(CellsConfig, {**base, key: value})
-                except InputError as e:
-                    raise ValueError(f"the bound {value} of {key!r} is not a valid design: "
-                                     f"{str(e).removeprefix('invalid config: ')}") from None
+            if not is_latent(key):
+                for value in bounds:
+                    valid(key, value)
+        check(self.optimize.derived, self.optimize.variables, base,
+              lambda key, value: valid(key, value, "the derived value", geometry=True))
         return self
 
     def fingerprint(self) -> str:

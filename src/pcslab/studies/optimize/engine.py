@@ -20,6 +20,7 @@ import numpy as np
 
 from pcslab.errors import InputError
 from pcslab.studies.optimize.config import OptimizeConfig
+from pcslab.studies.optimize.derived import derive
 from pcslab.studies.optimize.evaluate import common_placements, design_config, evaluate_design
 from pcslab.studies.optimize.sampling import ask, complete, distributions
 
@@ -91,13 +92,16 @@ def run_optimization(cfg: OptimizeConfig, out: str | Path, storage: str | None =
     t0 = time.perf_counter()
 
     def task_for(params):
-        return {"config": design_config(base, params, s.scaffold_size_um), "placements": placements}
+        return {"config": design_config(base, params, s.scaffold_size_um, s.derived), "placements": placements}
 
     def finish(number, params, result):
         # the Trial by number: also for trials left running by an interrupted run
         trial = optuna.trial.Trial(study, study._storage.get_trial_id_from_study_id_trial_number(
             study._study_id, number))
-        mean = result.get("mean", {})
+        derived = derive(s.derived, params, base)
+        for key, value in derived.items():  # reported, and constrainable like any result
+            trial.set_user_attr(key, value)
+        mean = {**derived, **result.get("mean", {})}
         constraints = _constraint_values(s, mean)
         with warnings.catch_warnings():  # a resumed trial sets its (identical) constraints again
             warnings.filterwarnings("ignore", message="The constraint value is ignored")

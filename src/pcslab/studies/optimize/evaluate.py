@@ -15,9 +15,13 @@ import numpy as np
 from pcslab.studies.optimize.config import GEOMETRIC_KEYS
 
 
-def design_config(base: dict, params: dict, scaffold_size_um: float | None) -> dict:
-    """The cell-matrix config of a design (cells per axis scaled to ``scaffold_size_um`` if given)."""
-    cfg = {**base, **params}
+def design_config(base: dict, params: dict, scaffold_size_um: float | None, derived: dict | None = None) -> dict:
+    """The cell-matrix config of a design: its variables (latent ones dropped) and the keys derived
+    from them (:mod:`.derived`); cells per axis scaled to ``scaffold_size_um`` if given."""
+    from pcslab.studies.optimize.derived import derive, is_latent
+
+    cfg = {**base, **{k: v for k, v in params.items() if not is_latent(k)}}
+    cfg.update(derive(derived or {}, params, cfg))
     if scaffold_size_um:
         from pcslab.geometry.unitcells import unit_cell
 

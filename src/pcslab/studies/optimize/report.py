@@ -63,6 +63,7 @@ def write_outputs(out: Path, study, cfg, elapsed_s: float) -> dict:
         top = ranked.iloc[0]
         params = {k: float(top[k]) for k in cfg.optimize.variables}
         best = {"params": params, "trial": int(top["number"]), "feasible": True,
+                "derived": {k: float(top[k]) for k in cfg.optimize.derived if k in top},
                 **{k: float(top[k]) for k in ("percent_area_contraction", "porosity_percent", "porosity_percent_eq13",
                                                "k_ce_median_N_per_m", "k_ce_geomean_N_per_m") if k in top},
                 "objectives": {n: float(top[n]) for n in names}}

@@ -82,7 +82,8 @@ def distributions(cfg):
 
     out = {}
     for key, (lo, hi) in cfg.optimize.variables.items():
-        if CellsConfig.model_fields[key].annotation is int:
+        field = CellsConfig.model_fields.get(key)  # None: a latent variable, read by derived keys
+        if field is not None and field.annotation is int:
             out[key] = IntDistribution(int(math.ceil(lo)), int(math.floor(hi)))
         else:
             out[key] = FloatDistribution(float(lo), float(hi))
