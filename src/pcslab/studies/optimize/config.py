@@ -171,7 +171,8 @@ class OptimizeConfig(ConfigModel):
                     check_strut_thickness(build_lattice(design.model_copy(update={"cells": 1})),
                                           design.strut_thickness_um)
             except InputError as e:
-                raise ValueError(f"{what} {value:.6g} of {key!r} is not a valid design: "
+                shown = value if what == "the bound" else f"{value:.6g}"
+                raise ValueError(f"{what} {shown} of {key!r} is not a valid design: "
                                  f"{str(e).removeprefix('invalid config: ')}") from None
 
         for key, bounds in self.optimize.variables.items():
