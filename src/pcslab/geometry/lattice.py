@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -40,7 +40,8 @@ class Lattice:
     graph repeats, so that it describes an infinite lattice too. The rest describes where it came
     from: ``cell`` the generator's name, ``pore_size_um`` its nominal pore size (the length of
     Eq. 1.3; the largest extent for a custom lattice), ``aspect_ratio`` and ``cells`` the number of
-    periods along x, y, z.
+    periods along x, y, z; ``facts`` what its generator reports of it (a foam's seeds, merged
+    vertices, ...), carried into :meth:`summary`.
     """
 
     vertices: np.ndarray
@@ -51,6 +52,7 @@ class Lattice:
     pore_size_um: float = 1.0
     aspect_ratio: float = 1.0
     cells: tuple[int, int, int] = field(default=(1, 1, 1))
+    facts: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for name in ("vertices", "struts", "box_um", "period_um"):
@@ -120,6 +122,7 @@ class Lattice:
             "vertices": self.n_vertices,
             "struts": self.n_struts,
             "strut_length_um": self.strut_length_um,
+            **self.facts,
         }
 
 
@@ -237,6 +240,84 @@ def cubic_lattice(pore_size_um: float = 150.0, cells=7) -> Lattice:
 def lattice(cell: str = "kelvin", pore_size_um: float = 150.0, cells=7, aspect_ratio: float = 1.0) -> Lattice:
     """Lattice of the named unit cell (``"kelvin"`` or ``"cubic"``)."""
     return tile(unit_cell(cell, pore_size_um, aspect_ratio), cells)
+
+
+@dataclass(frozen=True)
+class LatticeGenerator:
+    """A lattice that is not a tiling of one unit cell (a foam), as a config names it (``cell``).
+
+    ``build(cfg) -> Lattice`` reads the scaffold config's keys; ``pitch(pore_size_um,
+    aspect_ratio)`` is the box of one of its nominal cells ``(3,)`` um; ``counts(cells)`` gives
+    ``(vertices, struts)`` for ``cells`` per axis, estimates that err high (memory checks);
+    ``keys`` are the config keys only it reads, ``required`` those of them it needs, and
+    ``check(cfg)`` refuses (``ValueError``) the other keys' values it cannot build.
+    """
+
+    build: Callable
+    pitch: Callable
+    counts: Callable
+    keys: tuple = ()
+    required: tuple = ()
+    check: Optional[Callable] = None
+
+
+#: name -> :class:`LatticeGenerator` of the lattices that are not tilings; :func:`register_lattice` adds one
+LATTICE_GENERATORS: dict = {}
+
+
+def register_lattice(name: str, generator: LatticeGenerator) -> LatticeGenerator:
+    """Make ``generator`` the cell ``name`` of every config (``cell = "name"``)."""
+    from pcslab.geometry.unitcells import UNIT_CELLS
+
+    if name in UNIT_CELLS:
+        raise InputError(f"cell {name!r} is a unit cell already")
+    LATTICE_GENERATORS[name] = generator
+    return generator
+
+
+def cell_names() -> list[str]:
+    """Every cell a config may name: the unit cells and the registered lattice generators."""
+    from pcslab.geometry.unitcells import UNIT_CELLS
+
+    return sorted({*UNIT_CELLS, *LATTICE_GENERATORS})
+
+
+def cell_pitch(cell: str, pore_size_um: float, aspect_ratio: float = 1.0) -> np.ndarray:
+    """The box ``(3,)`` um of one cell of ``cell`` (a unit cell's pitch, a foam's nominal cell)."""
+    if cell in LATTICE_GENERATORS:
+        return np.asarray(LATTICE_GENERATORS[cell].pitch(pore_size_um, aspect_ratio), float)
+    return np.asarray(unit_cell(cell, pore_size_um, aspect_ratio).pitch, float)
+
+
+def largest_part(lat: Lattice) -> tuple[Lattice, int]:
+    """The largest connected part of ``lat`` (by struts), renumbered, and how many struts the
+    other parts held (0: ``lat`` itself)."""
+    n = lat.n_vertices
+    graph = coo_matrix((np.ones(lat.n_struts), (lat.struts[:, 0], lat.struts[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    strut_label = label[lat.struts[:, 0]]
+    main = strut_label == np.argmax(np.bincount(strut_label))
+    if main.all():
+        return lat, 0
+    used = np.unique(lat.struts[main])
+    new = np.full(n, -1)
+    new[used] = np.arange(len(used))
+    return lat.replace(vertices=lat.vertices[used].copy(), struts=new[lat.struts[main]]), int((~main).sum())
+
+
+def mirror_symmetric(lat: Lattice, tolerance: float | None = None) -> bool:
+    """Whether ``lat`` is its own mirror image in each of its three mid-planes (vertices and strut
+    midpoints alike), as a symmetric specimen cut at them needs."""
+    tol = lat.merge_tolerance_um if tolerance is None else tolerance
+    mid = 0.5 * (lat.bounds_um[0] + lat.bounds_um[1])
+    for points in (lat.vertices, 0.5 * (lat.vertices[lat.struts[:, 0]] + lat.vertices[lat.struts[:, 1]])):
+        tree = cKDTree(points)
+        for a in range(3):
+            image = points.copy()
+            image[:, a] = 2.0 * mid[a] - image[:, a]
+            if np.max(tree.query(image)[0], initial=0.0) > tol:
+                return False
+    return True
 
 
 def custom_lattice(vertices, struts) -> Lattice:
