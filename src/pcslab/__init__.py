@@ -22,6 +22,7 @@ _EXPORTS = {
                                   "unit_cell"],
     "pcslab.geometry.lattice": ["Lattice", "crop", "cubic_lattice", "custom_lattice", "kelvin_lattice",
                                 "kelvin_lattice_from_strut_length", "lattice", "tile"],
+    "pcslab.geometry.voronoi": ["voronoi_lattice"],
     "pcslab.geometry.density": ["density_summary", "periodic_relative_density", "porosity_percent",
                                 "relative_density", "relative_density_eq13", "thickness_for_porosity",
                                 "thickness_for_relative_density"],

@@ -25,11 +25,12 @@ from pcslab.geometry.unitcells import (
     kelvin_cell_from_strut_length,
     unit_cell,
 )
+from pcslab.geometry.voronoi import voronoi_lattice  # registers cell "voronoi"
 
 __all__ = [
     "Lattice", "UnitCell", "cubic_cell", "cubic_lattice", "density_summary", "face", "in_box",
     "in_sphere", "kelvin_cell", "kelvin_cell_from_strut_length", "kelvin_lattice",
     "kelvin_lattice_from_strut_length", "lattice", "on_plane", "periodic_relative_density",
     "porosity_percent", "relative_density", "relative_density_eq13", "thickness_for_porosity",
-    "thickness_for_relative_density", "tile", "unit_cell", "where",
+    "thickness_for_relative_density", "tile", "unit_cell", "voronoi_lattice", "where",
 ]
