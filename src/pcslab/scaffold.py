@@ -26,7 +26,8 @@ class ScaffoldConfig(ConfigModel):
 
 
     cell: str = Field("kelvin", description="unit cell: kelvin, cubic, or any registered with "
-                      "pcslab.geometry.unitcells.register_unit_cell")
+                      "pcslab.geometry.unitcells.register_unit_cell; or voronoi, a periodic Voronoi foam of "
+                      "Kelvin-sized cells (with regularity)")
     pore_size_um: float = Field(PORE_SIZE_DEFAULT_UM, gt=0, le=1e6, description="pore size Ps (cell width), um")
     strut_length_um: Optional[float] = Field(None, gt=0, le=1e6,
                                              description="Kelvin cell sized by strut length instead, um")
@@ -45,7 +46,12 @@ class ScaffoldConfig(ConfigModel):
     section: Literal["solid", "pipe"] = Field("solid", description="strut section")
     inner_diameter_um: float = Field(INNER_DIAMETER_DEFAULT_UM, ge=0, description="pipe inner diameter, um (thesis: 0.1 nm)")
     beam: Literal["timoshenko", "euler-bernoulli"] = Field("timoshenko", description="beam theory")
-    seed: int = Field(0, ge=0, description="random seed")
+    seed: int = Field(0, ge=0, description="random seed (and the voronoi foam's, from a stream of its own)")
+    regularity: Optional[float] = Field(None, ge=0, le=1, description="cell voronoi: regularity A of Zhu, Hobdell & "
+                                        "Windle (2000), the minimum seed distance over the BCC one; 0 Poisson seeds, "
+                                        "1 BCC seeds (the Kelvin lattice); random addition jams above about 0.8")
+    merge_fraction: Optional[float] = Field(None, ge=0, lt=0.5, description="cell voronoi: struts shorter than this "
+                                            "fraction of the mean are collapsed into one vertex [default: 0.01]")
 
     @field_validator("pore_size_um", "strut_length_um", "strut_thickness_um")
     @classmethod
@@ -57,10 +63,10 @@ class ScaffoldConfig(ConfigModel):
     @field_validator("cell")
     @classmethod
     def _registered_cell(cls, v):
-        from pcslab.geometry.unitcells import UNIT_CELLS
+        from pcslab.geometry.lattice import cell_names
 
-        if v not in UNIT_CELLS:
-            raise ValueError(f"unknown cell {v!r}; choose one of {sorted(UNIT_CELLS)}")
+        if v not in cell_names():
+            raise ValueError(f"unknown cell {v!r}; choose one of {cell_names()}")
         return v
 
     @field_validator("cells", mode="before")
@@ -79,6 +85,22 @@ class ScaffoldConfig(ConfigModel):
     def _no_contradictions(self):
         # keys that would be silently ignored are refused (values, not "was it given", so that a
         # dumped and reloaded config validates the same)
+        from pcslab.geometry.lattice import LATTICE_GENERATORS
+
+        chosen = LATTICE_GENERATORS.get(self.cell)
+        if chosen is not None:
+            missing = [k for k in chosen.required if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"cell {self.cell!r} needs {', '.join(missing)}")
+            if chosen.check is not None:
+                chosen.check(self)
+        own = set(chosen.keys) if chosen is not None else set()
+        for name, generator in LATTICE_GENERATORS.items():
+            stray = [f"{k} ({getattr(self, k)})" for k in generator.keys
+                     if k not in own and getattr(self, k) is not None]
+            if stray:
+                raise ValueError(f"{', '.join(stray)} {'is' if len(stray) == 1 else 'are'} for cell {name!r}, "
+                                 f"but the cell is {self.cell!r}")
         if self.strut_length_um is not None and self.pore_size_um != PORE_SIZE_DEFAULT_UM:
             raise ValueError(f"give pore_size_um ({self.pore_size_um}) or strut_length_um ({self.strut_length_um}), "
                              "not both: each sizes the cell")
@@ -149,10 +171,12 @@ class AnalysisConfig(AnalysisKeys, ScaffoldConfig):
 
 def build_lattice(cfg: ScaffoldConfig):
     """The lattice of ``cfg``; refused, before anything is allocated, if its mesh would not fit."""
-    from pcslab.geometry.lattice import kelvin_lattice_from_strut_length, lattice
+    from pcslab.geometry.lattice import LATTICE_GENERATORS, kelvin_lattice_from_strut_length, lattice
     from pcslab.sizing import require_config_fits
 
     require_config_fits(cfg, what="the lattice", hint="fewer cells per axis or fewer divisions per strut")
+    if cfg.cell in LATTICE_GENERATORS:
+        return LATTICE_GENERATORS[cfg.cell].build(cfg)
 
     if cfg.strut_length_um is not None:
         if cfg.cell != "kelvin":

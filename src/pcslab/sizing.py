@@ -80,9 +80,13 @@ def _count_polynomial(cell: str, aspect_ratio: float) -> np.ndarray:
 
 
 def lattice_counts(cell: str, cells, aspect_ratio: float = 1.0) -> tuple[int, int]:
-    """``(vertices, struts)`` of a tiling of ``cells`` (one int or three) of ``cell``."""
-    from pcslab.geometry.lattice import as_cell_counts
+    """``(vertices, struts)`` of a tiling of ``cells`` (one int or three) of ``cell``; for a
+    registered lattice generator (a foam), its own estimate."""
+    from pcslab.geometry.lattice import LATTICE_GENERATORS, as_cell_counts
 
+    if cell in LATTICE_GENERATORS:
+        v, s = LATTICE_GENERATORS[cell].counts(as_cell_counts(cells))
+        return int(v), int(s)
     x, y, z = as_cell_counts(cells)
     terms = np.array([x * y * z, x * y + y * z + z * x, x + y + z, 1], float)
     v, s = terms @ _count_polynomial(cell, float(aspect_ratio))
