@@ -116,10 +116,12 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
     rho = dens["relative_density_periodic"] if cfg.specimen == "periodic" or disc else dens["relative_density"]
     summary = {**result.summary(), "relative_density": rho,
                "relative_density_eq13": dens["relative_density_eq13"], "porosity_percent": porosity_percent(rho),
-               "cells": (result.specimen_facts or {}).get("disc_cells_in_box") if disc else list(lat.cells),
+               "cells": (result.specimen_facts or {}).get("disc_cells_in_box") if disc else lat.facts.get("cells", list(lat.cells)),
                "cell": lat.cell, "pore_size_um": lat.pore_size_um,
                "strut_thickness_um": cfg.strut_thickness_um, "strut_modulus_mpa": cfg.strut_modulus_mpa,
                "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
+    if lat.facts:  # what the lattice's generator reports (a foam's seeds, merged vertices, ...)
+        summary["lattice"] = lat.facts
     summary.update(compression_validity(cfg, result, lat))
     if solver_reason:
         summary["solver_reason"] = solver_reason

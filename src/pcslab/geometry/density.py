@@ -29,13 +29,20 @@ DEFINITIONS = ("exact", "eq13")
 
 
 def check_strut_thickness(lattice: Lattice, strut_thickness_um: float) -> float:
-    """Validate ``t``: positive, finite and smaller than the shortest strut."""
+    """Validate ``t``: positive, finite and smaller than the struts (their mean length).
+
+    A lattice of equal struts is checked against its strut length. A foam has struts of every
+    length down to zero (Voronoi edges of nearly cospherical seeds), so it is checked against its
+    mean; its struts shorter than ``t`` lie within a node (:func:`density_summary` counts them).
+    """
     t = float(strut_thickness_um)
     if not math.isfinite(t) or t <= 0:
         raise InputError(f"strut_thickness_um must be positive, got {strut_thickness_um}")
-    shortest = float(lattice.strut_lengths_um.min())
-    if t >= shortest:
-        raise InputError(f"strut thickness {t} um must be smaller than the strut length {shortest:.4g} um")
+    lengths = lattice.strut_lengths_um
+    mean = float(lengths.mean())
+    if t >= mean:
+        which = "strut length" if float(lengths.min()) > (1 - 1e-9) * mean else "mean strut length"
+        raise InputError(f"strut thickness {t} um must be smaller than the {which} {mean:.4g} um")
     return t
 
 
@@ -112,4 +119,5 @@ def density_summary(lattice: Lattice, strut_thickness_um: float) -> dict:
         "relative_density_periodic": periodic_relative_density(lattice, strut_thickness_um),
         "porosity_percent": porosity_percent(rho),
         "porosity_percent_eq13": porosity_percent(rho13),
+        "struts_shorter_than_thickness": int((lattice.strut_lengths_um <= float(strut_thickness_um)).sum()),
     }

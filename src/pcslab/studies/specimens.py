@@ -31,7 +31,7 @@ from pcslab.fem.constraints import Constraints
 from pcslab.fem.dofs import nodal_translations
 from pcslab.fem.symmetry import plane_nodes, symmetry_section_factor
 from pcslab.geometry.imperfections import imperfect_lattice
-from pcslab.geometry.lattice import crop
+from pcslab.geometry.lattice import crop, largest_part, mirror_symmetric
 from pcslab.geometry.select import AXES
 from pcslab.mesh import mesh_lattice
 from pcslab.mesh.imperfections import bowed_mesh
@@ -82,8 +82,19 @@ def _perturbed(model: Model, lattice, imperfection_um: float, seed: int):
 
 
 def full_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, seed: int = 0) -> Specimen:
+    """The whole lattice of ``model`` between the plates. The box of a periodic lattice whose
+    struts cross its faces (a foam) is cut at them, which can leave pieces at its edges that join
+    the rest only through the period: those are dropped (``facts``: ``struts_removed_islands``)."""
+    lat, facts = model.mesh.lattice, {}
+    if lat.periodic:
+        lat, removed = largest_part(lat)
+        if removed:
+            facts["struts_removed_islands"] = removed
+            if not imperfection_um:
+                mesh = mesh_lattice(lat, int(model.mesh.strut_divisions.max()))
+                model = Model(mesh, model.section, model.material, model.beam)
     if imperfection_um:
-        mesh = _perturbed(model, model.mesh.lattice, imperfection_um, seed)
+        mesh = _perturbed(model, lat, imperfection_um, seed)
         model = Model(mesh, model.section, model.material, model.beam)
     a = AXES[axis]
     mesh = model.mesh
@@ -91,7 +102,7 @@ def full_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, s
     b, c = _lateral(a)
     return Specimen(model=model, kind="full", axis=a, top=plane_nodes(mesh, axis, hi[a]),
                     bottom=plane_nodes(mesh, axis, lo[a]), height_um=float(hi[a] - lo[a]),
-                    area_um2=float((hi[b] - lo[b]) * (hi[c] - lo[c])))
+                    area_um2=float((hi[b] - lo[b]) * (hi[c] - lo[c])), facts=facts)
 
 
 def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, seed: int = 0) -> Specimen:
@@ -101,6 +112,9 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
     symmetry plane carry half their section, a quarter on two planes.
     """
     lat = model.mesh.lattice
+    if not mirror_symmetric(lat):
+        raise InputError(f"specimen 'eighth' needs a lattice that is its own mirror image in its mid-planes; this "
+                         f"{lat.cell} lattice is not (an irregular foam): use specimen 'full' or 'periodic'")
     if any(n % 2 for n in lat.cells):
         raise InputError(f"specimen 'eighth' needs an even number of cells per axis, got {list(lat.cells)}: "
                          "the symmetry planes must fall on cell faces")
