@@ -41,6 +41,8 @@ from pcslab.geometry.unitcells import kelvin_cell
 MERGE_FRACTION = 0.01
 #: the shell of seed images round the box starts this many mean seed spacings thick
 SHELL_SPACINGS = 2.0
+#: edges shorter than this many vertex tolerances are collapsed whatever the merge fraction
+ROUND_OFF_LENGTHS = 10.0
 #: rounds of collapsing short edges and moving vertices onto the box's faces
 MAX_MERGE_ROUNDS = 20
 #: an int seed draws the foam from its own stream ``[seed, FOAM_STREAM]``, so that the same seed's
@@ -211,8 +213,8 @@ def periodic_voronoi(seeds, size_um, merge_fraction: float = 0.0, tolerance_um: 
     """The Voronoi foam of ``seeds`` ``(C, 3)`` um in the periodic box ``[0, size_um)``, a periodic graph.
 
     Vertices closer than ``tolerance_um`` (default 1e-9 of the box) are one; edges shorter than
-    ``merge_fraction`` of the mean edge length are collapsed, and vertices that near the box's
-    faces moved onto them, until neither is left.
+    ``merge_fraction`` of the mean edge length (and at least ``ROUND_OFF_LENGTHS`` tolerances) are
+    collapsed, and vertices that near the box's faces moved onto them, until neither is left.
     """
     seeds = np.asarray(seeds, float)
     size = np.broadcast_to(np.asarray(size_um, float), (3,)).copy()
@@ -232,7 +234,8 @@ def periodic_voronoi(seeds, size_um, merge_fraction: float = 0.0, tolerance_um: 
                                      k[tet_pairs[:, 1]] - k[tet_pairs[:, 0]])
     n_exact = len(vertices)
     mean = float(np.linalg.norm(vertices[edges[:, 1]] + shifts * size - vertices[edges[:, 0]], axis=1).mean())
-    length = max(merge_fraction * mean, tol)  # at least: vertices within round-off of a face lie on it
+    # at least ROUND_OFF_LENGTHS tolerances: nothing shorter is left for the lattice to merge
+    length = max(merge_fraction * mean, ROUND_OFF_LENGTHS * tol)
     for _ in range(MAX_MERGE_ROUNDS):
         vertices, edges, shifts = _collapse_short_edges(vertices, edges, shifts, size, length)
         moved = _onto_faces(vertices, size, length)
@@ -322,13 +325,14 @@ def voronoi_lattice(pore_size_um: float = 150.0, cells=3, regularity: float = 1.
         raise InputError(f"seed must be a non-negative integer or a numpy Generator, got {seed!r}")
     seeds = regular_seeds(counts, pitch, a, rng)
     size = np.asarray(counts) * pitch
-    foam = periodic_voronoi(seeds, size, merge_fraction, tolerance_um=MERGE_TOLERANCE * float(pitch[0]) * 1e-3)
+    foam = periodic_voronoi(seeds, size, merge_fraction, tolerance_um=MERGE_TOLERANCE * float(pitch[0]))
     pieces = cut_box(foam)
     vertices, index = merge_vertices(pieces.reshape(-1, 3), MERGE_TOLERANCE * float(pitch[0]))
     struts = unique_struts(index.reshape(-1, 2))
     facts = {"regularity": a, "seeds": len(seeds), "cells": list(counts), "merge_fraction": merge_fraction,
-             "merged_vertices": foam.merged_vertices, "faces_per_cell_mean": float(foam.faces_per_cell.mean()),
-             "foam_vertices": len(foam.vertices), "foam_struts": len(foam.edges),
+             "merge_length_um": foam.merge_length_um, "merged_vertices": foam.merged_vertices,
+             "faces_per_cell_mean": float(foam.faces_per_cell.mean()), "foam_vertices": len(foam.vertices),
+             "foam_struts": len(foam.edges), "mean_foam_strut_um": float(foam.edge_lengths_um.mean()),
              "shortest_foam_strut_um": float(foam.edge_lengths_um.min())}
     if isinstance(seed, (int, np.integer)):
         facts["seed"] = int(seed)

@@ -124,6 +124,11 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
                              "has no plates)")
         _refuse_ignored_keys(self)
         _refuse_misplaced_specimen_keys(self, self.specimen, self.plate)
+        from pcslab.geometry.lattice import LATTICE_GENERATORS
+
+        if self.specimen in DISC_SPECIMENS and self.cell in LATTICE_GENERATORS:
+            raise ValueError(f"specimen {self.specimen!r} is cut from a tiling of unit cells; cell {self.cell!r} is a "
+                             "foam whose period is its whole box: use specimen 'full' or 'periodic'")
         return self
 
     def options(self) -> dict:

@@ -115,8 +115,9 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
     if not mirror_symmetric(lat):
         raise InputError(f"specimen 'eighth' needs a lattice that is its own mirror image in its mid-planes; this "
                          f"{lat.cell} lattice is not (an irregular foam): use specimen 'full' or 'periodic'")
-    if any(n % 2 for n in lat.cells):
-        raise InputError(f"specimen 'eighth' needs an even number of cells per axis, got {list(lat.cells)}: "
+    cells = lat.facts.get("cells", lat.cells)  # a foam's own count (its period is its box)
+    if any(n % 2 for n in cells):
+        raise InputError(f"specimen 'eighth' needs an even number of cells per axis, got {list(cells)}: "
                          "the symmetry planes must fall on cell faces")
     lo, hi = lat.bounds_um
     mid = 0.5 * (lo + hi)

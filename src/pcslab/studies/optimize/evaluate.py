@@ -19,9 +19,9 @@ def design_config(base: dict, params: dict, scaffold_size_um: float | None) -> d
     """The cell-matrix config of a design (cells per axis scaled to ``scaffold_size_um`` if given)."""
     cfg = {**base, **params}
     if scaffold_size_um:
-        from pcslab.geometry.unitcells import unit_cell
+        from pcslab.geometry.lattice import cell_pitch
 
-        pitch = unit_cell(cfg["cell"], cfg["pore_size_um"], cfg["aspect_ratio"]).pitch
+        pitch = cell_pitch(cfg["cell"], cfg["pore_size_um"], cfg["aspect_ratio"])
         cfg["cells"] = tuple(max(1, int(round(scaffold_size_um / p))) for p in pitch)
     return cfg
 
