@@ -54,11 +54,12 @@ def test_the_full_stiffness_agrees_with_uniaxial_stress_and_is_symmetric():
     C = cell.stiffness_matrix()
     np.testing.assert_allclose(C, C.T, atol=1e-12 * np.abs(C).max())  # Betti: a symmetric stiffness
     constants = cell.elastic_constants()
-    for axis in "xyz":  # two routes to one modulus: the compliance, and uniaxial stress solved directly
-        p = cell.properties(axis)
-        np.testing.assert_allclose(constants[f"E_{axis}_Pa"], p.E_star_Pa, rtol=1e-10)
-        for key, nu in p.poisson_ratios.items():
-            np.testing.assert_allclose(constants[f"nu_{key}"], nu, rtol=1e-10)
+    for a, axis in enumerate("xyz"):  # two routes to one modulus: the compliance, and uniaxial
+        strain, stress = cell.solve_strain(a)  # stress solved directly (the other strains free)
+        np.testing.assert_allclose(constants[f"E_{axis}_Pa"], stress[a] / strain[a] * 1e6, rtol=1e-10)
+        for b, other in enumerate("xyz"):
+            if b != a:
+                np.testing.assert_allclose(constants[f"nu_{axis}{other}"], -strain[b] / strain[a], rtol=1e-10)
     # Maxwell-Betti reciprocity of the compliance: nu_ij / E_i = nu_ji / E_j
     np.testing.assert_allclose(constants["nu_xy"] / constants["E_x_Pa"], constants["nu_yx"] / constants["E_y_Pa"],
                                rtol=1e-10)

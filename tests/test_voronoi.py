@@ -65,7 +65,7 @@ def test_bcc_foam_has_the_kelvin_E_star():
 
 # -- irregular foams ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("regularity", [0.0, 0.5, 0.7])
+@pytest.mark.parametrize("regularity", [1e-6, 0.5, 0.7])  # 1e-6: Poisson seeds in effect
 def test_irregular_foam_obeys_plateau_and_euler(regularity):
     # the tessellation itself, vertices identified to 1e-12 of the box (nothing merged): every
     # vertex has 4 edges (Plateau's laws), V - E + F - C = 0 on the 3-torus, one cell per seed
@@ -147,6 +147,7 @@ def test_batched_addition_keeps_what_one_by_one_addition_keeps(rng):
 @pytest.mark.parametrize("call, message", [
     (lambda: voronoi_lattice(PS, 2, 1.5), r"regularity must lie in \[0, 1\].*got 1.5"),
     (lambda: voronoi_lattice(PS, 2, -0.1), r"regularity must lie in \[0, 1\].*got -0.1"),
+    (lambda: voronoi_lattice(PS, 2, 0.0), r"regularity must lie in \(0, 1\].*got 0.0"),
     (lambda: voronoi_lattice(PS, 3, 0.95), r"random sequential addition placed \d+ of 54 seeds 123.4 um apart"),
     (lambda: voronoi_lattice(PS, 1, 0.5), r"needs at least 2 cells per axis, got \[1, 1, 1\]"),
     (lambda: voronoi_lattice(PS, 2, 0.5, seed=-1), "seed must be a non-negative integer"),
@@ -209,3 +210,16 @@ def test_cells_study_config_takes_a_foam():
     cfg = CellsConfig(cell="voronoi", regularity=0.6, cells=(2, 2, 2), seed=1)
     lattice = pl.build_lattice(cfg)
     assert lattice.cell == "voronoi" and lattice.facts["seeds"] == 16
+
+
+def test_the_cell_study_runs_on_a_foam_without_its_edge_islands():
+    # the box cut of a periodic foam leaves pieces at its edges joined to the rest only through the
+    # period; a finite scaffold drops them, so the supports hold every part (no singular model)
+    from pcslab.studies.cells import CellsConfig, CellStudy
+
+    cfg = CellsConfig(cell="voronoi", regularity=0.7, pore_size_um=150.0, strut_thickness_um=3.0, cells=5,
+                      cell_count=60, cell_space_radius_um=250.0, supports="fixed-z-faces", seed=2)
+    study = CellStudy(cfg)
+    summary = study.run(seeds=(2,))[0].summary
+    assert study.scaffold_summary["struts_removed_islands"] > 0  # this foam (seed 2) has such pieces
+    assert np.isfinite(summary["k_ce_median_N_per_m"]) and summary["k_ce_median_N_per_m"] > 0

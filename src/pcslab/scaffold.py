@@ -47,7 +47,7 @@ class ScaffoldConfig(ConfigModel):
     inner_diameter_um: float = Field(INNER_DIAMETER_DEFAULT_UM, ge=0, description="pipe inner diameter, um (thesis: 0.1 nm)")
     beam: Literal["timoshenko", "euler-bernoulli"] = Field("timoshenko", description="beam theory")
     seed: int = Field(0, ge=0, description="random seed (and the voronoi foam's, from a stream of its own)")
-    regularity: Optional[float] = Field(None, ge=0, le=1, description="cell voronoi: regularity A of Zhu, Hobdell & "
+    regularity: Optional[float] = Field(None, gt=0, le=1, description="cell voronoi: regularity A of Zhu, Hobdell & "
                                         "Windle (2000), the minimum seed distance over the BCC one; 0 Poisson seeds, "
                                         "1 BCC seeds (the Kelvin lattice); random addition jams above about 0.8")
     merge_fraction: Optional[float] = Field(None, ge=0, lt=0.5, description="cell voronoi: struts shorter than this "

@@ -313,6 +313,8 @@ def voronoi_lattice(pore_size_um: float = 150.0, cells=3, regularity: float = 1.
     """
     counts = as_cell_counts(cells)
     a = check_regularity(regularity)
+    if a <= 0.0:  # Poisson seeds are the limit A -> 0, which any small A > 0 approaches
+        raise InputError(f"regularity must lie in (0, 1] (near 0: Poisson seeds; 1: BCC, the Kelvin lattice), got {a}")
     if a < 1.0 and min(counts) < 2:
         raise InputError(f"an irregular foam (regularity {a} < 1) needs at least 2 cells per axis, got {list(counts)}: "
                          "its period is its box, and a box of one cell is a foam of two")

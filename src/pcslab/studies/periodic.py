@@ -134,19 +134,17 @@ class PeriodicCell:
         return out
 
     def properties(self, axis: str = "y") -> PeriodicProperties:
-        a = AXES[axis]
-        strain, stress = self.solve_strain(a)
-        E = stress[a] / strain[a]
-        nu = {f"{axis}{'xyz'[b]}": float(-strain[b] / strain[a]) for b in range(3) if b != a}
-        shear = {}
-        for c in (3, 4, 5):
-            i, j = STRAIN_COMPONENTS[c]
-            s, t = self.solve_strain(c)
-            shear["xyz"[i] + "xyz"[j]] = float(t[c] / (2 * s[c]) * 1e6)
+        """E* along ``axis`` under uniaxial stress, its Poisson's ratios and the shear moduli, from
+        the compliance (one factorisation for all six strain states)."""
         from pcslab.geometry.density import periodic_relative_density
 
+        if axis not in AXES:
+            raise KeyError(axis)
+        c = self.elastic_constants()
+        nu = {f"{axis}{b}": c[f"nu_{axis}{b}"] for b in "xyz" if b != axis}
+        shear = {k: c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")}
         rho = periodic_relative_density(self.model.mesh.lattice, self.model.section.diameter_um)
-        return PeriodicProperties(axis=axis, E_star_Pa=float(E * 1e6), poisson_ratios=nu, shear_moduli_Pa=shear,
+        return PeriodicProperties(axis=axis, E_star_Pa=c[f"E_{axis}_Pa"], poisson_ratios=nu, shear_moduli_Pa=shear,
                                   relative_density=rho)
 
 

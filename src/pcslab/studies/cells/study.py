@@ -16,6 +16,7 @@ import numpy as np
 
 from pcslab.errors import InputError
 from pcslab.fem.dofs import nodal_translations
+from pcslab.geometry.lattice import largest_part
 from pcslab.geometry.select import FACES, face
 from pcslab.scaffold import build_lattice, build_model
 from pcslab.studies.cells.config import CellsConfig
@@ -62,7 +63,9 @@ class CellStudy:
                                     if formulation == "corotational" else ""))
         t0 = time.perf_counter()
         self.cfg = cfg
-        lattice = build_lattice(cfg)
+        # a finite scaffold: pieces that a box cut of a periodic foam leaves at its edges, joined
+        # to the rest only through the period, are dropped (none in a tiling of unit cells)
+        lattice, removed_struts = largest_part(build_lattice(cfg))
         self.spaces = cell_spaces(cfg, lattice)
         mesh = build_mesh(cfg, lattice, auto_zone=holding_box(self.spaces, lattice))
         self.model = build_model(cfg, mesh)
@@ -83,7 +86,7 @@ class CellStudy:
             self.solver = CorotationalFormulation(self.model, self.constraints)  # the model carries its material
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
-        self.scaffold_summary = {**lattice.summary(), **mesh.summary(),
+        self.scaffold_summary = {**lattice.summary(), **mesh.summary(), "struts_removed_islands": removed_struts,
                                  **density_summary(lattice, cfg.strut_thickness_um)}
         if formulation == "linear" and size.solver_reason:
             self.scaffold_summary["solver_reason"] = size.solver_reason
