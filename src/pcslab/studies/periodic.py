@@ -124,13 +124,17 @@ class PeriodicCell:
 
     def elastic_constants(self) -> dict:
         """Young's moduli ``E_x, E_y, E_z``, Poisson's ratios ``nu_ij`` (strain j over strain i
-        under stress along i) and shear moduli ``G_yz, G_xz, G_xy`` (Pa) from the compliance
-        ``S = C^-1``: ``E_i = 1 / S_ii``, ``nu_ij = -S_ji / S_ii``, ``G = 1 / S_kk``."""
+        under stress along i), shear moduli ``G_yz, G_xz, G_xy`` and the bulk modulus ``K`` (Pa)
+        from the compliance ``S = C^-1``: ``E_i = 1 / S_ii``, ``nu_ij = -S_ji / S_ii``,
+        ``G = 1 / S_kk``, ``K = 1 / sum_ij S_ij`` over the normal components."""
         S = np.linalg.inv(self.stiffness_matrix())
         out = {f"E_{a}_Pa": float(1e6 / S[i, i]) for i, a in enumerate("xyz")}
         out.update({f"nu_{a}{b}": float(-S[j, i] / S[i, i]) for i, a in enumerate("xyz")
                     for j, b in enumerate("xyz") if i != j})
         out.update({f"G_{c}_Pa": float(1e6 / S[k, k]) for k, c in zip((3, 4, 5), ("yz", "xz", "xy"))})
+        # under hydrostatic stress p the volume strain is p sum_ij S_ij (i, j normal): the bulk
+        # modulus of any anisotropic solid (Reuss); for cubic symmetry it is (C11 + 2 C12) / 3
+        out["K_Pa"] = float(1e6 / S[:3, :3].sum())
         return out
 
     def properties(self, axis: str = "y") -> PeriodicProperties:
