@@ -4,6 +4,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy.spatial import cKDTree
 
@@ -223,3 +224,32 @@ def test_the_cell_study_runs_on_a_foam_without_its_edge_islands():
     summary = study.run(seeds=(2,))[0].summary
     assert study.scaffold_summary["struts_removed_islands"] > 0  # this foam (seed 2) has such pieces
     assert np.isfinite(summary["k_ce_median_N_per_m"]) and summary["k_ce_median_N_per_m"] > 0
+
+
+FOAM_BASE = {"cell": "voronoi", "regularity": 0.7, "cells": 3, "cell_count": 40, "cell_space_radius_um": 150.0,
+             "fine_divisions": 4, "seed": 3}
+
+
+def test_regularity_is_a_sweep_variable(tmp_path):
+    from pcslab.io.config import build_config
+    from pcslab.studies.sweep import SweepConfig, sweep
+
+    cfg = build_config(SweepConfig, {"base": FOAM_BASE, "sweep": {"replicates": 2, "seed": 5,
+                                                                  "variables": {"regularity": [0.4, 1.0]}}})
+    results = sweep(cfg, tmp_path, workers=1)["results"]
+    assert (results.status == "ok").all() and set(results.case_id) == {"base", "regularity=0.4", "regularity=1.0"}
+    medians = results.groupby("case_id").k_ce_median_N_per_m.mean()
+    assert np.isfinite(medians).all() and medians.nunique() == 3  # the foams differ
+
+
+def test_regularity_is_a_design_variable(tmp_path):
+    from pcslab.io.config import build_config
+    from pcslab.studies.optimize import OptimizeConfig, optimize
+
+    cfg = build_config(OptimizeConfig, {"base": FOAM_BASE, "optimize": {
+        "trials": 3, "replicates": 1, "seed": 2, "minimize": ["percent_area_contraction"],
+        "variables": {"regularity": [0.3, 0.8]}}})
+    best = optimize(cfg, tmp_path)
+    trials = pd.read_csv(tmp_path / "trials.csv")
+    assert (trials.state == "COMPLETE").all() and trials.regularity.between(0.3, 0.8).all()
+    assert 0.3 <= best["params"]["regularity"] <= 0.8

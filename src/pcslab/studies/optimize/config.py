@@ -34,6 +34,21 @@ from pcslab.studies.optimize.derived import DerivedVariable
 GEOMETRIC_KEYS = ("porosity_percent", "porosity_percent_eq13", "relative_density", "relative_density_eq13")
 
 
+def numeric_type(key: str):
+    """``int`` or ``float`` for a numeric cell-matrix key (optional ones too, e.g. a foam's
+    ``regularity``), else None."""
+    import typing
+
+    field = CellsConfig.model_fields.get(key)
+    if field is None:
+        return None
+    annotation = field.annotation
+    options = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if annotation not in (int, float) and len(options) == 1:
+        annotation = options[0]
+    return annotation if annotation in (int, float) else None
+
+
 class Bound(ConfigModel):
     min: Optional[float] = None
     max: Optional[float] = None
@@ -80,8 +95,7 @@ class OptimizeSettings(ConfigModel):
         """Variables are numeric cell-matrix keys, or latent ones that derived keys read; derived
         keys are numeric cell-matrix keys that are not variables themselves."""
         def numeric(key):
-            field = CellsConfig.model_fields.get(key)
-            return field is not None and field.annotation in (int, float) and key != "seed"
+            return numeric_type(key) is not None and key != "seed"
 
         sources = {r.of for r in self.derived.values()}
         for key in self.variables:

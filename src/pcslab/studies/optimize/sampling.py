@@ -78,12 +78,11 @@ def distributions(cfg):
     """optuna distributions of the design variables (integer keys stay integers)."""
     from optuna.distributions import FloatDistribution, IntDistribution
 
-    from pcslab.studies.cells import CellsConfig
+    from pcslab.studies.optimize.config import numeric_type
 
     out = {}
     for key, (lo, hi) in cfg.optimize.variables.items():
-        field = CellsConfig.model_fields.get(key)  # None: a latent variable, read by derived keys
-        if field is not None and field.annotation is int:
+        if numeric_type(key) is int:  # None: a latent variable, read by derived keys
             out[key] = IntDistribution(int(math.ceil(lo)), int(math.floor(hi)))
         else:
             out[key] = FloatDistribution(float(lo), float(hi))
