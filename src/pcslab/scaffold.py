@@ -33,6 +33,9 @@ class ScaffoldConfig(ConfigModel):
                                              description="Kelvin cell sized by strut length instead, um")
     strut_thickness_um: float = Field(3.0, gt=0, le=1e6, description="strut diameter t, um")
     aspect_ratio: float = Field(1.0, gt=0, description="Kelvin width / height W/H")
+    node_area_ratio: float = Field(1.0, gt=0, le=100, description="graded struts: section area at the nodes over "
+                                   "mid-span, parabolic between, at the uniform strut's volume (1: uniform; needs "
+                                   "divisions >= 2)")
     cells: tuple[int, int, int] = Field((7, 7, 7), description="cells per axis: one integer or three")
     divisions: int = Field(1, ge=1, description="elements per strut")
     fine_divisions: Optional[int] = Field(None, ge=1, description="elements per strut inside the fine zone")
@@ -244,4 +247,4 @@ def build_model(cfg: ScaffoldConfig, mesh=None):
     from pcslab.model.model import Model
 
     mesh = build_mesh(cfg) if mesh is None else mesh
-    return Model(mesh, build_section(cfg), build_material(cfg), beam=cfg.beam)
+    return Model(mesh, build_section(cfg), build_material(cfg), beam=cfg.beam, node_area_ratio=cfg.node_area_ratio)

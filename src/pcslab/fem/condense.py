@@ -108,9 +108,11 @@ class StrutCondensation:
         parts = [(self.new_index[el], lambda idx, sel=sel: global_stiffness(_take(p, sel[idx])))]
         for mm in np.unique(m[condensed]):
             struts = np.flatnonzero(condensed & (m == mm))
-            e0 = first_elem[struts]  # the first element stands for the strut's (equal) elements
+            e0 = first_elem[struts]  # the first element and the strut's totals stand for its elements
+            along = e0[:, None] + np.arange(mm)[None, :]  # (graded struts' elements differ along them)
             key = np.column_stack([p.E[e0], p.G[e0], p.A[e0], p.Iy[e0], p.Iz[e0], p.J[e0], p.Asy[e0],
-                                   p.Asz[e0], p.L[e0]])
+                                   p.Asz[e0], p.L[e0], p.A[along].sum(axis=1), p.Iy[along].sum(axis=1),
+                                   (p.A[along] * np.arange(mm)).sum(axis=1)])
             scale = np.abs(key).max(axis=0)
             _, rep, label = np.unique(np.round(key / scale, 12), axis=0, return_index=True, return_inverse=True)
             rep_elems = (e0[rep][:, None] + np.arange(mm)[None, :]).reshape(-1)

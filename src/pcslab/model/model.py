@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -26,6 +27,11 @@ class Model:
 
     ``section_factor`` ``(e,)`` scales each element's section (A, I, J, shear areas): 0.5 for a
     strut lying in one symmetry plane of a cut specimen, 0.25 on two.
+
+    ``node_area_ratio`` grades every strut (:func:`graded_area_scale`): its section's area is
+    ``r`` times larger at the nodes than at mid-span, parabolically between, with the strut's
+    volume (so the relative density) that of the uniform strut; each element takes the mean area
+    of its stretch. 1 is the uniform strut.
     """
 
     mesh: BeamMesh
@@ -33,6 +39,7 @@ class Model:
     material: LinearElastic | NeoHookean
     beam: str = "timoshenko"
     section_factor: np.ndarray | None = field(default=None)
+    node_area_ratio: float = 1.0
 
     def __post_init__(self):
         if self.beam not in BEAM_THEORIES:
@@ -43,6 +50,12 @@ class Model:
             if f.shape != (self.mesh.n_elements,) or np.any(f <= 0):
                 raise InputError("section_factor must be positive with one value per element")
             object.__setattr__(self, "section_factor", f)
+        r = float(self.node_area_ratio)
+        if not (math.isfinite(r) and r > 0):
+            raise InputError(f"node_area_ratio must be positive, got {self.node_area_ratio}")
+        if r != 1.0 and self.mesh.strut_divisions.min() < 2:
+            raise InputError(f"graded struts (node_area_ratio {r}) need at least 2 elements per strut (divisions); "
+                             f"some struts have {int(self.mesh.strut_divisions.min())}")
 
     @property
     def n_nodes(self) -> int:
@@ -70,13 +83,14 @@ class Model:
         n = len(L)
         s, m = self.section, self.material
         f = np.ones(n) if self.section_factor is None else self.section_factor
-        A = s.area_um2 * f
-        I = s.second_moment_um4 * f
+        g = graded_area_scale(self.mesh, self.node_area_ratio)  # a circle's I, J go as its area squared
+        A = s.area_um2 * f * g
+        I = s.second_moment_um4 * f * g**2
         As = s.shear_coefficient(m.nu) * A
         return ElementProperties(
             E=np.full(n, m.E_MPa), G=np.full(n, m.G_MPa), A=A, Iy=I, Iz=I.copy(),
-            J=s.polar_moment_um4 * f, Asy=As, Asz=As.copy(), L=L, R=R,
-            c=np.full(n, s.outer_radius_um), shear_deformable=self.beam == "timoshenko",
+            J=s.polar_moment_um4 * f * g**2, Asy=As, Asz=As.copy(), L=L, R=R,
+            c=s.outer_radius_um * np.sqrt(g), shear_deformable=self.beam == "timoshenko",
         )
 
     def with_(self, **changes) -> "Model":
@@ -84,3 +98,22 @@ class Model:
         from dataclasses import replace
 
         return replace(self, **changes)
+
+
+def graded_area_scale(mesh: BeamMesh, node_area_ratio: float = 1.0) -> np.ndarray:
+    """Each element's section area over the uniform strut's ``(e,)``, for struts whose area is
+    ``A(u) = A_mid (1 + a u^2)``, ``u = 2 xi - 1`` from end to end (``xi`` along the strut),
+    ``a = r - 1``: ``r`` times the mid-span area at the nodes. The strut's mean area is
+    ``A_mid (1 + a / 3)``, held at the uniform strut's, so the volume does not change; an element
+    from ``u_0`` to ``u_1`` takes the mean ``A_mid (1 + a (u_1^3 - u_0^3) / (3 (u_1 - u_0)))``."""
+    n = mesh.n_elements
+    a = float(node_area_ratio) - 1.0
+    if a == 0.0:
+        return np.ones(n)
+    strut = mesh.element_strut
+    m = mesh.strut_divisions
+    first = np.concatenate([[0], np.cumsum(m)[:-1]])
+    j = np.arange(n) - first[strut]  # the element's place along its strut (elements run end to end)
+    u0, u1 = 2.0 * j / m[strut] - 1.0, 2.0 * (j + 1) / m[strut] - 1.0
+    mean_u2 = (u1**3 - u0**3) / (3.0 * (u1 - u0))
+    return (1.0 + a * mean_u2) / (1.0 + a / 3.0)

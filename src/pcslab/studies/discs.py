@@ -79,7 +79,7 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     mesh = mesh_lattice(cut, int(model.mesh.strut_divisions.max()))
     named = [("xyz"[k], v) for k, v in planes]
     factor = symmetry_section_factor(mesh, named) if named else None
-    disc = Model(mesh, model.section, model.material, model.beam, section_factor=factor)
+    disc = model.with_(mesh=mesh, section_factor=factor)
     area = np.pi * diameter_um ** 2 / 4 * (1.0 if whole else 0.25)
     height = float(hi[a] - lo[a])
     facts = {"diameter_mm": diameter_um / 1000, "thickness_mm": (height if whole else 2 * height) / 1000,

@@ -66,7 +66,7 @@ class PeriodicCell:
         mid = 0.5 * (mesh.nodes[mesh.elements[:, 0]] + mesh.nodes[mesh.elements[:, 1]])
         elem_class, _ = periodic_classes(mid, period, lattice.box_um[0], tol)
         copies = np.bincount(elem_class)[elem_class]
-        self.model = Model(mesh, model.section, model.material, model.beam, section_factor=1.0 / copies)
+        self.model = model.with_(mesh=mesh, section_factor=1.0 / copies)
         self.volume = float(np.prod(self.size))
 
         node_class, shift = periodic_classes(mesh.nodes, period, lattice.box_um[0], tol)

@@ -92,10 +92,10 @@ def full_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, s
             facts["struts_removed_islands"] = removed
             if not imperfection_um:
                 mesh = mesh_lattice(lat, int(model.mesh.strut_divisions.max()))
-                model = Model(mesh, model.section, model.material, model.beam)
+                model = model.with_(mesh=mesh)
     if imperfection_um:
         mesh = _perturbed(model, lat, imperfection_um, seed)
-        model = Model(mesh, model.section, model.material, model.beam)
+        model = model.with_(mesh=mesh)
     a = AXES[axis]
     mesh = model.mesh
     lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
@@ -128,7 +128,7 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
         mesh = mesh_lattice(corner, int(model.mesh.strut_divisions.max()))
     planes = [("xyz"[k], float(mid[k])) for k in range(3)]
     factor = symmetry_section_factor(mesh, planes)
-    cut = Model(mesh, model.section, model.material, model.beam, section_factor=factor)
+    cut = model.with_(mesh=mesh, section_factor=factor)
     a = AXES[axis]
     b, c = _lateral(a)
     return Specimen(model=cut, kind="eighth", axis=a, top=plane_nodes(mesh, axis, hi[a]),
