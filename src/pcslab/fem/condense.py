@@ -31,6 +31,10 @@ def _rotate_nodal(v: np.ndarray, R: np.ndarray, inverse: bool = False) -> np.nda
     return np.einsum(sub, R, v.reshape(s, 2 * n, 3, k)).reshape(s, n, 6, k)
 
 
+#: above this many distinct strut matrices, products are batched per strut instead of per matrix
+MANY_DISTINCT = 16
+
+
 def _per_label(label: np.ndarray, matrices: np.ndarray, vectors: np.ndarray, transpose: bool = False) -> np.ndarray:
     """``matrices[label[s]] @ vectors[s]`` for every strut s, as one GEMM per distinct matrix.
 
@@ -38,8 +42,12 @@ def _per_label(label: np.ndarray, matrices: np.ndarray, vectors: np.ndarray, tra
     """
     s, n, k = vectors.shape
     out_rows = matrices.shape[2] if transpose else matrices.shape[1]
+    distinct = np.unique(label)
+    if len(distinct) > MANY_DISTINCT:  # a foam's struts all differ: one batched product, no loop
+        M = matrices[label]
+        return np.matmul(M.transpose(0, 2, 1) if transpose else M, vectors)
     out = np.empty((s, out_rows, k))
-    for g in np.unique(label):  # one per distinct strut: usually one or two
+    for g in distinct:  # one per distinct strut: usually one or two
         M = matrices[g].T if transpose else matrices[g]
         if len(label) and np.all(label == g):  # the common case: no gather/scatter copies
             out = np.matmul(M, vectors.transpose(1, 0, 2).reshape(n, -1)).reshape(out_rows, s, k)
@@ -51,7 +59,7 @@ def _per_label(label: np.ndarray, matrices: np.ndarray, vectors: np.ndarray, tra
 
 
 def _chain_matrices(p: ElementProperties, m: int, n_groups: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Condensed ``S (g, 12, 12)``, ``X (g, 6(m-1), 12)``, ``K_ii^-1 (g, 6(m-1), 6(m-1))``.
+    """Condensed ``S (g, 12, 12)``, ``X = K_ii^-1 K_ib (g, 6(m-1), 12)`` and ``K_ii (g, 6(m-1), 6(m-1))``.
 
     ``p`` holds ``g * m`` element property rows in local strut axes (``R = I``), group-major.
     """
@@ -60,14 +68,28 @@ def _chain_matrices(p: ElementProperties, m: int, n_groups: int) -> tuple[np.nda
     chain = np.zeros((n_groups, n, n))
     for j in range(m):  # over the divisions of one strut, not over elements of the mesh
         chain[:, 6 * j:6 * j + 12, 6 * j:6 * j + 12] += k[:, j]
-    b = np.r_[0:6, n - 6:n]
-    i = np.r_[6:n - 6]
-    K_bb, K_bi, K_ii = chain[:, b][:, :, b], chain[:, b][:, :, i], chain[:, i][:, :, i]
-    K_ii_inv = np.linalg.inv(K_ii)
-    K_ii_inv = 0.5 * (K_ii_inv + K_ii_inv.transpose(0, 2, 1))
-    X = K_ii_inv @ K_bi.transpose(0, 2, 1)
+    # the end dofs are the first and last six, the interior ones between: slices, not fancy
+    # indices (which copied the whole chain twice and took most of the time for thousands of struts)
+    ends = (slice(0, 6), slice(n - 6, n))
+    K_bb = np.concatenate([np.concatenate([chain[:, r, c] for c in ends], axis=2) for r in ends], axis=1)
+    K_bi = np.concatenate([chain[:, r, 6:n - 6] for r in ends], axis=1)
+    K_ii = np.ascontiguousarray(chain[:, 6:n - 6, 6:n - 6])
+    X = np.linalg.solve(K_ii, K_bi.transpose(0, 2, 1))  # no inverse: only loaded struts need one
     S = K_bb - K_bi @ X
-    return 0.5 * (S + S.transpose(0, 2, 1)), X, K_ii_inv
+    return 0.5 * (S + S.transpose(0, 2, 1)), X, K_ii
+
+
+def _interior_inverse(group: dict, labels: np.ndarray) -> np.ndarray:
+    """``K_ii^-1`` of a group's representative struts, computed for ``labels`` (those carrying
+    interior loads) and kept; the others stay uncomputed (``(g, ...)``, zeros)."""
+    cache = group.setdefault("K_ii_inv", np.zeros_like(group["K_ii"]))
+    done = group.setdefault("inverted", np.zeros(len(group["K_ii"]), dtype=bool))
+    todo = np.unique(labels[~done[labels]])
+    if len(todo):
+        inverse = np.linalg.inv(group["K_ii"][todo])
+        cache[todo] = 0.5 * (inverse + inverse.transpose(0, 2, 1))
+        done[todo] = True
+    return cache
 
 
 class StrutCondensation:
@@ -117,7 +139,7 @@ class StrutCondensation:
             _, rep, label = np.unique(np.round(key / scale, 12), axis=0, return_index=True, return_inverse=True)
             rep_elems = (e0[rep][:, None] + np.arange(mm)[None, :]).reshape(-1)
             rep_p = _take(p, rep_elems, local=True)
-            S, X, K_ii_inv = _chain_matrices(rep_p, int(mm), len(rep))
+            S, X, K_ii = _chain_matrices(rep_p, int(mm), len(rep))
             ends = lat.struts[struts]
             R, _ = element_frames(lat.vertices[ends[:, 0]], lat.vertices[ends[:, 1]])
             label = label.reshape(-1)
@@ -127,7 +149,7 @@ class StrutCondensation:
             inner_nodes = mesh.strut_inner_start[struts][:, None] + np.arange(mm - 1)[None, :]
             flat = inner_nodes.reshape(-1)
             span = slice(flat[0], flat[-1] + 1) if np.array_equal(flat, np.arange(flat[0], flat[-1] + 1)) else None
-            self.groups.append(dict(ends=ends, R=R, label=label, X=X, K_ii_inv=K_ii_inv, inner=inner_nodes,
+            self.groups.append(dict(ends=ends, R=R, label=label, X=X, K_ii=K_ii, inner=inner_nodes,
                                     span=span))
 
         self.K = assemble_blocks(len(self.retained), parts)
@@ -176,7 +198,7 @@ class StrutCondensation:
             loaded = np.flatnonzero(node_loaded[g["inner"]].any(axis=1))
             if len(loaded):
                 f_loc = _rotate_nodal(F_nodes[g["inner"][loaded]], R[loaded]).reshape(len(loaded), -1, k)
-                u_i[loaded] += _per_label(g["label"][loaded], g["K_ii_inv"], f_loc)
+                u_i[loaded] += _per_label(g["label"][loaded], _interior_inverse(g, g["label"][loaded]), f_loc)
             u_i = _rotate_nodal(u_i.reshape(len(R), -1, 6, k), R, inverse=True)
             if g["span"] is not None:  # interior nodes numbered consecutively: write a slice
                 U[g["span"]] = u_i.reshape(-1, DOFS_PER_NODE, k)
