@@ -41,3 +41,25 @@ def test_reduced_linear_solution_is_exact_at_the_kept_nodes():
     sol = pl.LinearSystem(red.model(eb), red.constraints(study.constraints), condense=False).solve(red.loads(F))
     t_full, t_red = full.u.reshape(-1, 6)[:, :3], red.expand(sol.u).reshape(-1, 6)[:, :3]
     np.testing.assert_allclose(t_red, t_full, rtol=0, atol=1e-9 * np.abs(t_full).max())
+
+
+def test_condensing_a_foam_with_interior_loads_is_exact():
+    # every strut of a foam differs (the batched products, the inverses of loaded struts only);
+    # the reference is the fully meshed solve of the same model, graded struts too
+    from pcslab.geometry.lattice import largest_part
+    from pcslab.geometry.voronoi import voronoi_lattice
+
+    lattice, _ = largest_part(voronoi_lattice(110.0, 2, 0.6, seed=2))  # the box cut's edge pieces dropped
+    for ratio in (1.0, 2.5):
+        model = pl.Model(pl.mesh_lattice(lattice, 4), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3),
+                         node_area_ratio=ratio)
+        bottom = np.flatnonzero(model.nodes[:, 1] < 1e-6)
+        supports = pl.Constraints().fix(bottom)
+        interior = np.flatnonzero(~model.mesh.node_is_vertex)
+        rng = np.random.default_rng(3)
+        F = np.zeros(model.n_dofs)
+        loaded = rng.choice(interior, 40, replace=False)
+        F[(6 * loaded[:, None] + np.arange(3)).ravel()] = rng.normal(0, 1e-3, 3 * len(loaded))
+        full = pl.LinearSystem(model, supports, condense=False).solve(F)
+        condensed = pl.LinearSystem(model, supports).solve(F)
+        np.testing.assert_allclose(condensed.u, full.u, rtol=0, atol=1e-9 * np.abs(full.u).max())
