@@ -67,27 +67,24 @@ def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_pla
     c = np.asarray(centre, float)[lateral]
     r = np.linalg.norm(lat.vertices[:, lateral] - c, axis=1)
     keep = (r[lat.struts] <= radius_um + tol).all(axis=1)
-    struts = lat.struts[keep]
+    index = np.flatnonzero(keep)  # the struts kept, as indices into lat's
     outside = int((~keep).sum())
     dangling = islands = 0
-    while len(struts):
+    while len(index):
+        struts = lat.struts[index]
         degree = _effective_degree(lat.vertices, struts, symmetry_planes, tol)
         loose = (degree[struts] < 1.5).any(axis=1)
         if loose.any():
             dangling += int(loose.sum())
-            struts = struts[~loose]
+            index = index[~loose]
             continue
         main = _largest_component(lat.n_vertices, struts)
         if main.all():
             break
         islands += int((~main).sum())
-        struts = struts[main]
-    if not len(struts):
+        index = index[main]
+    if not len(index):
         raise InputError(f"no strut of the lattice lies within {radius_um:g} um of the disc's axis")
-    used = np.unique(struts)
-    new = np.full(lat.n_vertices, -1)
-    new[used] = np.arange(len(used))
-    vertices = lat.vertices[used].copy()
-    cut = lat.replace(vertices=vertices, struts=new[struts], period_um=None,
-                      box_um=np.array([vertices.min(axis=0), vertices.max(axis=0)]))
+    cut = lat.with_struts(index)
+    cut = cut.replace(period_um=None, box_um=np.array([cut.vertices.min(axis=0), cut.vertices.max(axis=0)]))
     return cut, CylinderCut(outside, dangling, islands)

@@ -53,9 +53,14 @@ class Lattice:
     aspect_ratio: float = 1.0
     cells: tuple[int, int, int] = field(default=(1, 1, 1))
     facts: dict = field(default_factory=dict)
+    strut_diameters_um: Optional[np.ndarray] = None
 
     def __post_init__(self):
-        for name in ("vertices", "struts", "box_um", "period_um"):
+        d = self.strut_diameters_um
+        if d is not None and np.shape(d) != (len(self.struts),):
+            raise InputError(f"strut_diameters_um must hold one value per strut ({len(self.struts)}), "
+                             f"got shape {np.shape(d)}")
+        for name in ("vertices", "struts", "box_um", "period_um", "strut_diameters_um"):
             value = getattr(self, name)
             if value is not None:
                 value.setflags(write=False)
@@ -112,8 +117,18 @@ class Lattice:
 
         return replace(self, **changes)
 
+    def with_struts(self, keep: np.ndarray) -> "Lattice":
+        """The struts ``keep`` (a mask or indices) with the vertices they use, renumbered in order
+        (their diameters, where given, kept with them)."""
+        struts = self.struts[keep]
+        used = np.unique(struts)
+        new = np.full(self.n_vertices, -1)
+        new[used] = np.arange(len(used))
+        d = None if self.strut_diameters_um is None else self.strut_diameters_um[keep].copy()
+        return self.replace(vertices=self.vertices[used].copy(), struts=new[struts], strut_diameters_um=d)
+
     def summary(self) -> dict:
-        return {
+        out = {
             "cell": self.cell,
             "pore_size_um": self.pore_size_um,
             "aspect_ratio": self.aspect_ratio,
@@ -122,8 +137,12 @@ class Lattice:
             "vertices": self.n_vertices,
             "struts": self.n_struts,
             "strut_length_um": self.strut_length_um,
-            **self.facts,
         }
+        if self.strut_diameters_um is not None:
+            d = self.strut_diameters_um
+            out.update(strut_diameter_mean_um=float(d.mean()), strut_diameter_sd_um=float(d.std()),
+                       strut_diameter_min_um=float(d.min()), strut_diameter_max_um=float(d.max()))
+        return {**out, **self.facts}
 
 
 def as_cell_counts(cells) -> tuple[int, int, int]:
@@ -196,6 +215,8 @@ def repeat(period: Lattice, cells=1) -> Lattice:
     if not period.periodic:
         raise InputError(f"a {period.cell} lattice has no period to repeat")
     counts = as_cell_counts(cells)
+    if period.strut_diameters_um is not None:
+        raise InputError(f"a {period.cell} lattice with per-strut diameters cannot be repeated")
     _require_tiling_fits(period, counts)
     grid = np.stack(np.meshgrid(*[np.arange(n) for n in counts], indexing="ij"), axis=-1).reshape(-1, 3)
     offsets = grid @ period.period_um
@@ -250,7 +271,9 @@ class LatticeGenerator:
     aspect_ratio)`` is the box of one of its nominal cells ``(3,)`` um; ``counts(cells)`` gives
     ``(vertices, struts)`` for ``cells`` per axis, estimates that err high (memory checks);
     ``keys`` are the config keys only it reads, ``required`` those of them it needs, and
-    ``check(cfg)`` refuses (``ValueError``) the other keys' values it cannot build.
+    ``check(cfg)`` refuses (``ValueError``) the other keys' values it cannot build;
+    ``file_counts(cfg)``, where given, gives the exact ``(vertices, struts)`` of a lattice that
+    the config's keys do not size (one read from a file), in place of ``counts``.
     """
 
     build: Callable
@@ -259,6 +282,7 @@ class LatticeGenerator:
     keys: tuple = ()
     required: tuple = ()
     check: Optional[Callable] = None
+    file_counts: Optional[Callable] = None
 
 
 #: name -> :class:`LatticeGenerator` of the lattices that are not tilings; :func:`register_lattice` adds one
@@ -299,10 +323,7 @@ def largest_part(lat: Lattice) -> tuple[Lattice, int]:
     main = strut_label == np.argmax(np.bincount(strut_label))
     if main.all():
         return lat, 0
-    used = np.unique(lat.struts[main])
-    new = np.full(n, -1)
-    new[used] = np.arange(len(used))
-    return lat.replace(vertices=lat.vertices[used].copy(), struts=new[lat.struts[main]]), int((~main).sum())
+    return lat.with_struts(main), int((~main).sum())
 
 
 def mirror_symmetric(lat: Lattice, tolerance: float | None = None) -> bool:
@@ -343,9 +364,6 @@ def crop(lat: Lattice, lower, upper, tolerance: float | None = None) -> Lattice:
     tol = lat.merge_tolerance_um if tolerance is None else tolerance
     inside = np.all((lat.vertices >= lo - tol) & (lat.vertices <= hi + tol), axis=1)
     keep = inside[lat.struts].all(axis=1)
-    used = np.unique(lat.struts[keep])
-    new = np.full(lat.n_vertices, -1)
-    new[used] = np.arange(len(used))
-    if not len(used):
+    if not keep.any():
         raise InputError(f"no strut lies inside the box {lo.tolist()}..{hi.tolist()} um")
-    return lat.replace(vertices=lat.vertices[used].copy(), struts=new[lat.struts[keep]])
+    return lat.with_struts(keep)
