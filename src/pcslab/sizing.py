@@ -116,15 +116,16 @@ class SizeEstimate:
 
 def estimate(cell: str, cells, divisions: int, aspect_ratio: float = 1.0, fine_divisions: int | None = None,
              solve: str | None = None, extra_solved_nodes: int = 0, what: str = "the model",
-             solver: str = "direct", load_cases: int = 1) -> SizeEstimate:
+             solver: str = "direct", load_cases: int = 1, counts: tuple | None = None) -> SizeEstimate:
     """Estimate a model of ``cells`` of ``cell``, every strut in ``max(divisions, fine_divisions)``
     elements (an upper bound where a fine zone covers part of it).
 
     ``solve``: None (build only), ``"linear"`` (strut interiors condensed, ``extra_solved_nodes``
     kept, e.g. loaded ones) or ``"corotational"`` (every node solved). ``load_cases``: the
-    independent right-hand sides (each one a CG solve for the iterative solver).
+    independent right-hand sides (each one a CG solve for the iterative solver). ``counts``:
+    the lattice's ``(vertices, struts)`` where known (an imported lattice), in place of ``cells``'.
     """
-    v, s = lattice_counts(cell, cells, aspect_ratio)
+    v, s = lattice_counts(cell, cells, aspect_ratio) if counts is None else counts
     d = max(divisions, fine_divisions or 1)
     nodes, elements = v + s * (d - 1), s * d
     peak = BASE_BYTES + MESH_BYTES_PER_NODE * (nodes + elements)
@@ -177,17 +178,21 @@ def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int =
     A linear solve with ``solver = "auto"`` is given the iterative solver where a factorisation
     would not fit but the iterative solver would, or where the iterative one is predicted faster;
     the estimate's ``solver`` and ``solver_reason`` say which and why (also logged at INFO)."""
+    from pcslab.geometry.lattice import LATTICE_GENERATORS
+
     args = (cfg.cell, cfg.cells if cells is None else cells, cfg.divisions, cfg.aspect_ratio,
             getattr(cfg, "fine_divisions", None), solve, extra_solved_nodes, what)
+    generator = LATTICE_GENERATORS.get(cfg.cell)
+    counts = generator.file_counts(cfg) if generator is not None and generator.file_counts is not None else None
     chosen = getattr(cfg, "solver", "auto")
     if solve != "linear" or chosen not in ("auto", *ITERATIVE):
         reason = f"{chosen}: named" if solve == "linear" else ""
-        return require_fits(replace(estimate(*args, load_cases=load_cases), solver_reason=reason), hint)
+        return require_fits(replace(estimate(*args, load_cases=load_cases, counts=counts), solver_reason=reason), hint)
     if chosen in ITERATIVE:
-        return require_fits(replace(estimate(*args, solver=chosen, load_cases=load_cases),
+        return require_fits(replace(estimate(*args, solver=chosen, load_cases=load_cases, counts=counts),
                                     solver_reason=f"{chosen}: named"), hint)
-    direct = estimate(*args, load_cases=load_cases)
-    iterative = estimate(*args, solver="amg", load_cases=load_cases)
+    direct = estimate(*args, load_cases=load_cases, counts=counts)
+    iterative = estimate(*args, solver="amg", load_cases=load_cases, counts=counts)
     free = available_memory_bytes()
     name, reason = linear_solver_choice(direct, iterative, free)
     log.info("%s: %s", what, reason)
