@@ -52,6 +52,18 @@ class ScaffoldConfig(ConfigModel):
                                         "1 BCC seeds (the Kelvin lattice); random addition jams above about 0.8")
     merge_fraction: Optional[float] = Field(None, ge=0, lt=0.5, description="cell voronoi: struts shorter than this "
                                             "fraction of the mean are collapsed into one vertex [default: 0.01]")
+    lattice_file: Optional[str] = Field(None, description="cell imported: a strut graph written by pcslab import "
+                                        "(its directory, or its nodes CSV with the struts CSV beside it) or a VTU/VTK "
+                                        "of lines and polylines; makes the cell 'imported' when no cell is given")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _imported_lattice_defaults(cls, data):
+        # lattice_file without cell means cell "imported"; the file's mean strut diameter is the
+        # default strut_thickness_um (filled in here, so a dumped config reads back the same)
+        from pcslab.geometry.importers.config import config_defaults
+
+        return config_defaults(data)
 
     @field_validator("pore_size_um", "strut_length_um", "strut_thickness_um")
     @classmethod
