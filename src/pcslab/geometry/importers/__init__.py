@@ -59,6 +59,8 @@ def csv_paths(path: str | Path) -> tuple[Path, Path]:
     p = Path(path)
     if p.is_dir():
         return p / NODES_NAME, p / STRUTS_NAME
+    if not p.exists():
+        raise InputError(f"nodes table {str(p)!r} does not exist")
     return p, struts_path_for(p)
 
 

@@ -95,12 +95,16 @@ def config_defaults(data):
 
 
 def _check(cfg) -> None:
-    stray = [f"{k} ({getattr(cfg, k)})" for k, default in GENERATED_DEFAULTS.items() if getattr(cfg, k) != default]
+    shown = {k: getattr(cfg, k) for k in GENERATED_DEFAULTS}
+    stray = [f"{k} ({list(v) if isinstance(v, tuple) else v})" for k, v in shown.items() if v != GENERATED_DEFAULTS[k]]
     if stray:
         raise ValueError(f"{', '.join(stray)} {'sizes' if len(stray) == 1 else 'size'} a generated lattice; an "
                          f"imported lattice is its file's ({cfg.lattice_file!r}): leave "
                          f"{'it' if len(stray) == 1 else 'them'} out")
     specimen = getattr(cfg, "specimen", "full")
+    if specimen == "periodic":
+        raise ValueError("specimen 'periodic' needs a lattice with a period; an imported lattice has none: use "
+                         "specimen 'full'")
     if specimen not in SPECIMENS:
         raise ValueError(f"specimen {specimen!r} is cut from a tiling of unit cells; an imported lattice is compressed "
                          "whole: use specimen 'full'")

@@ -40,8 +40,9 @@ def _first_order_labels(label: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return rank[inverse], first[order]
 
 
-def _weighted_mean(label: np.ndarray, values: np.ndarray, weights: np.ndarray, n: int) -> np.ndarray:
-    return np.bincount(label, values * weights, n) / np.bincount(label, weights, n)
+def _weighted_mean(label: np.ndarray, values: np.ndarray, weights: np.ndarray, n: int, at: np.ndarray) -> np.ndarray:
+    """The ``weights``-weighted mean of ``values`` per ``label`` (of ``n``), at the labels ``at``."""
+    return np.bincount(label, values * weights, n)[at] / np.bincount(label, weights, n)[at]
 
 
 def collapse_chains(vertices: np.ndarray, struts: np.ndarray, collapsible: np.ndarray,
@@ -70,7 +71,7 @@ def collapse_chains(vertices: np.ndarray, struts: np.ndarray, collapsible: np.nd
     m = int(label.max()) + 1
     d_run = None
     if diameters is not None:
-        d_run = _weighted_mean(run_of[piece], diameters[piece], length[piece], m)[runs]
+        d_run = _weighted_mean(run_of[piece], diameters[piece], length[piece], m, runs)
     rings = len(np.setdiff1d(np.unique(label[c]), runs))
     new_struts = np.concatenate([struts[plain], pairs])
     new_d = None if diameters is None else np.concatenate([diameters[plain], d_run])

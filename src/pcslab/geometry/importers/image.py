@@ -80,7 +80,7 @@ def binary_image(image: np.ndarray, name: str = "the image") -> np.ndarray:
         if not ((a == 0) | (a == top)).all():
             values = np.unique(a)
             raise InputError(f"{name} is not binary: it holds {len(values)} distinct values "
-                             f"({values[0]!r} ... {values[-1]!r}); threshold it to 0 and one other value first")
+                             f"({values[0].item()!r} ... {values[-1].item()!r}); threshold it to 0 and one other value first")
         b = a != 0
     n = int(b.sum())
     if n == 0:

@@ -81,7 +81,7 @@ def _read_table(path: Path, what: str, columns: tuple, optional: tuple = ()) -> 
 def _ids(values: np.ndarray, name: str, column: str) -> np.ndarray:
     bad = np.flatnonzero(values != np.round(values))
     if len(bad):
-        raise InputError(f"{name}: {_lines(bad)}, column {column}: {values[bad[0]]!r} is not a whole number")
+        raise InputError(f"{name}: {_lines(bad)}, column {column}: {values[bad[0]].item()!r} is not a whole number")
     return values.astype(np.int64)
 
 
@@ -114,7 +114,7 @@ def read_tables(nodes_path: str | Path, struts_path: str | Path | None = None):
     d = struts.get(DIAMETER_COLUMN)
     if d is not None and np.any(d <= 0):
         bad = np.flatnonzero(d <= 0)
-        raise InputError(f"{s_name}: {_lines(bad)}: {DIAMETER_COLUMN} {d[bad[0]]!r} must be positive")
+        raise InputError(f"{s_name}: {_lines(bad)}: {DIAMETER_COLUMN} {d[bad[0]].item()!r} must be positive")
     vertices = np.column_stack([nodes[c] for c in NODE_COLUMNS[1:]])
     return vertices, order[at], d, ids
 
