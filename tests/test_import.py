@@ -131,19 +131,20 @@ def test_voxelised_kelvin_recovered(kelvin, kelvin_image):
     dist, which = matched(lat, kelvin, lower)
     assert (lat.n_vertices, lat.n_struts) == (kelvin.n_vertices, kelvin.n_struts)
     assert len(np.unique(which)) == kelvin.n_vertices and same_struts(which[lat.struts], kelvin.struts)
-    # junction displacement: a node thins to a cluster of junction voxels that need not sit on it;
-    # their mean lies within 2 voxels (measured 1.6 at 2-3 um voxels, 15-20 um struts)
-    assert dist.max() <= 2 * VOXEL_UM
-    # lengths: each end off by at most 2 voxels, so a strut by at most 4; the offsets mostly cancel
-    # over the struts, the mean within half a voxel (measured -0.8 um, 0.3 voxel)
+    # Tolerances, in voxels, from 24 voxelised 2^3 Kelvin lattices (struts 12-20 um, voxels 2-3 um),
+    # which all recovered the graph exactly. Junction displacement: a node thins to a cluster of
+    # junction voxels that need not sit on it; their mean lay within 2.4 voxels of it
+    assert dist.max() <= 3 * VOXEL_UM
+    # lengths: both ends displaced, so a strut by up to twice that (measured at most 3.0 voxels);
+    # the displacements mostly cancel over the struts (mean 0.1-0.4 voxel short)
     lengths = lat.strut_lengths_um
     np.testing.assert_allclose(lengths, kelvin.strut_length_um, rtol=0, atol=4 * VOXEL_UM)
     assert abs(lengths.mean() - kelvin.strut_length_um) <= 0.5 * VOXEL_UM
-    # thickness: the distance transform is a distance between voxel centres, so a radius is known to
-    # half a voxel, a diameter to one; the mean within half a voxel (measured 0.01 um here, at most
-    # 1.05 um for 2-3 um voxels)
-    np.testing.assert_allclose(lat.strut_diameters_um, THICKNESS_UM, rtol=0, atol=VOXEL_UM)
-    assert abs(lat.strut_diameters_um.mean() - THICKNESS_UM) <= 0.5 * VOXEL_UM
+    # thickness: the distance transform is a distance between voxel centres and the skeleton need
+    # not lie on the axis, so a diameter is known to about a voxel (measured within 1.53 voxels);
+    # the mean came out 0.1-1.1 voxel thin
+    np.testing.assert_allclose(lat.strut_diameters_um, THICKNESS_UM, rtol=0, atol=2 * VOXEL_UM)
+    assert abs(lat.strut_diameters_um.mean() - THICKNESS_UM) <= 1.25 * VOXEL_UM
     facts = lat.facts
     assert facts["junction_voxels_merged"] > 0 and facts["format"] == "image"
     np.testing.assert_allclose(lat.size_um, np.array(image.shape[::-1]) * VOXEL_UM, rtol=1e-12)

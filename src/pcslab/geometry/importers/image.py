@@ -8,15 +8,17 @@ of an image holding two values (0 and one other) or booleans.
 1. The foreground is skeletonised (``skimage.morphology.skeletonize``, Lee's 3-D thinning).
 2. skan's :class:`~skan.Skeleton` splits the skeleton into branches between its endpoints
    (junction and tip voxels).
-3. Junction clusters: the ends of a junction-to-junction branch shorter than the larger
-   inscribed radius at them (``JUNCTION_MERGE`` times it) lie within one node and become one
-   vertex, at the mean of their voxels; spurs, tip branches that short, are dropped. A node where
-   four struts meet typically thins to two or three junction voxels a voxel or two apart.
+3. Junction clusters: the ends of a junction-to-junction branch shorter than ``JUNCTION_MERGE``
+   (1.5) times the larger inscribed radius at them lie within one node and become one vertex, at
+   the mean of their voxels; spurs, tip branches that short, are dropped. A node where four
+   struts meet typically thins to two or three junction voxels one to five voxels apart.
 4. Each remaining branch is a straight strut between its end vertices; its diameter is twice the
    mean of the distance transform (``scipy.ndimage.distance_transform_edt``: the inscribed radius)
    over the branch's voxels outside the spheres inscribed at its two ends (all its voxels when none
-   lie outside), so that the nodes' larger radii do not thicken the struts. On a voxelised
-   cylinder of radius r that mean is r to within a tenth of a voxel (measured, r = 3.6 voxels).
+   lie outside), so that the nodes' larger radii do not thicken the struts. The transform is a
+   distance between voxel centres and the skeleton need not lie on a strut's axis, so a diameter
+   is known to about one voxel: on voxelised Kelvin lattices (struts 12-20 um, voxels 2-3 um)
+   each came within 1.6 voxels of the true one and their mean 0.1-1.1 voxel below it.
 5. The graph is cleaned (:func:`~pcslab.geometry.importers.graph.clean_graph`): cycles, duplicate
    branches between two nodes and all but the largest connected part are dropped, counted in
    ``facts["dropped"]``; vertices left joining two struts (a spur's root) are collapsed.
@@ -34,8 +36,10 @@ from pcslab.errors import InputError
 
 log = logging.getLogger(__name__)
 
-#: ends of a junction-junction branch shorter than this many inscribed radii are one node
-JUNCTION_MERGE = 1.0
+#: ends of a junction-junction branch shorter than this many inscribed radii are one node: 1.5
+#: recovers every node of voxelised Kelvin lattices (struts 12-20 um, voxels 2-3 um), 1.0 splits
+#: a node in 4 of those 24 images; a real strut shorter than that lies within its nodes anyway
+JUNCTION_MERGE = 1.5
 #: the largest image read, in voxels (about 2 GB of working arrays per 1e8 voxels)
 MAX_VOXELS = 600**3
 IMAGE_SUFFIXES = (".tif", ".tiff", ".npy")
