@@ -48,7 +48,7 @@ test: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install -q -e ".[bench]"
-	for b in linear_solve compression cells cells_nonlinear sweep optimize crush kill_resume friction amg_tuning scale harley_discs; do $(BIN)/python benchmarks/$$b.py | tail -1; done
+	for b in linear_solve compression cells cells_nonlinear sweep optimize crush kill_resume friction amg_tuning scale harley_discs imports; do $(BIN)/python benchmarks/$$b.py | tail -1; done
 
 clean:
 	rm -rf $(VENV) results
