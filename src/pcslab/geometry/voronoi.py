@@ -6,6 +6,9 @@ of them within a shell round the box, by duality: a Voronoi vertex is the circum
 Delaunay tetrahedron and a Voronoi edge joins the circumcentres of two tetrahedra sharing a
 triangle. The shell is thick enough when no vertex of a seed's cell lies nearer another seed
 than its own (checked on every vertex against the periodic KD-tree of the seeds; else widened).
+The same machinery builds the power diagram of weighted seeds (:func:`periodic_foam` with
+``weights``; :mod:`~pcslab.geometry.power`, the Laguerre foams of :mod:`~pcslab.geometry.laguerre`),
+with power centres for circumcentres and power for distance.
 
 Degenerate vertices: seeds nearly on one sphere give Voronoi edges of any length down to zero.
 Edges shorter than ``merge_fraction`` of the mean edge length are collapsed (their vertices merged
@@ -26,21 +29,23 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
+from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import Delaunay, cKDTree
 
 from pcslab.errors import InputError
 from pcslab.geometry.lattice import (MERGE_TOLERANCE, Lattice, LatticeGenerator, as_cell_counts, merge_vertices,
                                     register_lattice, unique_struts)
+from pcslab.geometry.power import FLAGS, flag_measures, power_centres, regular_triangulation
 from pcslab.geometry.seeds import check_regularity, regular_seeds
 from pcslab.geometry.unitcells import kelvin_cell
 
 #: edges shorter than this fraction of the mean edge length are collapsed (0.5-0.8 % of the
 #: edges of RSA foams at A = 0-0.8, measured on 6^3-cell foams)
 MERGE_FRACTION = 0.01
-#: the shell of seed images round the box starts this many mean seed spacings thick
-SHELL_SPACINGS = 2.0
+#: the shell of seed images round the box starts this many mean seed spacings thick, and grows
+#: by this factor until every cell checks
+SHELL_SPACINGS, SHELL_GROWTH = 2.0, 1.5
 #: edges shorter than this many vertex tolerances are collapsed whatever the merge fraction
 ROUND_OFF_LENGTHS = 10.0
 #: rounds of collapsing short edges and moving vertices onto the box's faces
@@ -52,11 +57,13 @@ FOAM_STREAM = 15
 
 @dataclass(frozen=True, eq=False)
 class PeriodicFoam:
-    """The Voronoi foam of ``seeds`` ``(C, 3)`` um in the periodic box ``[0, size_um)``, as a graph
-    on the 3-torus: ``vertices`` ``(V, 3)`` um (in the box), ``edges`` ``(E, 2)`` and their
-    ``shifts`` ``(E, 3)`` (an edge runs from ``vertices[i]`` to ``vertices[j] + shift * size_um``),
-    each periodic edge once; ``faces`` the number of periodic faces, ``faces_per_cell`` ``(C,)``,
-    ``merged_vertices`` how many vertices the collapse of short edges removed."""
+    """The Voronoi (or, with ``weights``, power) foam of ``seeds`` ``(C, 3)`` um in the periodic box
+    ``[0, size_um)``, as a graph on the 3-torus: ``vertices`` ``(V, 3)`` um (in the box), ``edges``
+    ``(E, 2)`` and their ``shifts`` ``(E, 3)`` (an edge runs from ``vertices[i]`` to ``vertices[j] +
+    shift * size_um``), each periodic edge once; ``faces`` the number of periodic faces,
+    ``faces_per_cell`` ``(C,)`` (0 for a seed whose power cell is empty), ``cell_volumes_um3``
+    ``(C,)`` of the exact tessellation (before merging), ``merged_vertices`` how many vertices the
+    collapse of short edges removed."""
 
     seeds: np.ndarray
     size_um: np.ndarray
@@ -65,8 +72,15 @@ class PeriodicFoam:
     shifts: np.ndarray
     faces: int
     faces_per_cell: np.ndarray
+    cell_volumes_um3: np.ndarray
+    weights_um2: np.ndarray | None = None
     merged_vertices: int = 0
     merge_length_um: float = 0.0
+
+    @property
+    def n_cells(self) -> int:
+        """Seeds with a cell (every seed of a Voronoi foam; a power cell can be empty)."""
+        return int(np.count_nonzero(self.faces_per_cell))
 
     @property
     def edge_vectors_um(self) -> np.ndarray:
@@ -84,7 +98,7 @@ class PeriodicFoam:
     @property
     def euler_characteristic(self) -> int:
         """``V - E + F - C``: zero for a tessellation of the 3-torus."""
-        return len(self.vertices) - len(self.edges) + self.faces - len(self.seeds)
+        return len(self.vertices) - len(self.edges) + self.faces - self.n_cells
 
 
 def _with_images(seeds: np.ndarray, size: np.ndarray, margin: float):
@@ -95,17 +109,6 @@ def _with_images(seeds: np.ndarray, size: np.ndarray, margin: float):
     inside = np.all((images > -margin) & (images < size + margin), axis=2)
     box, seed = np.nonzero(inside)
     return images[box, seed], seed, shifts[box]
-
-
-def _circumcentres(X: np.ndarray) -> np.ndarray:
-    """Circumcentres of tetrahedra ``X`` ``(T, 4, 3)``: with ``u, v, w`` the edges from the first
-    vertex ``a``, ``c = a + (|u|^2 v x w + |v|^2 w x u + |w|^2 u x v) / (2 u . v x w)``."""
-    a = X[:, 0]
-    u, v, w = (X[:, k] - a for k in (1, 2, 3))
-    vw, wu, uv = np.cross(v, w), np.cross(w, u), np.cross(u, v)
-    num = (u * u).sum(1)[:, None] * vw + (v * v).sum(1)[:, None] * wu + (w * w).sum(1)[:, None] * uv
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return a + num / (2.0 * (u * vw).sum(1))[:, None]
 
 
 def _components(n: int, pairs: np.ndarray) -> np.ndarray:
@@ -133,49 +136,109 @@ def _canonical_edges(i, j, shift):
     return rows[:, :2], rows[:, 2:]
 
 
-def _delaunay_cells(seeds: np.ndarray, size: np.ndarray, tolerance: float):
-    """Voronoi vertices and edges of the seeds' cells: circumcentres ``(T, 3)`` um, edges as pairs
-    of tetrahedra, and the seed pairs (with image shifts) of the cells' faces, from a shell of
-    images just thick enough (widened until every cell checks)."""
+@dataclass(frozen=True, eq=False)
+class PeriodicDual:
+    """The triangulation dual to the power diagram of seeds in a periodic box (their Delaunay
+    triangulation for equal weights): the seeds and their images within ``margin_um`` of the box,
+    ``points`` ``(P, 3)`` um (the seeds first), each the image of ``seed`` ``(P,)`` shifted by ``shift``
+    ``(P, 3)`` boxes, with weight ``weights`` ``(P,)`` um^2; the ``tetrahedra`` ``(T, 4)`` with a seed's
+    own point among their vertices and their power ``centres`` ``(T, 3)`` um (the diagram's
+    vertices); the diagram's edges as pairs of tetrahedra ``tet_pairs``."""
+
+    n_seeds: int
+    points: np.ndarray
+    seed: np.ndarray
+    shift: np.ndarray
+    weights: np.ndarray
+    tetrahedra: np.ndarray
+    centres: np.ndarray
+    tet_pairs: np.ndarray
+    margin_um: float
+
+    def faces(self) -> tuple[np.ndarray, np.ndarray]:
+        """The diagram's faces as seed pairs ``(F, 2)`` with image shifts ``(F, 3)`` (boxes), each
+        periodic face once: the triangulation's edges with a seed's own end."""
+        n = self.n_seeds
+        a, b = np.array(list(itertools.combinations(range(4), 2))).T
+        pa, pb = self.tetrahedra[:, a].ravel(), self.tetrahedra[:, b].ravel()
+        mine = (pa < n) | (pb < n)
+        pa, pb = pa[mine], pb[mine]
+        return _canonical_edges(self.seed[pa], self.seed[pb], self.shift[pb] - self.shift[pa])
+
+    def cell_measures(self, jacobian: bool = True) -> tuple[np.ndarray, csr_matrix | None]:
+        """The volume of each seed's cell ``(C,)`` um^3 (0 for an empty cell), and (if ``jacobian``)
+        the derivatives of the volumes with respect to the weights ``dV_i / dw_j`` ``(C, C)`` um (a
+        graph Laplacian: the face area over twice the seed distance, summed over the faces of ``i``
+        and ``j``), from the flags of the tetrahedra at each seed's own point
+        (:func:`~pcslab.geometry.power.flag_measures`)."""
+        n = self.n_seeds
+        t, f = np.nonzero(self.tetrahedra[:, FLAGS[:, 0]] < n)  # the flags at a seed's own point
+        flags = self.tetrahedra[t[:, None], FLAGS[f]]
+        area, height, distance = flag_measures(self.points[flags], self.weights[flags], self.centres[t])
+        si, sj = flags[:, 0], self.seed[flags[:, 1]]
+        volumes = np.bincount(si, area * height / 3.0, minlength=n)
+        if not jacobian:
+            return volumes, None
+        other = si != sj  # a face with the seed's own image moves with neither weight
+        c = (area / (2.0 * distance))[other]
+        si, sj = si[other], sj[other]
+        return volumes, coo_matrix((np.concatenate([c, -c]), (np.concatenate([si, si]), np.concatenate([si, sj]))),
+                                   shape=(n, n)).tocsr()
+
+
+def periodic_dual(seeds: np.ndarray, size: np.ndarray, tolerance: float, weights: np.ndarray | None = None,
+                  margin_um: float | None = None) -> PeriodicDual:
+    """The triangulation dual to the power diagram of ``seeds`` (wrapped into the box) with ``weights``
+    (None: the Voronoi diagram, from ``scipy.spatial.Delaunay``; else the regular triangulation,
+    :func:`~pcslab.geometry.power.regular_triangulation`), from a shell of images ``margin_um``
+    thick (default ``SHELL_SPACINGS`` mean seed spacings), widened until every cell checks.
+
+    The check: no seed (or image) has less power at a vertex than the vertex's own four. With the
+    seeds lifted to 4-D as ``(x_i, sqrt(w_max - w_i))``, a point's power with respect to seed ``i``
+    is its squared 4-D distance from the lifted seed less ``w_max``, so the periodic KD-tree of the
+    lifted seeds finds the least power (for equal weights, the nearest seed).
+    """
     n = len(seeds)
     spacing = (float(np.prod(size)) / n) ** (1.0 / 3.0)
-    tree = cKDTree(seeds, boxsize=size)
-    margin = SHELL_SPACINGS * spacing
+    w = np.zeros(n) if weights is None else np.asarray(weights, float)
+    lift = np.sqrt(w.max() - w)
+    tree = cKDTree(np.column_stack([seeds, lift]), boxsize=np.append(size, 3.0 * lift.max() + spacing))
+    kind = "Voronoi" if weights is None else "Laguerre"
+    margin = SHELL_SPACINGS * spacing if margin_um is None else float(margin_um)
     while True:
         points, seed, shift = _with_images(seeds, size, margin)
-        tri = Delaunay(points)
-        own = tri.simplices < n
+        if weights is None:
+            tri = Delaunay(points)
+            simplices, neighbors = tri.simplices, tri.neighbors
+        else:
+            simplices, neighbors = regular_triangulation(points, w[seed])
+        own = simplices < n
         used = np.flatnonzero(own.any(axis=1))
-        cc = _circumcentres(points[tri.simplices[used]])
-        radius = np.linalg.norm(cc - points[tri.simplices[used, 0]], axis=1)
+        tets = simplices[used]
+        cc = power_centres(points[tets], None if weights is None else w[seed[tets]])
+        a = tets[:, 0]
+        radius = np.sqrt(((cc - points[a]) ** 2).sum(axis=1) + lift[seed[a]] ** 2)
         finite = np.all(np.isfinite(cc), axis=1)
         nearest = np.full(len(used), -np.inf)
-        nearest[finite], _ = tree.query(_wrap(cc[finite], size))
-        # a vertex of a seed's cell is right if no seed lies nearer than the tetrahedron's own four
-        if finite.all() and np.all(nearest >= radius - tolerance):
+        nearest[finite], _ = tree.query(np.column_stack([_wrap(cc[finite], size), np.zeros(int(finite.sum()))]))
+        # the diagram's edges: tetrahedra t, u across the triangle opposite vertex k of t, if a seed's own
+        t, k = np.divmod(np.arange(4 * len(used)), 4)
+        u = neighbors[used[t], k]
+        face_own = own[used[t]].sum(axis=1) - own[used[t], k] > 0
+        # a vertex of a seed's cell is right if no seed has less power there than the tetrahedron's
+        # own four, and no seed's cell reaches the shell's hull
+        if finite.all() and np.all(nearest >= radius - tolerance) and not np.any(face_own & (u < 0)):
             break
         if margin >= size.max():
-            raise InputError(f"the periodic Voronoi tessellation of {n} seeds failed its check even with every "
+            raise InputError(f"the periodic {kind} tessellation of {n} seeds failed its check even with every "
                              "neighbouring box's images (degenerate seeds?)")
-        margin = min(2.0 * margin, float(size.max()))
-    where = np.full(len(tri.simplices), -1)
+        margin = min(SHELL_GROWTH * margin, float(size.max()))
+    where = np.full(len(simplices), -1)
     where[used] = np.arange(len(used))
-    # Voronoi edges: tetrahedra t, u across the triangle opposite vertex k of t, if a seed's own
-    t, k = np.divmod(np.arange(4 * len(used)), 4)
-    u = tri.neighbors[used[t], k]
-    face_own = own[used[t]].sum(axis=1) - own[used[t], k] > 0
-    if np.any(face_own & (u < 0)):
-        raise InputError("the periodic Voronoi tessellation reached the shell's hull (report this seed set)")
     pick = face_own & (where[np.maximum(u, 0)] > t)
     tet_pairs = np.column_stack([t[pick], where[u[pick]]])
-    # faces: Delaunay edges with a seed's own end, as (seed, seed, image shift)
-    simp = tri.simplices[used]
-    a, b = np.array(list(itertools.combinations(range(4), 2))).T
-    pa, pb = simp[:, a].ravel(), simp[:, b].ravel()
-    mine = (pa < n) | (pb < n)
-    pa, pb = pa[mine], pb[mine]
-    cells, face_shift = _canonical_edges(seed[pa], seed[pb], shift[pb] - shift[pa])
-    return cc, tet_pairs, cells, face_shift
+    return PeriodicDual(n_seeds=n, points=points, seed=seed, shift=shift, weights=w[seed], tetrahedra=tets,
+                        centres=cc, tet_pairs=tet_pairs, margin_um=margin)
 
 
 def _collapse_short_edges(vertices, edges, shifts, size, length):
@@ -209,21 +272,31 @@ def _onto_faces(vertices, size, distance):
     return v
 
 
-def periodic_voronoi(seeds, size_um, merge_fraction: float = 0.0, tolerance_um: float | None = None) -> PeriodicFoam:
-    """The Voronoi foam of ``seeds`` ``(C, 3)`` um in the periodic box ``[0, size_um)``, a periodic graph.
+def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tolerance_um: float | None = None,
+                  margin_um: float | None = None) -> PeriodicFoam:
+    """The power foam of ``seeds`` ``(C, 3)`` um with ``weights`` ``(C,)`` um^2 (None: the Voronoi foam)
+    in the periodic box ``[0, size_um)``, a periodic graph.
 
     Vertices closer than ``tolerance_um`` (default 1e-9 of the box) are one; edges shorter than
     ``merge_fraction`` of the mean edge length (and at least ``ROUND_OFF_LENGTHS`` tolerances) are
     collapsed, and vertices that near the box's faces moved onto them, until neither is left.
+    ``margin_um``: the image shell to start from (:func:`periodic_dual`).
     """
     seeds = np.asarray(seeds, float)
     size = np.broadcast_to(np.asarray(size_um, float), (3,)).copy()
     tol = 1e-9 * float(size.max()) if tolerance_um is None else float(tolerance_um)
+    kind = "Voronoi" if weights is None else "Laguerre"
     if seeds.ndim != 2 or seeds.shape[1] != 3 or len(seeds) < 2:
-        raise InputError(f"a periodic Voronoi foam needs at least 2 seeds as (n, 3), got shape {seeds.shape}")
+        raise InputError(f"a periodic {kind} foam needs at least 2 seeds as (n, 3), got shape {seeds.shape}")
+    if weights is not None:
+        weights = np.asarray(weights, float)
+        if weights.shape != (len(seeds),) or not np.all(np.isfinite(weights)):
+            raise InputError(f"a periodic Laguerre foam needs one finite weight per seed ({len(seeds)}), got "
+                             f"shape {weights.shape}")
     if not 0.0 <= merge_fraction < 0.5:
         raise InputError(f"merge_fraction must lie in [0, 0.5) of the mean strut length, got {merge_fraction}")
-    cc, tet_pairs, cells, face_shift = _delaunay_cells(_wrap(seeds, size), size, tol)
+    dual = periodic_dual(_wrap(seeds, size), size, tol, weights, margin_um)
+    cc, tet_pairs = dual.centres, dual.tet_pairs
     wrapped = _wrap(cc, size)
     label = _components(len(cc), cKDTree(wrapped, boxsize=size).query_pairs(tol, output_type="ndarray"))
     first = np.full(label.max() + 1, len(cc))
@@ -243,9 +316,18 @@ def periodic_voronoi(seeds, size_um, merge_fraction: float = 0.0, tolerance_um: 
         vec = vertices[edges[:, 1]] + shifts * size - vertices[edges[:, 0]]
         if not changed or np.linalg.norm(vec, axis=1).min() >= length:
             break
+    cells, _ = dual.faces()
     faces_per_cell = np.bincount(cells.ravel(), minlength=len(seeds))
+    volumes, _ = dual.cell_measures(jacobian=False)
     return PeriodicFoam(seeds=seeds, size_um=size, vertices=vertices, edges=edges, shifts=shifts, faces=len(cells),
-                        faces_per_cell=faces_per_cell, merged_vertices=n_exact - len(vertices), merge_length_um=length)
+                        faces_per_cell=faces_per_cell, cell_volumes_um3=volumes, weights_um2=weights,
+                        merged_vertices=n_exact - len(vertices), merge_length_um=length)
+
+
+def periodic_voronoi(seeds, size_um, merge_fraction: float = 0.0, tolerance_um: float | None = None) -> PeriodicFoam:
+    """The Voronoi foam of ``seeds`` ``(C, 3)`` um in the periodic box ``[0, size_um)``: :func:`periodic_foam`
+    with equal weights."""
+    return periodic_foam(seeds, size_um, None, merge_fraction, tolerance_um)
 
 
 def cut_box(foam: PeriodicFoam) -> np.ndarray:
@@ -319,27 +401,41 @@ def voronoi_lattice(pore_size_um: float = 150.0, cells=3, regularity: float = 1.
         raise InputError(f"an irregular foam (regularity {a} < 1) needs at least 2 cells per axis, got {list(counts)}: "
                          "its period is its box, and a box of one cell is a foam of two")
     pitch = np.asarray(kelvin_cell(pore_size_um).pitch, float)
-    if isinstance(seed, np.random.Generator):
-        rng = seed
-    elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
-        rng = np.random.default_rng([int(seed), FOAM_STREAM])
-    else:
-        raise InputError(f"seed must be a non-negative integer or a numpy Generator, got {seed!r}")
-    seeds = regular_seeds(counts, pitch, a, rng)
+    seeds = regular_seeds(counts, pitch, a, foam_rng(seed, FOAM_STREAM))
     size = np.asarray(counts) * pitch
     foam = periodic_voronoi(seeds, size, merge_fraction, tolerance_um=MERGE_TOLERANCE * float(pitch[0]))
-    pieces = cut_box(foam)
-    vertices, index = merge_vertices(pieces.reshape(-1, 3), MERGE_TOLERANCE * float(pitch[0]))
+    facts = {"regularity": a, "seeds": len(seeds), "cells": list(counts), "merge_fraction": merge_fraction}
+    return foam_lattice(foam, "voronoi", pore_size_um, facts, seed)
+
+
+def foam_rng(seed, stream: int) -> np.random.Generator:
+    """The generator a foam draws from: ``seed`` itself if a numpy Generator, else the stream
+    ``[seed, stream]`` of a non-negative int ``seed`` (each kind of foam its own ``stream``, so that
+    the same seed's other uses, a cell study's placements, are independent of the foam)."""
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
+        return np.random.default_rng([int(seed), stream])
+    raise InputError(f"seed must be a non-negative integer or a numpy Generator, got {seed!r}")
+
+
+def foam_lattice(foam: PeriodicFoam, cell: str, pore_size_um: float, facts: dict, seed=None) -> Lattice:
+    """The lattice of ``foam``: its box cut (:func:`cut_box`), points closer than ``MERGE_TOLERANCE``
+    of ``pore_size_um`` merged, the box its period; ``facts`` with the foam's own (merged
+    vertices, faces per cell, strut lengths) and an int ``seed``."""
+    tol = MERGE_TOLERANCE * float(pore_size_um)
+    vertices, index = merge_vertices(cut_box(foam).reshape(-1, 3), tol)
     struts = unique_struts(index.reshape(-1, 2))
-    facts = {"regularity": a, "seeds": len(seeds), "cells": list(counts), "merge_fraction": merge_fraction,
-             "merge_length_um": foam.merge_length_um, "merged_vertices": foam.merged_vertices,
-             "faces_per_cell_mean": float(foam.faces_per_cell.mean()), "foam_vertices": len(foam.vertices),
-             "foam_struts": len(foam.edges), "mean_foam_strut_um": float(foam.edge_lengths_um.mean()),
-             "shortest_foam_strut_um": float(foam.edge_lengths_um.min())}
+    lengths = foam.edge_lengths_um
+    facts = {**facts, "merge_length_um": foam.merge_length_um, "merged_vertices": foam.merged_vertices,
+             "faces_per_cell_mean": float(foam.faces_per_cell[foam.faces_per_cell > 0].mean()),
+             "foam_vertices": len(foam.vertices), "foam_struts": len(foam.edges),
+             "mean_foam_strut_um": float(lengths.mean()), "shortest_foam_strut_um": float(lengths.min())}
     if isinstance(seed, (int, np.integer)):
         facts["seed"] = int(seed)
+    size = foam.size_um
     return Lattice(vertices=vertices, struts=struts, box_um=np.array([np.zeros(3), size]), period_um=np.diag(size),
-                   cell="voronoi", pore_size_um=float(pore_size_um), facts=facts)
+                   cell=cell, pore_size_um=float(pore_size_um), facts=facts)
 
 
 #: a foam's vertices and struts against the Kelvin tiling of as many cells: the face points of the
