@@ -59,19 +59,25 @@ def _first_come(candidates: np.ndarray, size_um: np.ndarray, min_distance_um: fl
     """Which of ``candidates`` (in order) sequential addition keeps among themselves: each one
     unless an earlier kept one lies closer than ``min_distance_um`` (periodically)."""
     pairs = cKDTree(candidates, boxsize=size_um).query_pairs(min_distance_um, output_type="ndarray")
-    keep = np.ones(len(candidates), dtype=bool)
+    return _first_come_of(len(candidates), pairs)
+
+
+def _first_come_of(n: int, pairs: np.ndarray) -> np.ndarray:
+    """Which of ``n`` candidates (in order) sequential addition keeps, ``pairs`` ``(m, 2)`` being those
+    in conflict: each one unless an earlier kept one conflicts with it."""
+    keep = np.ones(n, dtype=bool)
     if not len(pairs):
         return keep
     pairs = np.sort(pairs, axis=1)  # (earlier, later)
-    undecided = np.zeros(len(candidates), dtype=bool)
+    undecided = np.zeros(n, dtype=bool)
     undecided[pairs[:, 1]] = True
     # a candidate with no undecided earlier rival is decided: kept unless a kept rival precedes it
     while undecided.any():
         live = pairs[undecided[pairs[:, 1]]]
-        blocked = np.zeros(len(candidates), dtype=bool)
+        blocked = np.zeros(n, dtype=bool)
         blocked[live[undecided[live[:, 0]], 1]] = True  # an earlier rival still undecided
         ready = undecided & ~blocked
-        lost = np.zeros(len(candidates), dtype=bool)
+        lost = np.zeros(n, dtype=bool)
         lost[live[keep[live[:, 0]] & ~undecided[live[:, 0]], 1]] = True
         keep[ready & lost] = False
         undecided[ready] = False
@@ -114,6 +120,65 @@ def rsa_seeds(n_seeds: int, size_um, min_distance_um: float, rng=None, max_tries
                          f"{(RSA_JAMMING_FRACTION / BCC_PACKING_FRACTION) ** (1 / 3):.2f}); use a lower regularity, "
                          "or 1 for the BCC seeds")
     return kept
+
+
+#: seeds of spheres whose candidates one batch of :func:`rsa_spheres` draws (the next ones in order,
+#: so the given order, largest first, is kept to within a batch), and the most candidates per seed
+RSA_BATCH_SEEDS, RSA_CANDIDATES_PER_SEED = 64, 64
+
+
+def _overlaps(a: np.ndarray, ra: np.ndarray, b: np.ndarray, rb: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """Pairs ``(i, j)`` of spheres ``a[i]`` and ``b[j]`` (radii ``ra``, ``rb``) closer than
+    ``ra[i] + rb[j]`` in the periodic box."""
+    m = cKDTree(a, boxsize=size).sparse_distance_matrix(cKDTree(b, boxsize=size), float(ra.max() + rb.max()),
+                                                        output_type="ndarray")
+    hit = m["v"] < ra[m["i"]] + rb[m["j"]]
+    return np.column_stack([m["i"][hit], m["j"][hit]])
+
+
+def rsa_spheres(radii_um, size_um, rng=None, max_tries: int | None = None) -> np.ndarray:
+    """Centres ``(n, 3)`` um of spheres of ``radii_um`` ``(n,)`` placed by random sequential addition
+    in the periodic box ``[0, size_um)``, in the order given (largest first packs best): a uniform
+    candidate is kept if its sphere overlaps no kept one (minimum image).
+
+    Candidates are drawn in batches for the next ``RSA_BATCH_SEEDS`` seeds to place (as many per
+    seed as the acceptance rate asks, up to ``RSA_CANDIDATES_PER_SEED``) and tested against the
+    kept spheres, then among themselves in drawing order; each seed takes its first kept candidate
+    and a seed with none draws again. At most ``max_tries`` candidates (default
+    ``RSA_TRIES_PER_SEED`` per seed) are drawn; a box that jams first is refused.
+    """
+    rng = as_rng(rng)
+    r = np.asarray(radii_um, float)
+    size = np.broadcast_to(np.asarray(size_um, float), (3,)).copy()
+    n = len(r)
+    limit = RSA_TRIES_PER_SEED * n if max_tries is None else int(max_tries)
+    centres = np.zeros((n, 3))
+    placed = np.zeros(n, dtype=bool)
+    pending = np.arange(n)
+    tries, per_seed = 0, 1
+    while len(pending) and tries < limit:
+        seeds = np.repeat(pending[:RSA_BATCH_SEEDS], per_seed)[: limit - tries]
+        candidates = rng.random((len(seeds), 3)) * size
+        tries += len(seeds)
+        ok = np.ones(len(seeds), dtype=bool)
+        if placed.any():
+            kept = np.flatnonzero(placed)
+            ok[_overlaps(candidates, r[seeds], centres[kept], r[kept], size)[:, 0]] = False
+        live = np.flatnonzero(ok)
+        if len(live) > 1:
+            pairs = _overlaps(candidates[live], r[seeds[live]], candidates[live], r[seeds[live]], size)
+            ok[live[~_first_come_of(len(live), pairs[pairs[:, 0] < pairs[:, 1]])]] = False
+        live = np.flatnonzero(ok)
+        first = live[np.unique(seeds[live], return_index=True)[1]]  # each seed's first kept candidate
+        centres[seeds[first]] = candidates[first]
+        placed[seeds[first]] = True
+        pending = pending[~placed[pending]]
+        per_seed = int(np.clip(round(len(seeds) / max(len(first), 1)), 1, RSA_CANDIDATES_PER_SEED))
+    if len(pending):
+        fraction = float(np.sum(4.0 / 3.0 * math.pi * r**3)) / float(np.prod(size))
+        raise InputError(f"random sequential addition placed {n - len(pending)} of {n} spheres (radii "
+                         f"{r.min():.4g}-{r.max():.4g} um, filling {fraction:.3f} of the box) in {tries:,} tries")
+    return centres
 
 
 def regular_seeds(cells, pitch_um, regularity: float, rng=None) -> np.ndarray:
