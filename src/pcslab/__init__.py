@@ -23,6 +23,7 @@ _EXPORTS = {
     "pcslab.geometry.lattice": ["Lattice", "crop", "cubic_lattice", "custom_lattice", "kelvin_lattice",
                                 "kelvin_lattice_from_strut_length", "lattice", "tile"],
     "pcslab.geometry.voronoi": ["voronoi_lattice"],
+    "pcslab.geometry.laguerre": ["laguerre_foam", "laguerre_lattice"],
     "pcslab.geometry.density": ["density_summary", "periodic_relative_density", "porosity_percent",
                                 "relative_density", "relative_density_eq13", "thickness_for_porosity",
                                 "thickness_for_relative_density"],

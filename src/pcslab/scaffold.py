@@ -52,8 +52,15 @@ class ScaffoldConfig(ConfigModel):
                                         "1 BCC seeds (the Kelvin lattice); random addition jams above about 0.8")
     merge_fraction: Optional[float] = Field(None, ge=0, lt=0.5, description="cell voronoi: struts shorter than this "
                                             "fraction of the mean are collapsed into one vertex [default: 0.01]")
+    pore_size_mean_um: Optional[float] = Field(None, gt=0, le=1e6, description="cell laguerre: target mean equivalent "
+                                               "pore diameter (of the sphere of a cell's volume), um; the box holds "
+                                               "cells^3 Kelvin-sized cubes of this edge")
+    pore_size_sd_um: Optional[float] = Field(None, gt=0, le=1e6, description="cell laguerre: target SD of the "
+                                             "equivalent pore diameter, um")
+    pore_size_distribution: Optional[Literal["lognormal", "gamma"]] = Field(
+        None, description="cell laguerre: distribution of the equivalent pore diameters [default: lognormal]")
 
-    @field_validator("pore_size_um", "strut_length_um", "strut_thickness_um")
+    @field_validator("pore_size_um", "strut_length_um", "strut_thickness_um", "pore_size_mean_um")
     @classmethod
     def _not_below_a_nanometre(cls, v):
         if v is not None and v < SMALLEST_LENGTH_UM:

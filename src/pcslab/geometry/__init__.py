@@ -26,11 +26,12 @@ from pcslab.geometry.unitcells import (
     unit_cell,
 )
 from pcslab.geometry.voronoi import voronoi_lattice  # registers cell "voronoi"
+from pcslab.geometry.laguerre import laguerre_lattice  # registers cell "laguerre"
 
 __all__ = [
     "Lattice", "UnitCell", "cubic_cell", "cubic_lattice", "density_summary", "face", "in_box",
     "in_sphere", "kelvin_cell", "kelvin_cell_from_strut_length", "kelvin_lattice",
-    "kelvin_lattice_from_strut_length", "lattice", "on_plane", "periodic_relative_density",
+    "kelvin_lattice_from_strut_length", "laguerre_lattice", "lattice", "on_plane", "periodic_relative_density",
     "porosity_percent", "relative_density", "relative_density_eq13", "thickness_for_porosity",
     "thickness_for_relative_density", "tile", "unit_cell", "voronoi_lattice", "where",
 ]

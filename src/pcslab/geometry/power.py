@@ -19,9 +19,11 @@ from scipy.spatial import ConvexHull
 
 #: a hull facet is on the lower hull when its unit outward normal's lifted component is below -this
 LOWER_FACET_NORMAL = 1e-12
-#: the 24 flags of a tetrahedron ``(i, j, k, l)``: a vertex ``i``, an edge ``ij`` at it, a triangle
-#: ``ijk`` on the edge, ``l`` the vertex left
-FLAGS = np.array([(*p, *(set(range(4)) - set(p))) for p in itertools.permutations(range(4), 3)])
+#: the pieces of the diagram's faces in a tetrahedron: for each edge ``ab`` and each triangle ``abk``
+#: on it (``l`` the vertex left), ``(a, b, k, l)``, with the parity of that permutation of ``(0, 1, 2, 3)``
+PIECES = np.array([(a, b, k, 6 - a - b - k) for a, b in itertools.combinations(range(4), 2)
+                   for k in range(4) if k not in (a, b)])
+PIECE_PARITY = np.array([np.linalg.det(np.eye(4)[p]) for p in PIECES]).round()
 
 
 def regular_triangulation(points: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -44,12 +46,19 @@ def regular_triangulation(points: np.ndarray, weights: np.ndarray) -> tuple[np.n
     return hull.simplices[lower], index[hull.neighbors[lower]]
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over the last axis (``np.cross`` without its generality, a few times faster)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def _planar_centre(u: np.ndarray, v: np.ndarray, a_u: np.ndarray, a_v: np.ndarray) -> np.ndarray:
     """The point ``y`` of the plane of ``u, v`` (from their common start) with ``2 y . u = a_u`` and
     ``2 y . v = a_v``: ``y = (a_u v x n + a_v n x u) / (2 |n|^2)``, ``n = u x v``."""
-    n = np.cross(u, v)
+    n = cross(u, v)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return (a_u[..., None] * np.cross(v, n) + a_v[..., None] * np.cross(n, u)) / (2.0 * (n * n).sum(-1))[..., None]
+        return (a_u[..., None] * cross(v, n) + a_v[..., None] * cross(n, u)) / (2.0 * (n * n).sum(-1))[..., None]
 
 
 def power_centres(X: np.ndarray, W: np.ndarray | None = None) -> np.ndarray:
@@ -64,35 +73,37 @@ def power_centres(X: np.ndarray, W: np.ndarray | None = None) -> np.ndarray:
     au, av, aw = ((e * e).sum(1) for e in (u, v, w))
     if W is not None:
         au, av, aw = (s - (W[:, k] - W[:, 0]) for s, k in ((au, 1), (av, 2), (aw, 3)))
-    vw, wu, uv = np.cross(v, w), np.cross(w, u), np.cross(u, v)
+    vw, wu, uv = cross(v, w), cross(w, u), cross(u, v)
     num = au[:, None] * vw + av[:, None] * wu + aw[:, None] * uv
     with np.errstate(divide="ignore", invalid="ignore"):
         return a + num / (2.0 * (u * vw).sum(1))[:, None]
 
 
-def flag_measures(X: np.ndarray, W: np.ndarray, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The pieces of power cells in flags ``X`` ``(F, 4, 3)``: tetrahedra with their vertices in the
-    order ``(i, j, k, l)`` (a vertex ``i``, an edge ``ij`` at it, a triangle ``ijk`` on the edge; one
-    of :data:`FLAGS`), weights ``W`` ``(F, 4)`` and the tetrahedra's power centres ``c`` ``(F, 3)``.
-    Per flag: the signed area ``(F,)`` of the triangle ``(m_ij, f_ijk, c)`` in the face between the
-    cells of ``i`` and ``j``, the signed distance ``(F,)`` from ``x_i`` to that face, and ``|x_j - x_i|``.
+def face_pieces(X: np.ndarray, W: np.ndarray, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pieces of the power diagram's faces in tetrahedra ``X`` ``(T, 4, 3)`` with weights ``W``
+    ``(T, 4)`` and power centres ``centres`` ``(T, 3)``: for each of :data:`PIECES` ``(a, b, k, l)``,
+    the signed area ``(T, 12)`` of the triangle ``(m_ab, f_abk, c)`` in the face between the cells of
+    ``a`` and ``b``, the fraction ``t`` ``(T, 12)`` of the seed distance ``d = |x_b - x_a|`` ``(T, 12)``
+    from ``x_a`` to that face (``1 - t`` from ``x_b``).
 
-    ``m_ij`` is the edge's power centre (``x_i + t (x_j - x_i)``, ``t = 1/2 + (w_i - w_j) / (2 d^2)``),
-    ``f_ijk`` the triangle's. The face of ``i`` and ``j`` is the fan of these triangles round
-    ``m_ij`` over the tetrahedra round the edge, each signed by the orientation of ``(i, j, k, l)``,
-    so sums are exact whether or not a centre lies in its simplex: the cell's volume is the sum of
-    ``area * distance / 3`` (pyramids on its faces from ``x_i``), and ``dV_i / dw_j = -area / (2 d)``
-    for ``j != i`` (the face moves by ``dw / (2 d)``; Aurenhammer 1987).
+    ``m_ab`` is the edge's power centre (``x_a + t (x_b - x_a)``, ``t = 1/2 + (w_a - w_b) / (2 d^2)``),
+    ``f_abk`` the triangle's and ``c`` the tetrahedron's. The face of ``a`` and ``b`` is the fan of
+    these triangles round ``m_ab`` over the tetrahedra round the edge, each signed by the
+    orientation of ``(a, b, k, l)``, so sums are exact whether or not a centre lies in its simplex:
+    a cell's volume is the sum over its faces of ``area * t d / 3`` (pyramids from its seed), and
+    ``dV_a / dw_b = -area / (2 d)`` for ``b != a`` (the face moves by ``dw / (2 d)``; Aurenhammer 1987).
     """
-    xi = X[:, 0]
-    u, v, q = X[:, 1] - xi, X[:, 2] - xi, X[:, 3] - xi
+    a, b, k, m = PIECES.T
+    xa = X[:, a]
+    u, v = X[:, b] - xa, X[:, k] - xa
     d2 = (u * u).sum(-1)
     d = np.sqrt(d2)
-    dwj, dwk = W[:, 1] - W[:, 0], W[:, 2] - W[:, 0]
-    t = 0.5 - dwj / (2.0 * d2)
-    edge_centre = t[:, None] * u
-    triangle_centre = _planar_centre(u, v, d2 - dwj, (v * v).sum(-1) - dwk)
-    sign = np.sign((np.cross(u, v) * q).sum(-1))
-    tri = np.cross(triangle_centre - edge_centre, centres - xi - edge_centre)
-    area = 0.5 * sign * (tri * u).sum(-1) / d
-    return area, t * d, d
+    dwb, dwk = W[:, b] - W[:, a], W[:, k] - W[:, a]
+    t = 0.5 - dwb / (2.0 * d2)
+    edge_centre = t[..., None] * u
+    triangle_centre = _planar_centre(u, v, d2 - dwb, (v * v).sum(-1) - dwk)
+    x0 = X[:, 0]
+    orientation = np.sign((cross(X[:, 1] - x0, X[:, 2] - x0) * (X[:, 3] - x0)).sum(-1))
+    tri = cross(triangle_centre - edge_centre, centres[:, None, :] - xa - edge_centre)
+    area = 0.5 * (orientation[:, None] * PIECE_PARITY) * (tri * u).sum(-1) / d
+    return area, t, d

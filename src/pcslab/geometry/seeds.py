@@ -122,9 +122,10 @@ def rsa_seeds(n_seeds: int, size_um, min_distance_um: float, rng=None, max_tries
     return kept
 
 
-#: seeds of spheres whose candidates one batch of :func:`rsa_spheres` draws (the next ones in order,
-#: so the given order, largest first, is kept to within a batch), and the most candidates per seed
-RSA_BATCH_SEEDS, RSA_CANDIDATES_PER_SEED = 64, 64
+#: one batch of :func:`rsa_spheres` draws candidates for the next seeds in order, at most this many
+#: and only those of radius above ``RSA_BATCH_RADII`` of the first one's (so that large spheres are
+#: placed before the smaller ones that would fill their holes), up to this many candidates per seed
+RSA_BATCH_SEEDS, RSA_BATCH_RADII, RSA_CANDIDATES_PER_SEED = 64, 0.9, 64
 
 
 def _overlaps(a: np.ndarray, ra: np.ndarray, b: np.ndarray, rb: np.ndarray, size: np.ndarray) -> np.ndarray:
@@ -141,10 +142,11 @@ def rsa_spheres(radii_um, size_um, rng=None, max_tries: int | None = None) -> np
     in the periodic box ``[0, size_um)``, in the order given (largest first packs best): a uniform
     candidate is kept if its sphere overlaps no kept one (minimum image).
 
-    Candidates are drawn in batches for the next ``RSA_BATCH_SEEDS`` seeds to place (as many per
-    seed as the acceptance rate asks, up to ``RSA_CANDIDATES_PER_SEED``) and tested against the
-    kept spheres, then among themselves in drawing order; each seed takes its first kept candidate
-    and a seed with none draws again. At most ``max_tries`` candidates (default
+    Candidates are drawn in batches for the next seeds to place (``RSA_BATCH_SEEDS`` at most, of
+    radii within ``RSA_BATCH_RADII`` of the first; as many candidates per seed as the acceptance
+    rate asks, up to ``RSA_CANDIDATES_PER_SEED``) and tested against the kept spheres, then among
+    themselves in drawing order; each seed takes its first kept candidate and a seed with none
+    draws again. At most ``max_tries`` candidates (default
     ``RSA_TRIES_PER_SEED`` per seed) are drawn; a box that jams first is refused.
     """
     rng = as_rng(rng)
@@ -157,7 +159,9 @@ def rsa_spheres(radii_um, size_um, rng=None, max_tries: int | None = None) -> np
     pending = np.arange(n)
     tries, per_seed = 0, 1
     while len(pending) and tries < limit:
-        seeds = np.repeat(pending[:RSA_BATCH_SEEDS], per_seed)[: limit - tries]
+        head = pending[:RSA_BATCH_SEEDS]
+        head = head[r[head] >= RSA_BATCH_RADII * r[head[0]]]
+        seeds = np.repeat(head, per_seed)[: limit - tries]
         candidates = rng.random((len(seeds), 3)) * size
         tries += len(seeds)
         ok = np.ones(len(seeds), dtype=bool)

@@ -36,7 +36,7 @@ from scipy.spatial import Delaunay, cKDTree
 from pcslab.errors import InputError
 from pcslab.geometry.lattice import (MERGE_TOLERANCE, Lattice, LatticeGenerator, as_cell_counts, merge_vertices,
                                     register_lattice, unique_struts)
-from pcslab.geometry.power import FLAGS, flag_measures, power_centres, regular_triangulation
+from pcslab.geometry.power import PIECES, face_pieces, power_centres, regular_triangulation
 from pcslab.geometry.seeds import check_regularity, regular_seeds
 from pcslab.geometry.unitcells import kelvin_cell
 
@@ -169,22 +169,26 @@ class PeriodicDual:
         """The volume of each seed's cell ``(C,)`` um^3 (0 for an empty cell), and (if ``jacobian``)
         the derivatives of the volumes with respect to the weights ``dV_i / dw_j`` ``(C, C)`` um (a
         graph Laplacian: the face area over twice the seed distance, summed over the faces of ``i``
-        and ``j``), from the flags of the tetrahedra at each seed's own point
-        (:func:`~pcslab.geometry.power.flag_measures`)."""
+        and ``j``), from the pieces of the faces in the tetrahedra at each seed's own point
+        (:func:`~pcslab.geometry.power.face_pieces`)."""
         n = self.n_seeds
-        t, f = np.nonzero(self.tetrahedra[:, FLAGS[:, 0]] < n)  # the flags at a seed's own point
-        flags = self.tetrahedra[t[:, None], FLAGS[f]]
-        area, height, distance = flag_measures(self.points[flags], self.weights[flags], self.centres[t])
-        si, sj = flags[:, 0], self.seed[flags[:, 1]]
-        volumes = np.bincount(si, area * height / 3.0, minlength=n)
+        tets = self.tetrahedra
+        area, t, d = face_pieces(self.points[tets], self.weights[tets], self.centres)
+        a, b = tets[:, PIECES[:, 0]].ravel(), tets[:, PIECES[:, 1]].ravel()
+        area, t, d = area.ravel(), t.ravel(), d.ravel()
+        # each piece is in the cells of a and of b; kept for the seeds' own points
+        own_a, own_b = a < n, b < n
+        volumes = (np.bincount(a[own_a], (area * t * d)[own_a] / 3.0, minlength=n)
+                   + np.bincount(b[own_b], (area * (1.0 - t) * d)[own_b] / 3.0, minlength=n))
         if not jacobian:
             return volumes, None
-        other = si != sj  # a face with the seed's own image moves with neither weight
-        c = (area / (2.0 * distance))[other]
-        si, sj = si[other], sj[other]
-        return volumes, coo_matrix((np.concatenate([c, -c]), (np.concatenate([si, si]), np.concatenate([si, sj]))),
+        rows = np.concatenate([a[own_a], b[own_b]])
+        cols = np.concatenate([self.seed[b[own_a]], self.seed[a[own_b]]])
+        c = np.concatenate([area[own_a], area[own_b]]) / (2.0 * np.concatenate([d[own_a], d[own_b]]))
+        other = rows != cols  # a face with the seed's own image moves with neither weight
+        rows, cols, c = rows[other], cols[other], c[other]
+        return volumes, coo_matrix((np.concatenate([c, -c]), (np.concatenate([rows, rows]), np.concatenate([rows, cols]))),
                                    shape=(n, n)).tocsr()
-
 
 def periodic_dual(seeds: np.ndarray, size: np.ndarray, tolerance: float, weights: np.ndarray | None = None,
                   margin_um: float | None = None) -> PeriodicDual:
@@ -273,14 +277,14 @@ def _onto_faces(vertices, size, distance):
 
 
 def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tolerance_um: float | None = None,
-                  margin_um: float | None = None) -> PeriodicFoam:
+                  dual: PeriodicDual | None = None) -> PeriodicFoam:
     """The power foam of ``seeds`` ``(C, 3)`` um with ``weights`` ``(C,)`` um^2 (None: the Voronoi foam)
     in the periodic box ``[0, size_um)``, a periodic graph.
 
     Vertices closer than ``tolerance_um`` (default 1e-9 of the box) are one; edges shorter than
     ``merge_fraction`` of the mean edge length (and at least ``ROUND_OFF_LENGTHS`` tolerances) are
     collapsed, and vertices that near the box's faces moved onto them, until neither is left.
-    ``margin_um``: the image shell to start from (:func:`periodic_dual`).
+    ``dual``: the tessellation of these seeds and weights if made already (:func:`periodic_dual`).
     """
     seeds = np.asarray(seeds, float)
     size = np.broadcast_to(np.asarray(size_um, float), (3,)).copy()
@@ -295,7 +299,8 @@ def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tol
                              f"shape {weights.shape}")
     if not 0.0 <= merge_fraction < 0.5:
         raise InputError(f"merge_fraction must lie in [0, 0.5) of the mean strut length, got {merge_fraction}")
-    dual = periodic_dual(_wrap(seeds, size), size, tol, weights, margin_um)
+    if dual is None:
+        dual = periodic_dual(_wrap(seeds, size), size, tol, weights)
     cc, tet_pairs = dual.centres, dual.tet_pairs
     wrapped = _wrap(cc, size)
     label = _components(len(cc), cKDTree(wrapped, boxsize=size).query_pairs(tol, output_type="ndarray"))
@@ -444,7 +449,8 @@ def foam_lattice(foam: PeriodicFoam, cell: str, pore_size_um: float, facts: dict
 COUNT_FACTORS = (1.7, 1.25)
 
 
-def _counts(cells) -> tuple[int, int]:
+def foam_counts(cells) -> tuple[int, int]:
+    """``(vertices, struts)`` of a foam of ``cells`` Kelvin-sized cells per axis, estimates that err high."""
     from pcslab.sizing import lattice_counts
 
     v, s = lattice_counts("kelvin", cells)
@@ -467,4 +473,4 @@ def _from_config(cfg) -> Lattice:
 
 register_lattice("voronoi", LatticeGenerator(
     build=_from_config, pitch=lambda pore_size_um, aspect_ratio=1.0: kelvin_cell(pore_size_um).pitch,
-    counts=_counts, keys=("regularity", "merge_fraction"), required=("regularity",), check=_check_config))
+    counts=foam_counts, keys=("regularity", "merge_fraction"), required=("regularity",), check=_check_config))

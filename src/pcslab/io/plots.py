@@ -176,3 +176,31 @@ def plot_stress_strain(path: str | Path, curves: list[tuple[np.ndarray, np.ndarr
                        points: list[Point] = (), zoom_strain: float | None = None, title: str | None = None) -> Path:
     """Write :func:`stress_strain_figure` to ``path``."""
     return save_figure(stress_strain_figure(curves, lines, points, zoom_strain, title), path)
+
+
+def pore_size_figure(facts: dict, title: str | None = None):
+    """The histogram of a Laguerre foam's equivalent pore diameters (bars) against the counts its
+    target distribution expects in each bin (steps), from its lattice's ``facts``
+    (``pore_diameter_histogram`` and the target and achieved moments); returns the figure."""
+    plt = _pyplot()
+    h = facts["pore_diameter_histogram"]
+    edges, counts, expected = (np.asarray(h[k], float) for k in ("edges_um", "counts", "target_counts"))
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
+    ax.bar(edges[:-1], counts, width=np.diff(edges), align="edge", color="C0", alpha=0.6, edgecolor="C0",
+           label=f"achieved: mean {facts['pore_diameter_mean_um']:.4g} um, SD {facts['pore_diameter_sd_um']:.3g} um, "
+                 f"skewness {facts['pore_diameter_skewness']:.2f}")
+    ax.step(edges, np.append(expected, expected[-1]), where="post", color="C3", lw=1.5,
+            label=f"target ({facts['pore_size_distribution']}): mean {facts['pore_size_mean_um']:.4g} um, "
+                  f"SD {facts['pore_size_sd_um']:.3g} um, skewness {facts['pore_size_skewness']:.2f}")
+    ax.set_xlabel(axis_label("pore_diameter_um"))
+    ax.set_ylabel(axis_label("pores"))
+    ax.grid(alpha=0.3)
+    ax.legend(frameon=False, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    if title:
+        ax.set_title(title)
+    return fig
+
+
+def plot_pore_sizes(path: str | Path, facts: dict, title: str | None = None) -> Path:
+    """Write :func:`pore_size_figure` to ``path``."""
+    return save_figure(pore_size_figure(facts, title), path)
