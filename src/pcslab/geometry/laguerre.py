@@ -41,9 +41,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
+from scipy.sparse import diags
+from scipy.sparse.linalg import cg
 
 from pcslab.errors import InputError
-from pcslab.fem.linalg.krylov import pcg
 from pcslab.geometry.lattice import MERGE_TOLERANCE, Lattice, LatticeGenerator, as_cell_counts, register_lattice
 from pcslab.geometry.seeds import rsa_spheres
 from pcslab.geometry.unitcells import kelvin_cell
@@ -60,8 +61,6 @@ EXCLUSION = 0.6
 #: diameters to a third of it
 VOLUME_RTOL = 1e-6
 MAX_NEWTON_ITERATIONS = 30
-#: the Newton steps' linear solves stop at this relative residual
-LAPLACIAN_RTOL = 1e-12
 #: the smallest Newton step tried before the iterations are given up
 MIN_STEP = 2.0**-12
 #: a foam whose pore-size mean or SD is this far off the target (relative) is refused
@@ -115,10 +114,13 @@ class WeightFit:
 
 
 def _solve_laplacian(J, b: np.ndarray) -> np.ndarray:
-    """``J x = b`` for the grounded Laplacian ``J`` (SPD) by Jacobi-preconditioned CG."""
-    inverse_diagonal = 1.0 / J.diagonal()
-    result = pcg(J, b, lambda r: inverse_diagonal * r, LAPLACIAN_RTOL, 10 * J.shape[0])
-    return result.x
+    """``J x = b`` for the grounded Laplacian ``J`` (SPD) by Jacobi-preconditioned conjugate gradients
+    to scipy's relative residual, 1e-5: an inexact Newton step, whose error adds 1e-5 of the current
+    one to the quadratic term (Dembo, Eisenstat & Steihaug, SIAM J. Numer. Anal. 19, 1982)."""
+    x, info = cg(J, b, atol=0.0, M=diags(1.0 / J.diagonal()), maxiter=10 * J.shape[0])
+    if info != 0:
+        raise InputError(f"the Newton step of the Laguerre weights did not converge (conjugate gradients: {info})")
+    return x
 
 
 def fit_weights(seeds, size_um, target_volumes_um3, weights_um2=None, tolerance_um: float | None = None,
@@ -128,7 +130,7 @@ def fit_weights(seeds, size_um, target_volumes_um3, weights_um2=None, tolerance_
     ``weights_um2`` (default 0, the Voronoi cells; every cell must be non-empty there).
 
     Each step solves ``J dw = V* - V`` (``J`` the Laplacian of the volumes' weight derivatives, one
-    weight held, as weights matter up to a constant; conjugate gradients) and is halved until every cell keeps half the
+    weight held, as weights matter up to a constant; :func:`_solve_laplacian`) and is halved until every cell keeps half the
     smallest initial or target volume and ``|V - V*|`` falls by at least half the step fraction
     (Kitagawa, Merigot & Thibert 2019, Algorithm 1).
     """
