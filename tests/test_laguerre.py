@@ -17,6 +17,7 @@ from pcslab.geometry.seeds import bcc_seeds, regular_seeds, rsa_spheres
 from pcslab.geometry.voronoi import FOAM_STREAM, foam_lattice, periodic_dual, periodic_foam, periodic_voronoi
 from pcslab.studies.compression import compression
 from pcslab.studies.periodic import periodic_properties
+from tests.output_helpers import axis_labels
 
 PS = 110.0
 SECTION = pl.CircularSection(3.0)
@@ -252,7 +253,7 @@ def test_pipeline_runs_on_a_laguerre_foam():
     assert math.isfinite(full.E_star_Pa) and full.E_star_Pa > 0
 
 
-def test_cli_lattice_writes_the_pore_sizes(tmp_path, capsys):
+def test_cli_lattice_writes_the_pore_sizes(tmp_path, capsys, saved_figures):
     args = ["lattice", "--cell", "laguerre", "--pore-size-mean-um", "110", "--pore-size-sd-um", "30",
             "--pore-size-distribution", "lognormal", "--cells", "3", "--seed", "5"]
     assert main([*args, "--out", str(tmp_path / "a")]) == 0
@@ -263,6 +264,8 @@ def test_cli_lattice_writes_the_pore_sizes(tmp_path, capsys):
         assert a[key] == b[key]  # same config and seed: the same lattice and numbers
     assert a["cell"] == "laguerre" and a["pore_size_um"] == 110.0 and a["pore_size_sd_um"] == 30.0
     assert "pore diameters: mean" in capsys.readouterr().out
+    labels = axis_labels(saved_figures[-1])  # the histogram, drawn after the lattice picture
+    assert labels == ["Equivalent pore diameter (um)", "Pores (-)"]
 
 
 def test_cli_refuses_bad_laguerre_input(tmp_path, capsys):
@@ -284,7 +287,8 @@ def test_cli_refuses_bad_laguerre_input(tmp_path, capsys):
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1, err
     rc = main(["lattice", "--pore-size-sd-um", "30", "--out", str(tmp_path / "y")])
-    assert rc == 2 and "pore_size_sd_um (30.0) is for cell 'laguerre', but the cell is 'kelvin'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert rc == 2 and "pore_size_sd_um (30.0) is for cell 'laguerre', but the cell is 'kelvin'" in err
 
 
 def test_config_builds_a_laguerre_foam():

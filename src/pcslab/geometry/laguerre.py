@@ -130,9 +130,9 @@ def fit_weights(seeds, size_um, target_volumes_um3, weights_um2=None, tolerance_
     ``weights_um2`` (default 0, the Voronoi cells; every cell must be non-empty there).
 
     Each step solves ``J dw = V* - V`` (``J`` the Laplacian of the volumes' weight derivatives, one
-    weight held, as weights matter up to a constant; :func:`_solve_laplacian`) and is halved until every cell keeps half the
-    smallest initial or target volume and ``|V - V*|`` falls by at least half the step fraction
-    (Kitagawa, Merigot & Thibert 2019, Algorithm 1).
+    weight held, as weights matter up to a constant; :func:`_solve_laplacian`) and is halved until
+    every cell keeps half the smallest initial or target volume and ``|V - V*|`` falls by at least
+    half the step fraction (Kitagawa, Merigot & Thibert 2019, Algorithm 1).
     """
     seeds = np.asarray(seeds, float)
     size = np.broadcast_to(np.asarray(size_um, float), (3,)).copy()
@@ -223,7 +223,8 @@ class LaguerreFoam:
 
 
 def laguerre_foam(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 30.0, distribution: str = "lognormal",
-                  cells=3, seed=0, merge_fraction: float = MERGE_FRACTION, exclusion: float = EXCLUSION) -> LaguerreFoam:
+                  cells=3, seed=0, merge_fraction: float = MERGE_FRACTION,
+                  exclusion: float = EXCLUSION) -> LaguerreFoam:
     """A periodic Laguerre foam of ``cells`` (one int or three) Kelvin-sized cells per axis whose
     equivalent pore diameters follow ``distribution`` (``"lognormal"`` or ``"gamma"``) of mean
     ``pore_size_mean_um`` and SD ``pore_size_sd_um`` (method: module docstring; ``seed`` an int or
@@ -242,7 +243,8 @@ def laguerre_foam(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 30.
     what = f"{distribution} pore sizes of mean {mean:.4g} um and SD {sd:.4g} um"
     if seeds_in_box < 2:
         raise InputError(f"{what} have a mean cell volume of {volume / seeds_in_box:.4g} um^3: a box of "
-                         f"{list(counts)} cells holds {seeds_in_box:.3g} of them; give more cells per axis or a smaller SD")
+                         f"{list(counts)} cells holds {seeds_in_box:.3g} of them; give more cells per axis or a "
+                         "smaller SD")
     n = int(round(seeds_in_box))
     rng = foam_rng(seed, LAGUERRE_STREAM)
     diameters = target_diameters(dist, n, volume, rng, SMALLEST_PORE_FRACTION * mean)
@@ -277,15 +279,13 @@ def laguerre_lattice(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 
 
 
 def _check_config(cfg) -> None:
-    from pcslab.scaffold import PORE_SIZE_DEFAULT_UM
-
     if cfg.aspect_ratio != 1.0:
         raise ValueError(f"cell 'laguerre' is built from cubic boxes of Kelvin-sized cells; aspect_ratio "
                          f"{cfg.aspect_ratio} is for the kelvin cell (give 1)")
     if cfg.strut_length_um is not None:
         raise ValueError(f"strut_length_um ({cfg.strut_length_um}) sizes the kelvin cell only; give "
                          "pore_size_mean_um for cell 'laguerre'")
-    if cfg.pore_size_um != PORE_SIZE_DEFAULT_UM:
+    if cfg.pore_size_um != type(cfg).model_fields["pore_size_um"].default:
         raise ValueError(f"pore_size_um ({cfg.pore_size_um}) sizes the other cells; cell 'laguerre' takes "
                          "pore_size_mean_um and pore_size_sd_um")
 

@@ -187,8 +187,8 @@ class PeriodicDual:
         c = np.concatenate([area[own_a], area[own_b]]) / (2.0 * np.concatenate([d[own_a], d[own_b]]))
         other = rows != cols  # a face with the seed's own image moves with neither weight
         rows, cols, c = rows[other], cols[other], c[other]
-        return volumes, coo_matrix((np.concatenate([c, -c]), (np.concatenate([rows, rows]), np.concatenate([rows, cols]))),
-                                   shape=(n, n)).tocsr()
+        entries = (np.concatenate([c, -c]), (np.concatenate([rows, rows]), np.concatenate([rows, cols])))
+        return volumes, coo_matrix(entries, shape=(n, n)).tocsr()
 
 def periodic_dual(seeds: np.ndarray, size: np.ndarray, tolerance: float, weights: np.ndarray | None = None,
                   margin_um: float | None = None) -> PeriodicDual:
