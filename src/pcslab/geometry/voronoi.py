@@ -62,8 +62,8 @@ class PeriodicFoam:
     ``(E, 2)`` and their ``shifts`` ``(E, 3)`` (an edge runs from ``vertices[i]`` to ``vertices[j] +
     shift * size_um``), each periodic edge once; ``faces`` the number of periodic faces,
     ``faces_per_cell`` ``(C,)`` (0 for a seed whose power cell is empty), ``cell_volumes_um3``
-    ``(C,)`` of the exact tessellation (before merging), ``merged_vertices`` how many vertices the
-    collapse of short edges removed."""
+    ``(C,)`` of the exact tessellation (before merging), ``weights_um2`` ``(C,)`` the seeds' weights
+    (None: a Voronoi foam), ``merged_vertices`` how many vertices the collapse of short edges removed."""
 
     seeds: np.ndarray
     size_um: np.ndarray
