@@ -26,8 +26,9 @@ class ScaffoldConfig(ConfigModel):
 
 
     cell: str = Field("kelvin", description="unit cell: kelvin, cubic, or any registered with "
-                      "pcslab.geometry.unitcells.register_unit_cell; or voronoi, a periodic Voronoi foam of "
-                      "Kelvin-sized cells (with regularity)")
+                      "pcslab.geometry.unitcells.register_unit_cell; voronoi, a periodic Voronoi foam of "
+                      "Kelvin-sized cells (with regularity); laguerre, a periodic Laguerre foam of a pore-size "
+                      "distribution; imported (with lattice_file)")
     pore_size_um: float = Field(PORE_SIZE_DEFAULT_UM, gt=0, le=1e6, description="pore size Ps (cell width), um")
     strut_length_um: Optional[float] = Field(None, gt=0, le=1e6,
                                              description="Kelvin cell sized by strut length instead, um")
@@ -51,10 +52,18 @@ class ScaffoldConfig(ConfigModel):
     beam: Literal["timoshenko", "euler-bernoulli"] = Field("timoshenko", description="beam theory")
     seed: int = Field(0, ge=0, description="random seed (and the voronoi foam's, from a stream of its own)")
     regularity: Optional[float] = Field(None, gt=0, le=1, description="cell voronoi: regularity A of Zhu, Hobdell & "
-                                        "Windle (2000), the minimum seed distance over the BCC one; 0 Poisson seeds, "
-                                        "1 BCC seeds (the Kelvin lattice); random addition jams above about 0.8")
+                                        "Windle (2000), the minimum seed distance over the BCC one, in (0, 1]; near 0 "
+                                        "Poisson seeds, 1 BCC seeds (the Kelvin lattice); random addition jams above "
+                                        "about 0.83")
     merge_fraction: Optional[float] = Field(None, ge=0, lt=0.5, description="cell voronoi: struts shorter than this "
                                             "fraction of the mean are collapsed into one vertex [default: 0.01]")
+    pore_size_mean_um: Optional[float] = Field(None, gt=0, le=1e6, description="cell laguerre: target mean equivalent "
+                                               "pore diameter (of the sphere of a cell's volume), um; the box holds "
+                                               "cells^3 Kelvin-sized cubes of this edge")
+    pore_size_sd_um: Optional[float] = Field(None, gt=0, le=1e6, description="cell laguerre: target SD of the "
+                                             "equivalent pore diameter, um")
+    pore_size_distribution: Optional[Literal["lognormal", "gamma"]] = Field(
+        None, description="cell laguerre: distribution of the equivalent pore diameters [default: lognormal]")
     lattice_file: Optional[str] = Field(None, description="cell imported: a strut graph written by pcslab import "
                                         "(its directory, or its nodes CSV with the struts CSV beside it) or a VTU/VTK "
                                         "of lines and polylines; makes the cell 'imported' when no cell is given")
@@ -68,7 +77,7 @@ class ScaffoldConfig(ConfigModel):
 
         return config_defaults(data)
 
-    @field_validator("pore_size_um", "strut_length_um", "strut_thickness_um")
+    @field_validator("pore_size_um", "strut_length_um", "strut_thickness_um", "pore_size_mean_um")
     @classmethod
     def _not_below_a_nanometre(cls, v):
         if v is not None and v < SMALLEST_LENGTH_UM:
