@@ -279,12 +279,9 @@ def laguerre_lattice(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 
 
 
 def _check_config(cfg) -> None:
-    if cfg.aspect_ratio != 1.0:
-        raise ValueError(f"cell 'laguerre' is built from cubic boxes of Kelvin-sized cells; aspect_ratio "
-                         f"{cfg.aspect_ratio} is for the kelvin cell (give 1)")
-    if cfg.strut_length_um is not None:
-        raise ValueError(f"strut_length_um ({cfg.strut_length_um}) sizes the kelvin cell only; give "
-                         "pore_size_mean_um for cell 'laguerre'")
+    from pcslab.geometry.voronoi import check_foam_config
+
+    check_foam_config(cfg, "laguerre", "pore_size_mean_um")
     if cfg.pore_size_um != type(cfg).model_fields["pore_size_um"].default:
         raise ValueError(f"pore_size_um ({cfg.pore_size_um}) sizes the other cells; cell 'laguerre' takes "
                          "pore_size_mean_um and pore_size_sd_um")

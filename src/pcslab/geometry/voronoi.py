@@ -457,13 +457,19 @@ def foam_counts(cells) -> tuple[int, int]:
     return math.ceil(COUNT_FACTORS[0] * v), math.ceil(COUNT_FACTORS[1] * s)
 
 
-def _check_config(cfg) -> None:
+def check_foam_config(cfg, cell: str, size_key: str) -> None:
+    """What a foam's config may not hold: a Kelvin aspect ratio, a strut length (``size_key`` sizes
+    the foam's cells)."""
     if cfg.aspect_ratio != 1.0:
-        raise ValueError(f"cell 'voronoi' is built from cubic boxes of Kelvin-sized cells; aspect_ratio "
+        raise ValueError(f"cell {cell!r} is built from cubic boxes of Kelvin-sized cells; aspect_ratio "
                          f"{cfg.aspect_ratio} is for the kelvin cell (give 1)")
     if cfg.strut_length_um is not None:
-        raise ValueError(f"strut_length_um ({cfg.strut_length_um}) sizes the kelvin cell only; give pore_size_um "
-                         "for cell 'voronoi'")
+        raise ValueError(f"strut_length_um ({cfg.strut_length_um}) sizes the kelvin cell only; give {size_key} "
+                         f"for cell {cell!r}")
+
+
+def _check_config(cfg) -> None:
+    check_foam_config(cfg, "voronoi", "pore_size_um")
 
 
 def _from_config(cfg) -> Lattice:
