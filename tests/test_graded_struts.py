@@ -76,3 +76,22 @@ def test_graded_struts_need_elements_along_them(tmp_path, capsys):
     out = tmp_path / "graded"
     assert main(["compress", "--node-area-ratio", "2", "--cells", "2", "--no-plot", "--out", str(out)]) == 2
     assert "need at least 2 elements per strut" in capsys.readouterr().err and not out.exists()
+
+
+def test_grading_follows_the_elements_of_a_reduced_mesh_and_refuses_cut_foams():
+    # elements of unequal length (a reduced mesh joins them): each still takes the mean area of its
+    # own stretch, so the strut's volume is kept (the exact integral of the profile)
+    from pcslab.mesh.reduction import reduce_mesh
+
+    model = strut(3.0, 10)
+    keep = np.zeros(model.n_nodes, dtype=bool)
+    keep[[0, 1, 2, 4, 5, 6, 7, 9]] = True  # interior nodes 3, 8 and 10 dropped: uneven elements
+    reduced = reduce_mesh(model.mesh, keep).model(model)
+    p = reduced.properties
+    assert len(set(np.round(p.L, 9))) > 1
+    np.testing.assert_allclose((p.A * p.L).sum(), A0 * L, rtol=1e-12)
+    from pcslab.geometry.voronoi import voronoi_lattice
+
+    with pytest.raises(InputError, match="box cut splits struts"):
+        pl.Model(pl.mesh_lattice(voronoi_lattice(110.0, 2, 0.6, seed=1), 4), pl.CircularSection(2.95),
+                 pl.LinearElastic(5.28, 0.3), node_area_ratio=2.0)

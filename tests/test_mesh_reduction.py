@@ -45,12 +45,14 @@ def test_reduced_linear_solution_is_exact_at_the_kept_nodes():
 
 def test_condensing_a_foam_with_interior_loads_is_exact():
     # every strut of a foam differs (the batched products, the inverses of loaded struts only);
-    # the reference is the fully meshed solve of the same model, graded struts too
+    # the reference is the fully meshed solve of the same model; graded struts on a foam's
+    # vertices taken as a custom graph (whole struts, every one different)
     from pcslab.geometry.lattice import largest_part
     from pcslab.geometry.voronoi import voronoi_lattice
 
-    lattice, _ = largest_part(voronoi_lattice(110.0, 2, 0.6, seed=2))  # the box cut's edge pieces dropped
+    foam, _ = largest_part(voronoi_lattice(110.0, 2, 0.6, seed=2))  # the box cut's edge pieces dropped
     for ratio in (1.0, 2.5):
+        lattice = foam if ratio == 1.0 else pl.custom_lattice(foam.vertices, foam.struts)
         model = pl.Model(pl.mesh_lattice(lattice, 4), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3),
                          node_area_ratio=ratio)
         bottom = np.flatnonzero(model.nodes[:, 1] < 1e-6)

@@ -19,6 +19,8 @@ from pcslab.mesh import BeamMesh
 from pcslab.model.sections import CircularSection
 
 BEAM_THEORIES = ("timoshenko", "euler-bernoulli")
+#: lattices cut from a periodic foam at their box: some of their struts are pieces of struts
+CUT_STRUT_CELLS = ("voronoi", "laguerre")
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,6 +55,9 @@ class Model:
         r = float(self.node_area_ratio)
         if not (math.isfinite(r) and r > 0):
             raise InputError(f"node_area_ratio must be positive, got {self.node_area_ratio}")
+        if r != 1.0 and self.mesh.lattice.cell in CUT_STRUT_CELLS:
+            raise InputError(f"graded struts (node_area_ratio {r}) are not defined for a {self.mesh.lattice.cell} foam: "
+                             "its box cut splits struts, whose pieces would be thickened where they were cut")
         if r != 1.0 and self.mesh.strut_divisions.min() < 2:
             raise InputError(f"graded struts (node_area_ratio {r}) need at least 2 elements per strut (divisions); "
                              f"some struts have {int(self.mesh.strut_divisions.min())}")
@@ -110,10 +115,13 @@ def graded_area_scale(mesh: BeamMesh, node_area_ratio: float = 1.0) -> np.ndarra
     a = float(node_area_ratio) - 1.0
     if a == 0.0:
         return np.ones(n)
-    strut = mesh.element_strut
-    m = mesh.strut_divisions
-    first = np.concatenate([[0], np.cumsum(m)[:-1]])
-    j = np.arange(n) - first[strut]  # the element's place along its strut (elements run end to end)
-    u0, u1 = 2.0 * j / m[strut] - 1.0, 2.0 * (j + 1) / m[strut] - 1.0
+    # where each element's ends lie along its strut's chord (elements of any lengths, as a
+    # reduced mesh joins them; a bowed strut's nodes are projected onto the chord)
+    lattice, strut = mesh.lattice, mesh.element_strut
+    start = lattice.vertices[lattice.struts[strut, 0]]
+    chord = lattice.vertices[lattice.struts[strut, 1]] - start
+    length2 = np.einsum("ij,ij->i", chord, chord)
+    xi = [np.einsum("ij,ij->i", mesh.nodes[mesh.elements[:, k]] - start, chord) / length2 for k in (0, 1)]
+    u0, u1 = np.minimum(*xi) * 2.0 - 1.0, np.maximum(*xi) * 2.0 - 1.0
     mean_u2 = (u1**3 - u0**3) / (3.0 * (u1 - u0))
     return (1.0 + a * mean_u2) / (1.0 + a / 3.0)
