@@ -67,6 +67,8 @@ def test_bad_relations_get_one_line_errors(tmp_path):
         ({"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "power"}}, "needs coefficient, exponent"),
         ({"cell": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 1.0, "exponent": 1.0}},
          "'cell' is not a numeric cell-matrix key"),
+        ({"cell_count": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 10.0, "exponent": 1.0}},
+         "'cell_count' takes whole numbers"),
     ]
     for derived, match in cases:
         with pytest.raises(pl.InputError, match=match):

@@ -157,8 +157,11 @@ class _Tresca:
         self.b = system.prescribed_rhs(1.0)
         self.u = system.free_part(U0)
         self.K_n, self.offset = system.reaction_map(ndofs)
-        c = np.where(self.held, np.nan, self.K.diagonal()[np.maximum(self.positions, 0)])
-        self.c = np.nanmean(c, axis=1)[:, None]
+        # each node's in-plane stiffness: the mean diagonal of its free in-plane dofs (1 where a
+        # support holds both, which then never enter)
+        diagonal = np.where(self.held, 0.0, self.K.diagonal()[np.maximum(self.positions, 0)])
+        free = (~self.held).sum(axis=1)
+        self.c = np.where(free > 0, diagonal.sum(axis=1) / np.maximum(free, 1), 1.0)[:, None]
         self.precondition = system.preconditioner()
         self.q = np.zeros(self.positions.shape)
 
@@ -215,6 +218,8 @@ class _Tresca:
         self.q += alpha * (q - self.q)
         w = _gather(self.u, positions)
         error, _ = complementarity(self.q, w, g, self.scale)
+        if result.relative_residual > 10 * CG_TOLERANCE:  # an unsolved step proves nothing
+            error = np.inf
         # the slip forces' excess over their disc (H w, zero at the fixed point), over the radii
         excess = float(np.max(np.linalg.norm(self.q, axis=1) - g, initial=0.0)) / max(float(g.max(initial=0)), 1e-300)
         log.debug("friction Newton: %d stick, %d slip, %d CG iterations, step %.3g, stick/slip %.2e, excess %.2e",

@@ -105,6 +105,9 @@ class OptimizeSettings(ConfigModel):
         for key, relation in self.derived.items():
             if not numeric(key):
                 raise ValueError(f"the derived key {key!r} is not a numeric cell-matrix key")
+            if numeric_type(key) is int:
+                raise ValueError(f"the derived key {key!r} takes whole numbers, which a relation does not give: "
+                                 "make it a design variable")
             if key in self.variables:
                 raise ValueError(f"{key!r} is both a design variable and derived: give it once")
             if relation.of not in self.variables:
@@ -113,10 +116,6 @@ class OptimizeSettings(ConfigModel):
                 raise ValueError("the eq11-eq13 relation gives strut_thickness_um of strut_modulus_mpa")
         return self
 
-    @property
-    def searched(self) -> dict:
-        """The independent variables the optimiser samples (every variable: derived keys are not)."""
-        return self.variables
 
     @field_validator("sampler")
     @classmethod

@@ -131,13 +131,3 @@ def is_latent(key: str) -> bool:
 
     return key not in CellsConfig.model_fields
 
-
-def relation_table(derived: dict, variables: dict, base: dict, points: int = 11):
-    """The relations tabulated over their variables' ranges (for the report)."""
-    import pandas as pd
-
-    frames = []
-    for key, r in derived.items():
-        x = np.linspace(*variables[r.of], points)
-        frames.append(pd.DataFrame({"derived": key, "of": r.of, "x": x, "value": evaluate(key, r, x, base)}))
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
