@@ -79,17 +79,21 @@ def _chain_matrices(p: ElementProperties, m: int, n_groups: int) -> tuple[np.nda
     return 0.5 * (S + S.transpose(0, 2, 1)), X, K_ii
 
 
-def _interior_inverse(group: dict, labels: np.ndarray) -> np.ndarray:
-    """``K_ii^-1`` of a group's representative struts, computed for ``labels`` (those carrying
-    interior loads) and kept; the others stay uncomputed (``(g, ...)``, zeros)."""
-    cache = group.setdefault("K_ii_inv", np.zeros_like(group["K_ii"]))
-    done = group.setdefault("inverted", np.zeros(len(group["K_ii"]), dtype=bool))
-    todo = np.unique(labels[~done[labels]])
+def _interior_inverse(group: dict, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``K_ii^-1`` of the group's representative struts among ``labels`` (those carrying interior
+    loads), as a compact stack and the labels renumbered into it; computed once each and kept
+    (only these: a foam's struts all differ, and a full stack would double the group's memory)."""
+    known = group.setdefault("inverse_labels", np.zeros(0, dtype=np.int64))
+    stack = group.setdefault("inverses", np.zeros((0, *group["K_ii"].shape[1:])))
+    todo = np.setdiff1d(np.unique(labels), known)
     if len(todo):
         inverse = np.linalg.inv(group["K_ii"][todo])
-        cache[todo] = 0.5 * (inverse + inverse.transpose(0, 2, 1))
-        done[todo] = True
-    return cache
+        known = np.concatenate([known, todo])
+        stack = np.concatenate([stack, 0.5 * (inverse + inverse.transpose(0, 2, 1))])
+        order = np.argsort(known)
+        group["inverse_labels"], group["inverses"] = known[order], stack[order]
+        known, stack = group["inverse_labels"], group["inverses"]
+    return stack, np.searchsorted(known, labels)
 
 
 class StrutCondensation:
@@ -198,7 +202,8 @@ class StrutCondensation:
             loaded = np.flatnonzero(node_loaded[g["inner"]].any(axis=1))
             if len(loaded):
                 f_loc = _rotate_nodal(F_nodes[g["inner"][loaded]], R[loaded]).reshape(len(loaded), -1, k)
-                u_i[loaded] += _per_label(g["label"][loaded], _interior_inverse(g, g["label"][loaded]), f_loc)
+                inverses, compact = _interior_inverse(g, g["label"][loaded])
+                u_i[loaded] += _per_label(compact, inverses, f_loc)
             u_i = _rotate_nodal(u_i.reshape(len(R), -1, 6, k), R, inverse=True)
             if g["span"] is not None:  # interior nodes numbered consecutively: write a slice
                 U[g["span"]] = u_i.reshape(-1, DOFS_PER_NODE, k)
