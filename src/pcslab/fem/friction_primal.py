@@ -96,7 +96,8 @@ def coulomb_primal(system, tdofs, ndofs, sign, mu: float, U0, scale: float, tole
     return (*best[:3], *spent, best[-1])
 
 
-#: radii updates without a better iterate after which a start is given up
+#: Newton steps (for one set of radii) or radii updates without progress after which a start is
+#: given up (a step is progress when it halves the error)
 STAGNATION = 8
 
 
@@ -110,9 +111,11 @@ def _coulomb_from(tresca, mu, tolerance, max_newton, max_radius_updates, bonded)
     for update in range(1, max_radius_updates + 1):
         # Tresca's problem solved only as far as the radii are known: a tenth of their last change
         inner, error = max(tolerance, 0.1 * radii), np.inf
-        while error > inner and newton < max_newton:
+        lowest, stalled = np.inf, 0
+        while error > inner and newton < max_newton and stalled < STAGNATION:
             error, its = tresca.step(g)
             newton, cg = newton + 1, cg + its
+            lowest, stalled = (error, 0) if error < 0.5 * lowest else (lowest, stalled + 1)
         g_next = mu * np.maximum(tresca.normal(), 0.0)
         radii = float(np.max(np.abs(g_next - g), initial=0.0)) / max(float(g_next.max(initial=0.0)), 1e-300)
         worst = max(error, radii)
