@@ -52,12 +52,12 @@ class _NewtonMatrix:
     def __init__(self, K, positions, H, stuck):
         self.K, self.positions, self.H, self.stuck = K, positions, H, stuck
         self.shape = K.shape
+        self.on = positions >= 0
+        self.rows = positions[self.on]  # distinct: each free in-plane dof belongs to one node
 
     def __matmul__(self, x):
         y = self.K @ x
-        xt = _gather(x, self.positions)
-        np.add.at(y, self.positions[self.positions >= 0],
-                  np.einsum("mij,mj->mi", self.H, xt)[self.positions >= 0])
+        y[self.rows] += np.einsum("mij,mj->mi", self.H, _gather(x, self.positions))[self.on]
         y[self.stuck] = 0.0
         return y
 
