@@ -5,7 +5,8 @@ study on an irregular 7^3-cell-sized scaffold.
   (default 0.7), Ps 150 um, t 3 um, Es 5 MPa: the lattice built, then its E*, Poisson's ratios
   and shear moduli by periodic homogenisation (target: 10 s together).
 * The thesis' nominal cell study (Table 2.6: 1,000 cells of 25 nN in a 400 um sphere, fixed z
-  faces) on a 7^3-cell-sized foam, one placement (target: 1 s, as the Kelvin nominal case).
+  faces) on a 7^3-cell-sized foam, one placement (target: 1 s, as the Kelvin nominal case; timed
+  like it, the median of three builds and runs after the lazy imports are warmed up).
 
 Last line: one JSON object (seconds as ``*_s``).
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import statistics
 import time
 
 
@@ -40,9 +42,15 @@ def main(argv=None) -> dict:
     cfg = CellsConfig(cell="voronoi", regularity=args.regularity, pore_size_um=150.0, strut_thickness_um=3.0,
                       cells=7, strut_modulus_mpa=5.0, cell_count=1000, cell_force_nn=25.0, cell_space_radius_um=400.0,
                       max_separation_um=100.0, supports="fixed-z-faces", seed=args.seed)
-    t3 = time.perf_counter()
-    summary = CellStudy(cfg).run(seeds=(args.seed,))[0].summary
-    t4 = time.perf_counter()
+    # timed as benchmarks/cells.py times the Kelvin case: lazy imports warmed up first, the median
+    # of three builds and runs
+    CellStudy(CellsConfig(cells=2, cell_space_radius_um=100, cell_count=10)).run([0])
+    runs = []
+    for _ in range(3):
+        t3 = time.perf_counter()
+        summary = CellStudy(cfg).run(seeds=(args.seed,))[0].summary
+        runs.append(time.perf_counter() - t3)
+    t3, t4 = 0.0, statistics.median(runs)
     out = {"regularity": args.regularity, "seeds": 2000, "vertices": foam.n_vertices, "struts": foam.n_struts,
            "build_s": t1 - t0, "homogenise_s": t2 - t1, "foam_and_E_star_s": t2 - t0, "E_star_Pa": p.E_star_Pa,
            "poisson_ratio": p.poisson_ratio, "cell_study_s": t4 - t3,

@@ -7,9 +7,11 @@ elements touch. Eliminating them (a Schur complement per strut) is exact:
     f_b'= f_b  - X^T f_i,   X = K_ii^-1 K_ib   loads on interior nodes moved to the ends
     u_i = K_ii^-1 f_i - X u_b               interior displacements recovered afterwards
 
-In the strut's own axes all its elements share one frame, so ``S``, ``X`` and ``K_ii^-1`` are
-the same for every strut with the same length, section and divisions: they are computed once
-per distinct strut (usually one or two per lattice) and rotated per strut in batch.
+In the strut's own axes all its elements share one frame, so ``S``, ``X`` and ``K_ii``'s factor
+are the same for every strut with the same length, section and divisions: they are computed once
+per distinct strut (usually one or two per lattice; every strut of a foam) and rotated per strut
+in batch. ``K_ii`` is block tridiagonal and is eliminated block by block
+(:mod:`pcslab.fem.chain`), never formed.
 Struts with a constrained interior node are not condensed; their elements stay in the system.
 Both classes here are :class:`~pcslab.fem.reduction.DofReduction` s.
 """
@@ -20,6 +22,7 @@ import numpy as np
 
 from pcslab.fem.assembly import assemble_blocks
 from pcslab.fem.beam import ElementProperties, global_stiffness, local_stiffness, to_global
+from pcslab.fem.chain import condensed_chains
 from pcslab.fem.dofs import DOFS_PER_NODE
 from pcslab.fem.frames import element_frames
 
@@ -56,44 +59,6 @@ def _per_label(label: np.ndarray, matrices: np.ndarray, vectors: np.ndarray, tra
         block = vectors[idx].transpose(1, 0, 2).reshape(n, -1)
         out[idx] = (M @ block).reshape(out_rows, len(idx), k).transpose(1, 0, 2)
     return out
-
-
-def _chain_matrices(p: ElementProperties, m: int, n_groups: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Condensed ``S (g, 12, 12)``, ``X = K_ii^-1 K_ib (g, 6(m-1), 12)`` and ``K_ii (g, 6(m-1), 6(m-1))``.
-
-    ``p`` holds ``g * m`` element property rows in local strut axes (``R = I``), group-major.
-    """
-    k = local_stiffness(p).reshape(n_groups, m, 12, 12)
-    n = DOFS_PER_NODE * (m + 1)
-    chain = np.zeros((n_groups, n, n))
-    for j in range(m):  # over the divisions of one strut, not over elements of the mesh
-        chain[:, 6 * j:6 * j + 12, 6 * j:6 * j + 12] += k[:, j]
-    # the end dofs are the first and last six, the interior ones between: slices, not fancy
-    # indices (which copied the whole chain twice and took most of the time for thousands of struts)
-    ends = (slice(0, 6), slice(n - 6, n))
-    K_bb = np.concatenate([np.concatenate([chain[:, r, c] for c in ends], axis=2) for r in ends], axis=1)
-    K_bi = np.concatenate([chain[:, r, 6:n - 6] for r in ends], axis=1)
-    K_ii = np.ascontiguousarray(chain[:, 6:n - 6, 6:n - 6])
-    X = np.linalg.solve(K_ii, K_bi.transpose(0, 2, 1))  # no inverse: only loaded struts need one
-    S = K_bb - K_bi @ X
-    return 0.5 * (S + S.transpose(0, 2, 1)), X, K_ii
-
-
-def _interior_inverse(group: dict, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``K_ii^-1`` of the group's representative struts among ``labels`` (those carrying interior
-    loads), as a compact stack and the labels renumbered into it; computed once each and kept
-    (only these: a foam's struts all differ, and a full stack would double the group's memory)."""
-    known = group.setdefault("inverse_labels", np.zeros(0, dtype=np.int64))
-    stack = group.setdefault("inverses", np.zeros((0, *group["K_ii"].shape[1:])))
-    todo = np.setdiff1d(np.unique(labels), known)
-    if len(todo):
-        inverse = np.linalg.inv(group["K_ii"][todo])
-        known = np.concatenate([known, todo])
-        stack = np.concatenate([stack, 0.5 * (inverse + inverse.transpose(0, 2, 1))])
-        order = np.argsort(known)
-        group["inverse_labels"], group["inverses"] = known[order], stack[order]
-        known, stack = group["inverse_labels"], group["inverses"]
-    return stack, np.searchsorted(known, labels)
 
 
 class StrutCondensation:
@@ -142,8 +107,8 @@ class StrutCondensation:
             scale = np.abs(key).max(axis=0)
             _, rep, label = np.unique(np.round(key / scale, 12), axis=0, return_index=True, return_inverse=True)
             rep_elems = (e0[rep][:, None] + np.arange(mm)[None, :]).reshape(-1)
-            rep_p = _take(p, rep_elems, local=True)
-            S, X, K_ii = _chain_matrices(rep_p, int(mm), len(rep))
+            k_local = local_stiffness(_take(p, rep_elems, local=True)).reshape(len(rep), int(mm), 12, 12)
+            S, X, interior = condensed_chains(k_local)
             ends = lat.struts[struts]
             R, _ = element_frames(lat.vertices[ends[:, 0]], lat.vertices[ends[:, 1]])
             label = label.reshape(-1)
@@ -153,7 +118,7 @@ class StrutCondensation:
             inner_nodes = mesh.strut_inner_start[struts][:, None] + np.arange(mm - 1)[None, :]
             flat = inner_nodes.reshape(-1)
             span = slice(flat[0], flat[-1] + 1) if np.array_equal(flat, np.arange(flat[0], flat[-1] + 1)) else None
-            self.groups.append(dict(ends=ends, R=R, label=label, X=X, K_ii=K_ii, inner=inner_nodes,
+            self.groups.append(dict(ends=ends, R=R, label=label, X=X, interior=interior, inner=inner_nodes,
                                     span=span))
 
         self.K = assemble_blocks(len(self.retained), parts)
@@ -201,9 +166,8 @@ class StrutCondensation:
             u_i = -_per_label(g["label"], g["X"], u_b)
             loaded = np.flatnonzero(node_loaded[g["inner"]].any(axis=1))
             if len(loaded):
-                f_loc = _rotate_nodal(F_nodes[g["inner"][loaded]], R[loaded]).reshape(len(loaded), -1, k)
-                inverses, compact = _interior_inverse(g, g["label"][loaded])
-                u_i[loaded] += _per_label(compact, inverses, f_loc)
+                f_loc = _rotate_nodal(F_nodes[g["inner"][loaded]], R[loaded])
+                u_i[loaded] += g["interior"].take(g["label"][loaded]).solve(f_loc).reshape(len(loaded), -1, k)
             u_i = _rotate_nodal(u_i.reshape(len(R), -1, 6, k), R, inverse=True)
             if g["span"] is not None:  # interior nodes numbered consecutively: write a slice
                 U[g["span"]] = u_i.reshape(-1, DOFS_PER_NODE, k)

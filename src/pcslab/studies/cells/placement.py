@@ -83,8 +83,12 @@ class PartnerSearch:
         self.max_separation_um = float(max_separation_um)
         self.tree = cKDTree(nodes)
         candidates = nodes_in_spaces(nodes, spaces)
-        counts = self.tree.query_ball_point(nodes[candidates], self.max_separation_um, return_length=True)
-        self.hosts = candidates[counts > 1]  # a partner other than itself
+        # a host needs a partner other than itself: its second-nearest node within the separation
+        # (k = 2 stops at that node, where counting every node within it cost a foam 0.3 s; the bound is
+        # strict, so one ulp above the separation keeps the nodes exactly at it, as the partner search does)
+        bound = np.nextafter(self.max_separation_um, np.inf)
+        second, _ = self.tree.query(nodes[candidates], k=2, distance_upper_bound=bound)
+        self.hosts = candidates[np.isfinite(second[:, 1])]
         self._warned = False
         if not len(self.hosts):
             raise InputError(f"max_separation_um {max_separation_um} um is too small: no node in the cell spaces has "
