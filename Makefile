@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= results/demo
 
-.PHONY: demo test bench mpi test-mpi clean
+.PHONY: demo test bench mpi test-mpi dist wheel-demo clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -50,5 +50,21 @@ bench: $(VENV)/.installed
 	$(BIN)/python -m pip install -q -e ".[bench]"
 	for b in linear_solve compression cells cells_nonlinear sweep optimize crush kill_resume friction amg_tuning scale harley_discs voronoi irregularity imports; do $(BIN)/python benchmarks/$$b.py | tail -1; done
 
+# the wheel and sdist, checked as an index would check them
+dist: $(VENV)/.installed
+	$(BIN)/python -m pip install -q -e ".[dist]"
+	rm -rf dist
+	$(BIN)/python -m build -q --outdir dist . >/dev/null
+	$(BIN)/twine check --strict dist/*
+
+# the wheel installed in a fresh virtual environment, and the main job run from it, outside the tree
+WHEEL_VENV ?= $(abspath build/wheel-venv)
+wheel-demo: dist
+	rm -rf $(WHEEL_VENV)
+	$(PYTHON) -m venv $(WHEEL_VENV)
+	$(WHEEL_VENV)/bin/python -m pip install -q dist/*.whl
+	cd $(dir $(WHEEL_VENV)) && $(WHEEL_VENV)/bin/pcslab demo --out $(abspath build/wheel-demo) >/dev/null
+	test -s build/wheel-demo/summary.json && echo "wheel-demo: $$($(WHEEL_VENV)/bin/pcslab --version) ran the demo from its wheel"
+
 clean:
-	rm -rf $(VENV) results
+	rm -rf $(VENV) results build dist

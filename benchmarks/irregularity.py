@@ -10,6 +10,10 @@ Timoshenko struts, edges under 1 % of the mean collapsed (the default). Per foam
 * the first bifurcation strain of a 4^3-cell full specimen between rough plates (linear buckling,
   two elements per strut): the strain at which the first strut buckles, which the longest struts
   decide (it is not the macroscopic buckling point of a stress-strain curve);
+* the macroscopic buckling point of the same specimen: a corotational crush (linear-elastic
+  struts, no imperfection beyond the foam's own irregularity) to ``--crush-strain`` (0.3), the
+  buckling point where the initial line meets the plateau line fitted over 0.2-0.3 (thesis Fig.
+  1.2B, :mod:`pcslab.studies.curves`), and the plateau modulus; ``--crush-strain 0`` skips it;
 * the nominal cell study on a 7^3-cell foam (Ps 150 um as thesis Table 2.6, t from the same
   density, 1,000 cells of 25 nN in a 400 um sphere, fixed z faces, one placement).
 
@@ -17,7 +21,8 @@ Rows go to ``OUT/irregularity.csv`` as each foam is done (atomically; a rerun sk
 there); ``OUT/irregularity_summary.csv`` holds mean and SD per A, ``OUT/irregularity.png`` the
 plot. The last line printed is a JSON object of the figures.
 
-    python benchmarks/irregularity.py --seeds 10 --out results/irregularity   # about 5 minutes
+    python benchmarks/irregularity.py --seeds 5 --out results/irregularity   # about 30 minutes
+    python benchmarks/irregularity.py --seeds 10 --crush-strain 0   # no crush: about 5 minutes
 """
 
 from __future__ import annotations
@@ -29,8 +34,10 @@ from pathlib import Path
 
 REGULARITIES = (1.0, 0.8, 0.6, 0.4, 0.2)
 RHO, ES, NU = 0.00479, 5.28, 0.3
-COLUMNS = ("E_mean_Pa", "nu_mean", "G_mean_Pa", "K_Pa", "first_bifurcation_strain", "k_ce_median_N_per_m",
-           "percent_area_contraction")
+COLUMNS = ("E_mean_Pa", "nu_mean", "G_mean_Pa", "K_Pa", "first_bifurcation_strain", "buckling_strain",
+           "buckling_stress_Pa", "plateau_modulus_Pa", "k_ce_median_N_per_m", "percent_area_contraction")
+#: nominal strain of the corotational crush of the 4^3 specimen (its plateau fitted from 0.2 on)
+CRUSH_STRAIN = 0.3
 
 
 def foam(pore_size_um: float, cells: int, regularity: float, seed: int):
@@ -41,13 +48,13 @@ def foam(pore_size_um: float, cells: int, regularity: float, seed: int):
     return lattice, thickness_for_relative_density(lattice, RHO, "periodic")
 
 
-def case(regularity: float, seed: int) -> dict:
+def case(regularity: float, seed: int, crush_strain: float = CRUSH_STRAIN) -> dict:
     import numpy as np
 
     import pcslab as pl
     from pcslab.studies.cells.config import CellsConfig
     from pcslab.studies.cells.study import CellStudy
-    from pcslab.studies.crush import first_bifurcation
+    from pcslab.studies.crush import crush, first_bifurcation
     from pcslab.studies.periodic import PeriodicCell
     from pcslab.studies.specimens import full_specimen
 
@@ -65,6 +72,12 @@ def case(regularity: float, seed: int) -> dict:
     lam = first_bifurcation(spec, "rough", 0.01 * spec.height_um)
     row["first_bifurcation_strain"] = 0.01 * lam if lam else float("nan")
     row["longest_strut_over_mean"] = float(small.strut_lengths_um.max() / small.strut_lengths_um.mean())
+    if crush_strain > 0:  # the macroscopic buckling point: where the initial and plateau lines meet
+        curve = crush(spec, "rough", crush_strain, steps=int(round(100 * crush_strain)))
+        lm = curve.landmarks
+        row.update({"crush_E_star_Pa": curve.E_star_Pa, "buckling_strain": lm["buckling_strain"],
+                    "buckling_stress_Pa": lm["buckling_stress_Pa"], "plateau_modulus_Pa": lm["plateau_modulus_Pa"],
+                    "crush_strain_reached": float(curve.strain[-1])})
     cells_lattice, t_cells = foam(150.0, 7, regularity, seed)
     cfg = CellsConfig(cell="voronoi", regularity=regularity, pore_size_um=150.0, strut_thickness_um=t_cells, cells=7,
                       strut_modulus_mpa=ES, poisson_ratio=NU, cell_count=1000, cell_force_nn=25.0,
@@ -84,7 +97,10 @@ def plot(summary, path: Path) -> None:
 
     base = summary[summary.regularity == 1.0].iloc[0]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    for column in ("E_mean_Pa", "G_mean_Pa", "K_Pa", "first_bifurcation_strain"):
+    for column in ("E_mean_Pa", "G_mean_Pa", "K_Pa", "first_bifurcation_strain", "buckling_strain",
+                   "buckling_stress_Pa"):
+        if f"{column}_mean" not in summary:
+            continue
         axes[0].errorbar(summary.regularity, summary[f"{column}_mean"] / base[f"{column}_mean"],
                          yerr=summary[f"{column}_sd"] / base[f"{column}_mean"], marker="o", capsize=3, label=column)
     for column in ("k_ce_median_N_per_m", "percent_area_contraction"):
@@ -110,6 +126,7 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--regularities", type=float, nargs="+", default=list(REGULARITIES))
     parser.add_argument("--seeds", type=int, default=10, help="foams per regularity (A = 1 needs one)")
+    parser.add_argument("--crush-strain", type=float, default=CRUSH_STRAIN, help="0: no corotational crush")
     parser.add_argument("--out", type=Path, default=Path("results/irregularity"))
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -120,14 +137,15 @@ def main(argv=None) -> dict:
         for seed in range(1 if a == 1.0 else args.seeds):
             if (a, seed) in have:
                 continue
-            row = case(a, seed)
+            row = case(a, seed, args.crush_strain)
             done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
             write_table(done, csv, parquet=False)
             print(f"A {a:g} seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, G "
                   f"{row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, first bifurcation "
-                  f"{row['first_bifurcation_strain']:.3g}, k_ce {row['k_ce_median_N_per_m']:.3g} N/m "
+                  f"{row['first_bifurcation_strain']:.3g}, buckling point {row.get('buckling_strain', float('nan')):.3g} "
+                  f"at {row.get('buckling_stress_Pa', float('nan')):.3g} Pa, k_ce {row['k_ce_median_N_per_m']:.3g} N/m "
                   f"({row['elapsed_s']:.0f} s)", flush=True)
-    grouped = done.groupby("regularity")[list(COLUMNS)]
+    grouped = done.groupby("regularity")[[c for c in COLUMNS if c in done]]
     summary = grouped.mean().add_suffix("_mean").join(grouped.std(ddof=1).fillna(0.0).add_suffix("_sd"))
     summary["foams"] = done.groupby("regularity").size()
     summary = summary.reset_index().sort_values("regularity", ascending=False)
