@@ -14,10 +14,13 @@ def axis_labels(fig) -> list[str]:
 def printed_files(text: str) -> tuple[str, list[str]]:
     """The folder and file names of a command's closing ``results in DIR/ (a, b, c)`` line (rich
     wraps long lines, so the newlines are dropped first)."""
+    report = re.search(r"\nreport: .*/(report\.html) \(with (environment\.json):.*\)\s*$", text)
+    if report:  # every run's last line: its report.html and environment.json, written after the results
+        text = text[:report.start()]
     flat = text.replace("\n", "")
     m = re.search(r"results in (.*?)/ ?\((.*)\)\s*$", flat)
     assert m, f"no 'results in DIR/ (files)' line in {text!r}"
-    return m[1], [name.strip() for name in m[2].split(",")]
+    return m[1], [name.strip() for name in m[2].split(",")] + ([report[1], report[2]] if report else [])
 
 
 def files_in(folder) -> list[str]:

@@ -12,7 +12,7 @@ import sys
 from pcslab import __version__
 
 #: subcommand -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``
-COMMANDS = {"lattice": "pcslab.cli.lattice", "compress": "pcslab.cli.compress", "size-effect": "pcslab.cli.size_effect", "cells": "pcslab.cli.cells", "sweep": "pcslab.cli.sweep", "optimize": "pcslab.cli.optimize", "demo": "pcslab.cli.demo", "import": "pcslab.cli.importer"}
+COMMANDS = {"lattice": "pcslab.cli.lattice", "compress": "pcslab.cli.compress", "size-effect": "pcslab.cli.size_effect", "cells": "pcslab.cli.cells", "sweep": "pcslab.cli.sweep", "optimize": "pcslab.cli.optimize", "demo": "pcslab.cli.demo", "import": "pcslab.cli.importer", "report": "pcslab.cli.report"}
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -45,6 +45,7 @@ def _cut_long_words(message: str, longest: int = 100) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
+    args._argv = list(sys.argv[1:] if argv is None else argv)  # the command line, for the run's report
     if extra:  # named by the subcommand they were given to
         args._parser.error(f"unrecognized arguments: {' '.join(extra)}")
     from pcslab import mpi
@@ -98,13 +99,31 @@ def _run_in_out(args) -> int:
         try:
             with hold(out, f"pcslab {args.command}"):  # one run per DIR, one command's results per DIR
                 told = mpi.share(True)
-                return int(args._run(args) or 0)
+                code = int(args._run(args) or 0)
+                _report(out, args._argv)
+                return code
         except BaseException:
             remove_if_unused(out)
             raise
     finally:
         if not told:
             mpi.share(False)
+
+
+def _report(out, argv: list[str]) -> None:
+    """The run's environment and ``report.html``, last; a report that cannot be built costs the run
+    nothing but a warning (its results are written)."""
+    from pcslab.io.report import ENVIRONMENT_NAME, REPORT_NAME, record_environment, write_report
+
+    if not any(p.is_file() and not p.name.startswith(".") for p in out.iterdir()):
+        return  # nothing written (the command wrote elsewhere, or nothing yet)
+    try:
+        record_environment(out, argv)
+        write_report(out)
+    except Exception as e:  # noqa: BLE001 - any failure of the page must leave the results standing
+        logging.getLogger("pcslab").warning("report.html not written: %s", e)
+        return
+    print(f"report: {out / REPORT_NAME} (with {ENVIRONMENT_NAME}: the command line and versions)")
 
 
 def _follow(args) -> int:
