@@ -37,20 +37,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def simulate(cfg, out: Path, plot: bool = True, console=None) -> dict:
     """Build, solve and write one simulation, showing progress on ``console`` (rich)."""
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
+    from pcslab.io.progress import progress as shown
     from pcslab.studies.cells import CellStudy
     from pcslab.studies.cells.output import write_cell_outputs
 
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console,
-                  transient=True) as bar:
-        task = bar.add_task("building the scaffold and factorising", total=3)
+    with shown("cells", total=3, unit="stages", transient=True) as update:
+        update(0, note="building the scaffold and factorising")
         study = CellStudy(cfg)
-        bar.update(task, advance=1, description=f"placing {cfg.cell_count} cells and solving")
+        update(1, note=f"placing {cfg.cell_count} cells and solving")
         result = study.run([cfg.seed])[0]
-        bar.update(task, advance=1, description="writing results")
+        update(2, note="writing results")
         summary = write_cell_outputs(out, study, result, cfg.model_dump(), plot=plot)
-        bar.update(task, advance=1)
+        update(3)
     return summary
 
 

@@ -109,7 +109,14 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
     model = build_model(cfg.model_copy(update={"cells": (1, 1, 1)}) if disc else cfg)
     lat = model.mesh.lattice
     out.mkdir(parents=True, exist_ok=True)
-    result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, **cfg.options())
+    from pcslab.io.progress import progress as shown
+
+    if cfg.formulation == "corotational":  # large strain: minutes; the strain reached, and the time left
+        with shown("crush", total=cfg.strain) as update:
+            result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, progress=update,
+                                 **cfg.options())
+    else:
+        result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, **cfg.options())
     dens = density_summary(lat, cfg.strut_thickness_um)
     # the density of what was simulated: the infinite lattice for the periodic specimen and for a
     # disc (its material; the cut box's own envelope is not the disc's)

@@ -25,7 +25,10 @@ class OneLineParser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="pcslab", description="In silico mechanobiology of porous collagen scaffolds.")
     parser.add_argument("--version", action="version", version=f"pcslab {__version__}")
-    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log solver details (steps, iterations, "
+                        "solver choices)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="progress as plain lines, no bars (as when the "
+                        "output is not a terminal)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, module_name in COMMANDS.items():
         module = importlib.import_module(module_name)
@@ -57,6 +60,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"pcslab {args.command}: error: {e}", file=sys.stderr)
         return 2
     level = logging.ERROR if not root else logging.DEBUG if args.verbose else logging.WARNING
+    from pcslab.io.progress import set_quiet
+
+    set_quiet(args.quiet)
     logging.basicConfig(level=level, format="%(name)s: %(message)s")
 
     def say(message: str) -> None:

@@ -22,10 +22,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from pcslab.cli.written import results_line
     from pcslab.io.config import build_config, read_toml
+    from pcslab.io.progress import progress as shown
     from pcslab.studies.optimize import OptimizeConfig, optimize
 
     values = read_toml(args.config)
@@ -35,11 +35,9 @@ def run(args: argparse.Namespace) -> int:
     cfg = build_config(OptimizeConfig, values)
     out = Path(args.out)
     console = Console()
-    with Progress(TextColumn("optimize"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                  console=console) as bar:
-        task = bar.add_task("optimize", total=cfg.optimize.trials)
+    with shown("optimize", total=cfg.optimize.trials, unit="trials") as update:
         best = optimize(cfg, out, storage=args.storage, workers=args.workers, scheduler=args.scheduler,
-                        progress=lambda done, total: bar.update(task, completed=done, total=total))
+                        progress=update)
     if best.get("params"):
         params = ", ".join(f"{k} = {v:.4g}" for k, v in best["params"].items())
         if best.get("derived"):

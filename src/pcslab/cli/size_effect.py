@@ -22,7 +22,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
-    from rich.progress import Progress
 
     from pcslab.cli.written import results_line
     from pcslab.io.files import write_json
@@ -44,9 +43,12 @@ def run(args: argparse.Namespace) -> int:
     require_config_fits(cfg, solve="linear", cells=biggest, what=f"the {biggest}-cell specimen",
                         hint="smaller --sizes")
     out = Path(args.out)
-    with Progress(transient=True) as bar:
-        task = bar.add_task("compressing", total=2 * len(args.sizes))
-        frame, periodic = size_effect(cfg, args.sizes, axis=args.axis, progress=lambda: bar.advance(task))
+    from pcslab.io.progress import progress as shown
+
+    total = 2 * len(args.sizes)
+    with shown("size effect", total=total, unit="specimens") as update:
+        count = iter(range(1, total + 1))
+        frame, periodic = size_effect(cfg, args.sizes, axis=args.axis, progress=lambda: update(next(count)))
     write_table(frame, out / "size_effect.csv")
     files = table_paths(out / "size_effect.csv")
     title = f"{cfg.cell} Ps = {cfg.pore_size_um:.4g} um, t = {cfg.strut_thickness_um} um"

@@ -33,19 +33,16 @@ def load(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
     from pcslab.cli.written import results_line
+    from pcslab.io.progress import progress as shown
     from pcslab.studies.sweep import sweep
 
     check_execution(args)
     cfg = load(args)
     out = Path(args.out)
     console = Console()
-    columns = (TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
-               TimeRemainingColumn())
-    with Progress(*columns, console=console) as bar:
-        task = bar.add_task("sweep", total=None, rate="")
+    with shown("sweep", unit="simulations") as update:
         start = {}
 
         def progress(done, total):
@@ -55,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
             start.setdefault("t", (now, done))
             t0, d0 = start["t"]
             rate = (done - d0) / (now - t0) if now > t0 and done > d0 else 0.0
-            bar.update(task, completed=done, total=total, rate=f"{rate:.2f} sim/s" if rate else "")
+            update(done, total, note=f"{rate:.2f} sim/s" if rate else "")
 
         res = sweep(cfg, out, workers=args.workers, scheduler=args.scheduler, retry_failed=args.retry_failed,
                     progress=progress, plots=not args.no_plot)

@@ -137,7 +137,7 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
 
 
 def compression(model: Model, specimen: str = "full", plate: str = "rough", strain: float = 0.05,
-                snapshot_dir=None, **options) -> CompressionResult:
+                snapshot_dir=None, progress=None, **options) -> CompressionResult:
     """Unconfined compression of ``model`` (the whole specimen) to nominal ``strain``.
 
     For ``specimen="eighth"`` the 1/8 corner of ``model``'s lattice is what is solved; the
@@ -155,7 +155,7 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
 
     o = build_config(CompressionOptions, options)  # unknown or contradictory options refused, named
     if o.formulation == "corotational":
-        return _large_strain(model, specimen, plate, strain, o, snapshot_dir)
+        return _large_strain(model, specimen, plate, strain, o, snapshot_dir, progress)
     steps, axis = o.steps, o.axis
     if specimen not in SPECIMENS:
         raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
@@ -215,7 +215,7 @@ def make_specimen(model: Model, specimen: str, o: CompressionOptions, **perturba
     return make(model, o.axis, **perturbation)
 
 
-def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapshot_dir):
+def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapshot_dir, progress=None):
     from pcslab.model.hyperelastic import NeoHookean
     from pcslab.studies.crush import crush
 
@@ -230,7 +230,8 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
     if o.material == "neo-hookean" and not isinstance(spec.model.material, NeoHookean):
         spec = replace(spec, model=spec.model.with_(material=NeoHookean(model.material.E_MPa, model.material.nu)))
     r = crush(spec, plate, strain, steps=o.steps, snapshot_every=o.snapshot_every, snapshot_dir=snapshot_dir,
-              stabilisation=o.stabilisation, arc_length=o.arc_length, plate_contact=o.plate_contact)
+              stabilisation=o.stabilisation, arc_length=o.arc_length, plate_contact=o.plate_contact,
+              progress=progress)
     if not r.success:
         log.warning("compression stopped at strain %.4g of %.4g: %s", r.strain[-1], strain, r.message)
     return r

@@ -30,7 +30,8 @@ INITIAL_STRAIN = 0.002
 
 def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int = 0,
           snapshot_dir: Path | None = None, max_iterations: int = 25,
-          stabilisation: float = 0.0, arc_length: bool = False, plate_contact: bool = True) -> CompressionResult:
+          stabilisation: float = 0.0, arc_length: bool = False, plate_contact: bool = True,
+          progress=None) -> CompressionResult:
     """Drive the plate of ``spec`` (a :class:`~pcslab.studies.compression.Specimen`) to ``strain``;
     the struts follow ``spec.model.material``.
 
@@ -39,6 +40,7 @@ def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int
     back); without it, failing steps are cut and, with ``stabilisation``, carried viscously.
     ``plate_contact``: nodes are kept from passing the plates (penalty contact); without it they
     pass freely (only the nodes on the plate move with it), which is reported all the same.
+    ``progress(strain_reached, note=...)`` is told each converged step.
     """
     from pcslab.fem.nonlinear import CorotationalProblem
     from pcslab.studies.specimens import plate_contacts, plate_supports
@@ -58,6 +60,8 @@ def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int
         g = np.concatenate([p.penetration(prob.U, prob.lam) for p in plates])
         touching.append(int((g > 0).sum()))
         depth.append(max(0.0, float(g.max(initial=0.0))))
+        if progress is not None:
+            progress(max(strains), note=f"strain {strains[-1]:.3g}, {forces[-1] / spec.area_um2 * 1e6:.3g} Pa")
         if snapshot_every and snapshot_dir is not None and len(strains) % snapshot_every == 0:
             snapshots.append(write_snapshot(snapshot_dir, prob, len(snapshots), strains[-1]))
 

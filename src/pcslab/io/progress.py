@@ -1,0 +1,91 @@
+"""Progress of long work: a rich bar with the time left on a terminal; plain lines elsewhere.
+
+On a terminal a command shows a bar (done of total, a note, the estimated time left). Under
+``-q/--quiet``, or when standard error is not a terminal (CI, a pipe, a log file), the same
+progress comes as plain lines on standard error instead, at most one per ``PLAIN_EVERY_S`` seconds
+or per tenth of the work, and the last one when the work ends: a log stays readable and a bar's
+control characters never reach it.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from contextlib import contextmanager
+
+#: plain progress lines: at most one per this many seconds (and one per tenth of the work)
+PLAIN_EVERY_S = 30.0
+
+_plain_only = False
+
+
+def set_quiet(quiet: bool) -> None:
+    """``-q/--quiet``: plain progress lines instead of bars, even on a terminal."""
+    global _plain_only
+    _plain_only = bool(quiet)
+
+
+def plain() -> bool:
+    """Whether progress is told in plain lines (quiet, or standard error not a terminal)."""
+    return _plain_only or not sys.stderr.isatty()
+
+
+@contextmanager
+def progress(label: str, total: float | None = None, unit: str = "", transient: bool = False):
+    """Show the progress of ``label``; yields ``update(done, total=None, note="")``.
+
+    ``total`` may be unknown at first (None) and given by a later update; ``unit`` names what is
+    counted in the plain lines (``"simulations"``); a fractional total (a load factor of 1) is
+    shown in percent. ``transient``: a bar that goes when the work ends, and no plain lines (the
+    stages of a short job, which would only clutter a log).
+    """
+    if plain():
+        yield (lambda done, total=None, note="": None) if transient else _PlainLines(label, total, unit)
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskProgressColumn, TextColumn, \
+        TimeRemainingColumn
+
+    count = MofNCompleteColumn() if total is None or float(total).is_integer() else TaskProgressColumn()
+    with Progress(TextColumn(label), BarColumn(), count, TextColumn("{task.fields[note]}"), TimeRemainingColumn(),
+                  console=Console(stderr=True), transient=transient) as bar:
+        task = bar.add_task(label, total=total, note="")
+
+        def update(done, total=None, note: str = ""):
+            bar.update(task, completed=done, note=note, **({} if total is None else {"total": total}))
+
+        yield update
+
+
+class _PlainLines:
+    """``update`` as plain lines on standard error, spaced in time and in work done."""
+
+    def __init__(self, label: str, total, unit: str):
+        self.label, self.total, self.unit = label, total, unit
+        self.start = self.last_time = time.perf_counter()
+        self.last_tenth = -1
+        self.done = 0.0
+
+    def __call__(self, done, total=None, note: str = "") -> None:
+        if total is not None:
+            self.total = total
+        self.done = done
+        now = time.perf_counter()
+        tenth = int(10 * done / self.total) if self.total else -1
+        finished = bool(self.total) and done >= self.total
+        if done <= 0:  # nothing done yet is no news (and an error soon after stays the only line)
+            return
+        if finished or tenth > self.last_tenth or now - self.last_time >= PLAIN_EVERY_S:
+            self.last_tenth, self.last_time = max(tenth, self.last_tenth), now
+            print(self._line(now, note), file=sys.stderr, flush=True)
+
+    def _line(self, now: float, note: str) -> str:
+        elapsed = now - self.start
+        if not self.total:
+            amount = f"{self.done:g} {self.unit}".rstrip()
+            return f"{self.label}: {amount}, {elapsed:.0f} s" + (f"; {note}" if note else "")
+        fraction = self.done / self.total
+        amount = (f"{self.done:g} of {self.total:g} {self.unit}".rstrip() if float(self.total).is_integer()
+                  else f"{100 * fraction:.0f} %")
+        left = f", about {elapsed * (1 - fraction) / fraction:.0f} s left" if 0 < fraction < 1 else ""
+        return f"{self.label}: {amount} ({elapsed:.0f} s{left})" + (f"; {note}" if note else "")
