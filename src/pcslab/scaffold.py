@@ -17,6 +17,7 @@ from pcslab.errors import InputError
 
 Triple = tuple[float, float, float]
 PORE_SIZE_DEFAULT_UM = 150.0
+STRUT_THICKNESS_DEFAULT_UM = 3.0
 SMALLEST_LENGTH_UM = 1e-3
 INNER_DIAMETER_DEFAULT_UM = 1e-4  # thesis: 0.1 nm, a "pipe" that is a solid strut
 
@@ -32,7 +33,16 @@ class ScaffoldConfig(ConfigModel):
     pore_size_um: float = Field(PORE_SIZE_DEFAULT_UM, gt=0, le=1e6, description="pore size Ps (cell width), um")
     strut_length_um: Optional[float] = Field(None, gt=0, le=1e6,
                                              description="Kelvin cell sized by strut length instead, um")
-    strut_thickness_um: float = Field(3.0, gt=0, le=1e6, description="strut diameter t, um")
+    strut_thickness_um: float = Field(STRUT_THICKNESS_DEFAULT_UM, gt=0, le=1e6, description="strut diameter t, um "
+                                      "(or relative_density_target instead)")
+    relative_density_target: Optional[float] = Field(
+        None, gt=0, lt=1, description="sets the strut diameter instead of strut_thickness_um: the one that gives "
+        "this relative density rho*/rho_s on the lattice as built (a foam's own struts), by "
+        "relative_density_definition; the summary reports it")
+    relative_density_definition: Optional[Literal["periodic", "exact", "eq13"]] = Field(
+        None, description="with relative_density_target: periodic (strut volume per period of the infinite "
+        "lattice; the default, and exact's for an imported lattice), exact (strut volume over the lattice's own "
+        "box) or eq13 (thesis Eq. 1.3, 8.19 (t/Ps)^2; Kelvin cells only)")
     aspect_ratio: float = Field(1.0, gt=0, description="Kelvin width / height W/H")
     node_area_ratio: float = Field(1.0, gt=0, le=100, description="graded struts: section area at the nodes over "
                                    "mid-span, parabolic between, at the uniform strut's volume (1: uniform; needs "
@@ -72,7 +82,8 @@ class ScaffoldConfig(ConfigModel):
     @classmethod
     def _imported_lattice_defaults(cls, data):
         # lattice_file without cell means cell "imported"; the file's mean strut diameter is the
-        # default strut_thickness_um (filled in here, so a dumped config reads back the same)
+        # default strut_thickness_um (filled in here, so a dumped config reads back the same), unless
+        # relative_density_target sets it
         from pcslab.geometry.importers.config import config_defaults
 
         return config_defaults(data)
@@ -134,7 +145,12 @@ class ScaffoldConfig(ConfigModel):
             given = [k for k in keys if getattr(self, k) is not None]
             if given and self.fine_zone != kind:
                 raise ValueError(f"{', '.join(given)} describe a {kind} fine zone, but fine_zone is {self.fine_zone!r}")
-        if self.section == "pipe" and not 0 < self.inner_diameter_um < self.strut_thickness_um:
+        from pcslab.thickness import check_density_keys
+
+        check_density_keys(self, STRUT_THICKNESS_DEFAULT_UM)
+        thickness_known = self.relative_density_target is None  # else resolved on the lattice (build_section checks)
+        if self.section == "pipe" and not 0 < self.inner_diameter_um < (self.strut_thickness_um if thickness_known
+                                                                         else float("inf")):
             raise ValueError(f"a pipe section needs 0 < inner_diameter_um < strut_thickness_um, got "
                              f"{self.inner_diameter_um} and {self.strut_thickness_um}")
         if self.section == "solid" and self.inner_diameter_um != INNER_DIAMETER_DEFAULT_UM:
@@ -194,7 +210,15 @@ class AnalysisConfig(AnalysisKeys, ScaffoldConfig):
 
 
 def build_lattice(cfg: ScaffoldConfig):
-    """The lattice of ``cfg``; refused, before anything is allocated, if its mesh would not fit."""
+    """The lattice of ``cfg``; refused, before anything is allocated, if its mesh would not fit.
+    A ``relative_density_target`` is resolved on it into a strut thickness, kept in its facts
+    (:mod:`pcslab.thickness`)."""
+    from pcslab.thickness import resolve
+
+    return resolve(cfg, _generated_lattice(cfg))
+
+
+def _generated_lattice(cfg: ScaffoldConfig):
     from pcslab.geometry.lattice import LATTICE_GENERATORS, kelvin_lattice_from_strut_length, lattice
     from pcslab.sizing import require_config_fits
 
@@ -207,6 +231,21 @@ def build_lattice(cfg: ScaffoldConfig):
             raise InputError("strut_length_um sizes the kelvin cell only; give pore_size_um for cubic cells")
         return kelvin_lattice_from_strut_length(cfg.strut_length_um, cfg.cells, cfg.aspect_ratio)
     return lattice(cfg.cell, cfg.pore_size_um, cfg.cells, cfg.aspect_ratio)
+
+
+def config_pitch(cfg: ScaffoldConfig):
+    """The box ``(3,)`` um of one cell of ``cfg``'s lattice: a unit cell's pitch, a foam's nominal
+    cell (sized by its generator's ``size_key``)."""
+    import numpy as np
+
+    from pcslab.geometry.lattice import LATTICE_GENERATORS, cell_pitch
+    from pcslab.geometry.unitcells import kelvin_cell_from_strut_length
+
+    if cfg.strut_length_um is not None:
+        return np.asarray(kelvin_cell_from_strut_length(cfg.strut_length_um, cfg.aspect_ratio).pitch, float)
+    generator = LATTICE_GENERATORS.get(cfg.cell)
+    size = getattr(cfg, generator.size_key) if generator is not None else cfg.pore_size_um
+    return cell_pitch(cfg.cell, size, cfg.aspect_ratio)
 
 
 def fine_zone(cfg: ScaffoldConfig, lattice, auto_zone=None):
@@ -244,15 +283,19 @@ def build_mesh(cfg: ScaffoldConfig, lattice=None, auto_zone=None):
     return mesh_lattice(lattice, cfg.divisions, fine, zone)
 
 
-def build_section(cfg: ScaffoldConfig):
+def build_section(cfg: ScaffoldConfig, lattice=None):
+    """The strut section of ``cfg`` (on ``lattice``, which a ``relative_density_target`` needs)."""
     from pcslab.model.sections import CircularSection
+    from pcslab.thickness import strut_thickness
 
+    t = strut_thickness(cfg, lattice)
     inner = cfg.inner_diameter_um if cfg.section == "pipe" else 0.0
     if cfg.section == "pipe" and not inner > 0:
         raise InputError(f"a pipe section needs inner_diameter_um > 0, got {inner}")
-    if inner >= cfg.strut_thickness_um:
-        raise InputError(f"inner_diameter_um {inner} must be smaller than strut_thickness_um {cfg.strut_thickness_um}")
-    return CircularSection(cfg.strut_thickness_um, inner)
+    if inner >= t:
+        given = "" if cfg.relative_density_target is None else f" (from relative_density_target {cfg.relative_density_target})"
+        raise InputError(f"inner_diameter_um {inner} must be smaller than strut_thickness_um {t:.6g}{given}")
+    return CircularSection(t, inner)
 
 
 def build_material(cfg: ScaffoldConfig):
@@ -268,4 +311,5 @@ def build_model(cfg: ScaffoldConfig, mesh=None):
     from pcslab.model.model import Model
 
     mesh = build_mesh(cfg) if mesh is None else mesh
-    return Model(mesh, build_section(cfg), build_material(cfg), beam=cfg.beam, node_area_ratio=cfg.node_area_ratio)
+    return Model(mesh, build_section(cfg, mesh.lattice), build_material(cfg), beam=cfg.beam,
+                 node_area_ratio=cfg.node_area_ratio)

@@ -26,11 +26,13 @@ def require_compression_fits(cfg):
     from the box of cells around it, which bounds it). Returns the specimen's
     :class:`~pcslab.sizing.SizeEstimate`: its ``solver`` (``direct``, or ``amg`` where only the
     iterative one fits or it is predicted faster) and ``solver_reason``."""
+    from pcslab.geometry.lattice import LATTICE_GENERATORS
     from pcslab.sizing import require_config_fits
 
     if cfg.specimen in ("disc", "disc-full"):
+        eighth = cfg.specimen == "disc-full" and cfg.cell not in LATTICE_GENERATORS  # a foam has no 1/8 model
         hint = "a smaller disc, fewer divisions, --solver amg" + (", or --specimen disc (the 1/8 model)"
-                                                                   if cfg.specimen == "disc-full" else "")
+                                                                   if eighth else "")
         return require_config_fits(cfg, solve=cfg.formulation, cells=disc_equivalent_cells(cfg),
                                    what=f"the {cfg.specimen} specimen", hint=hint)
     hint = "fewer cells per axis, fewer divisions" + (", or --specimen eighth (1/8 of the unknowns)"
@@ -60,14 +62,22 @@ def disc_equivalent_cells(cfg) -> tuple:
 def disc_box_cells(cfg) -> tuple:
     """Cells per axis of the box a disc specimen of ``cfg`` is cut from (refusing a disc too thin or
     too narrow, in one line)."""
+    from pcslab.geometry.lattice import LATTICE_GENERATORS
     from pcslab.geometry.select import AXES
-    from pcslab.geometry.unitcells import kelvin_cell_from_strut_length, unit_cell
+    from pcslab.scaffold import config_pitch
     from pcslab.studies.discs import disc_cell_counts
 
-    unit = (kelvin_cell_from_strut_length(cfg.strut_length_um, cfg.aspect_ratio) if cfg.strut_length_um
-            else unit_cell(cfg.cell, cfg.pore_size_um, cfg.aspect_ratio))
-    return disc_cell_counts(unit.pitch, AXES[cfg.axis], 1000 * cfg.diameter_mm, 1000 * cfg.thickness_mm,
-                            whole=cfg.specimen == "disc-full")
+    return disc_cell_counts(config_pitch(cfg), AXES[cfg.axis], 1000 * cfg.diameter_mm, 1000 * cfg.thickness_mm,
+                            whole=cfg.specimen == "disc-full", foam=cfg.cell in LATTICE_GENERATORS)
+
+
+def disc_template(cfg):
+    """The config whose lattice a disc of ``cfg`` is cut from: one period of a tiling (repeated over
+    the disc's box), or a foam generated over the disc's box itself."""
+    from pcslab.geometry.lattice import LATTICE_GENERATORS
+
+    cells = disc_box_cells(cfg) if cfg.cell in LATTICE_GENERATORS else (1, 1, 1)
+    return cfg.model_copy(update={"cells": cells})
 
 
 def compression_validity(cfg, result, lattice) -> dict:
@@ -103,14 +113,17 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
     from pcslab.scaffold import build_model
     from pcslab.studies.compression import compression
     from pcslab.studies.validation import modulus_comparison
+    from pcslab.thickness import thickness_summary
 
     disc = cfg.specimen in ("disc", "disc-full")
-    # a disc is cut from the period of the lattice: one cell is its template
-    model = build_model(cfg.model_copy(update={"cells": (1, 1, 1)}) if disc else cfg)
+    # a disc is cut from the period of a tiling (one cell is its template) or from a foam generated
+    # over the disc's box
+    model = build_model(disc_template(cfg) if disc else cfg)
     lat = model.mesh.lattice
     out.mkdir(parents=True, exist_ok=True)
     result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, **cfg.options())
-    dens = density_summary(lat, cfg.strut_thickness_um)
+    thickness = thickness_summary(cfg, lat)
+    dens = density_summary(lat, thickness["strut_thickness_um"])
     # the density of what was simulated: the infinite lattice for the periodic specimen and for a
     # disc (its material; the cut box's own envelope is not the disc's)
     rho = dens["relative_density_periodic"] if cfg.specimen == "periodic" or disc else dens["relative_density"]
@@ -118,7 +131,7 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
                "relative_density_eq13": dens["relative_density_eq13"], "porosity_percent": porosity_percent(rho),
                "cells": (result.specimen_facts or {}).get("disc_cells_in_box") if disc else lat.facts.get("cells", list(lat.cells)),
                "cell": lat.cell, "pore_size_um": lat.pore_size_um,
-               "strut_thickness_um": cfg.strut_thickness_um, "strut_modulus_mpa": cfg.strut_modulus_mpa,
+               **thickness, "strut_modulus_mpa": cfg.strut_modulus_mpa,
                "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
     if lat.facts:  # what the lattice's generator reports (a foam's seeds, merged vertices, ...)
         summary["lattice"] = lat.facts
@@ -180,7 +193,7 @@ def plot_curve(path: Path, result, summary: dict) -> Path:
                   Line(P, sigma - P * eps, eps, np.inf, f"{source}: plateau {P} +- {P_sd} Pa, from its buckling "
                        "point", "0.35", "-.")]
         points.append(Point(eps, sigma, f"{source}: buckling point (mean +- sd)", eps_sd, sigma_sd, "0.35", "s"))
-    title = (f"{s['cell']} Ps = {s['pore_size_um']:.4g} um, t = {s['strut_thickness_um']} um, "
+    title = (f"{s['cell']} Ps = {s['pore_size_um']:.4g} um, t = {s['strut_thickness_um']:.4g} um, "
              f"Es = {s['strut_modulus_mpa']} MPa")
     return plot_stress_strain(path, [curve], lines, points, zoom_strain=zoom, title=title)
 

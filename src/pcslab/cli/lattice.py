@@ -21,9 +21,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def lattice_summary(cfg: ScaffoldConfig, mesh) -> dict:
     from pcslab.geometry.density import density_summary
+    from pcslab.thickness import strut_thickness, thickness_summary
 
     lat = mesh.lattice
-    out = {**lat.summary(), **mesh.summary(), **density_summary(lat, cfg.strut_thickness_um)}
+    out = {**lat.summary(), **mesh.summary(), **density_summary(lat, strut_thickness(cfg, lat)),
+           **thickness_summary(cfg, lat)}
     out["config"] = cfg.model_dump()
     return out
 

@@ -27,7 +27,9 @@ def run(args: argparse.Namespace) -> int:
     from pcslab.cli.written import results_line
     from pcslab.io.files import write_json
     from pcslab.io.tables import table_paths, write_table
+    from pcslab.scaffold import build_lattice
     from pcslab.studies.size_effect import SizeEffectConfig, plot_size_effect, size_effect
+    from pcslab.thickness import thickness_summary
 
     cfg = config_from_args(SizeEffectConfig, args, section="scaffold")
     from pcslab.errors import InputError
@@ -49,9 +51,11 @@ def run(args: argparse.Namespace) -> int:
         frame, periodic = size_effect(cfg, args.sizes, axis=args.axis, progress=lambda: bar.advance(task))
     write_table(frame, out / "size_effect.csv")
     files = table_paths(out / "size_effect.csv")
-    title = f"{cfg.cell} Ps = {cfg.pore_size_um:.4g} um, t = {cfg.strut_thickness_um} um"
+    thickness = thickness_summary(cfg, build_lattice(cfg.model_copy(update={"cells": (1, 1, 1)})))
+    title = f"{cfg.cell} Ps = {cfg.pore_size_um:.4g} um, t = {thickness['strut_thickness_um']:.4g} um"
     files.append(plot_size_effect(out / "size_effect.png", frame, periodic, title=title))
-    summary = {"periodic_E_star_Pa": periodic, "rows": frame.to_dict(orient="records"), "config": cfg.model_dump()}
+    summary = {"periodic_E_star_Pa": periodic, **thickness, "rows": frame.to_dict(orient="records"),
+               "config": cfg.model_dump()}
     files.append(write_json(out / "summary.json", summary))
     console = Console()
     console.print(frame.to_string(index=False))

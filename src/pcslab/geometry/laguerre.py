@@ -296,4 +296,4 @@ def _from_config(cfg) -> Lattice:
 register_lattice("laguerre", LatticeGenerator(
     build=_from_config, pitch=lambda pore_size_um, aspect_ratio=1.0: kelvin_cell(pore_size_um).pitch,
     counts=foam_counts, keys=("pore_size_mean_um", "pore_size_sd_um", "pore_size_distribution", "merge_fraction"),
-    required=("pore_size_mean_um", "pore_size_sd_um"), check=_check_config))
+    required=("pore_size_mean_um", "pore_size_sd_um"), check=_check_config, size_key="pore_size_mean_um"))

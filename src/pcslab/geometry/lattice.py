@@ -273,7 +273,8 @@ class LatticeGenerator:
     ``keys`` are the config keys only it reads, ``required`` those of them it needs, and
     ``check(cfg)`` refuses (``ValueError``) the other keys' values it cannot build;
     ``file_counts(cfg)``, where given, gives the exact ``(vertices, struts)`` of a lattice that
-    the config's keys do not size (one read from a file), in place of ``counts``.
+    the config's keys do not size (one read from a file), in place of ``counts``; ``size_key`` is
+    the config key ``pitch`` takes as its pore size.
     """
 
     build: Callable
@@ -283,6 +284,7 @@ class LatticeGenerator:
     required: tuple = ()
     check: Optional[Callable] = None
     file_counts: Optional[Callable] = None
+    size_key: str = "pore_size_um"
 
 
 #: name -> :class:`LatticeGenerator` of the lattices that are not tilings; :func:`register_lattice` adds one

@@ -126,9 +126,12 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
         _refuse_misplaced_specimen_keys(self, self.specimen, self.plate)
         from pcslab.geometry.lattice import LATTICE_GENERATORS
 
-        if self.specimen in DISC_SPECIMENS and self.cell in LATTICE_GENERATORS:
-            raise ValueError(f"specimen {self.specimen!r} is cut from a tiling of unit cells; cell {self.cell!r} is a "
-                             "foam whose period is its whole box: use specimen 'full' or 'periodic'")
+        if self.specimen == "disc" and self.cell in LATTICE_GENERATORS:
+            raise ValueError(f"specimen 'disc' is the 1/8 model of a disc, on its three mirror planes; cell "
+                             f"{self.cell!r} is a foam, which has none: use specimen 'disc-full' (the whole disc)")
+        if self.specimen in DISC_SPECIMENS and self.relative_density_definition == "exact":
+            raise ValueError("relative_density_definition 'exact' is the density of a lattice's own box, which a disc "
+                             "is not: use 'periodic' (the density of the lattice the disc is cut from)")
         return self
 
     def options(self) -> dict:

@@ -12,27 +12,42 @@ a flat face at), the one nearest H.
   mid-plane on a cell face) and it is built directly, never the whole disc.
 * ``disc-full``: the whole disc.
 
+A foam (a Voronoi or Laguerre foam, whose period is its whole box) is not repeated: it is
+generated over the disc's box itself (the cells per axis of :func:`disc_cell_counts`, so nothing
+repeats inside the disc), and the cylinder cut from it. Its flat faces are the box's, where the
+foam's struts were cut (as the ``full`` specimen of a foam is: each cut strut ends on the plate at
+a vertex of its own), and those vertices are held by the plates, so a strut ending there is not
+dangling (:func:`~pcslab.geometry.cylinder.cut_cylinder`; the same holds for a tiling's vertices on
+the plates). The pieces of the struts the box cut at its lateral faces are dropped (they lie at or
+beyond the radius), so every strut within the radius is whole. Only the whole disc is built: the
+1/8 model needs a lattice that is its own mirror image in the disc's mid-planes, which a foam is not.
+The foam is periodic across its box, so its top and bottom faces are cut through the same struts
+(their cut points match under the period): what a disc cut from a larger block would not have.
+
 Stress is the plate force over the nominal area pi D^2 / 4 (a quarter of it for the 1/8 model),
 strain the plate displacement over the thickness modelled (Eq. 2.4-2.5).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from pcslab.errors import InputError
 from pcslab.fem.symmetry import plane_nodes, symmetry_section_factor
 from pcslab.geometry.cylinder import cut_cylinder
-from pcslab.geometry.lattice import one_period, repeat
+from pcslab.geometry.lattice import LATTICE_GENERATORS, one_period, repeat
 from pcslab.mesh import mesh_lattice
 from pcslab.model.model import Model
 
 DISC_SPECIMENS = ("disc", "disc-full")
 
 
-def disc_cell_counts(pitch_um, axis: int, diameter_um: float, thickness_um: float, whole: bool) -> tuple:
+def disc_cell_counts(pitch_um, axis: int, diameter_um: float, thickness_um: float, whole: bool,
+                     foam: bool = False) -> tuple:
     """Periods per axis of the box the disc (or its 1/8) is cut from, refusing a disc too thin
-    or too narrow for its cells."""
+    or too narrow for its cells (a ``foam``'s: at least two cells thick, its box being its period)."""
     pitch = np.asarray(pitch_um, float)
     lateral = [b for b in range(3) if b != axis]
     if thickness_um < pitch[axis] * (1 - 1e-9):
@@ -47,6 +62,10 @@ def disc_cell_counts(pitch_um, axis: int, diameter_um: float, thickness_um: floa
         counts[b] = 2 * half if whole else half
     if whole:
         counts[axis] = max(1, int(round(thickness_um / pitch[axis])))
+        if foam and counts[axis] < 2:
+            raise InputError(f"a foam disc must be at least two cells thick (the foam's box is its period: one cell "
+                             f"would repeat itself between the plates); {thickness_um:g} um is "
+                             f"{thickness_um / pitch[axis]:.3g} cells of {pitch[axis]:g} um")
     else:
         counts[axis] = int(round(thickness_um / (2 * pitch[axis])))
         if counts[axis] < 1:
@@ -67,15 +86,22 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     lat = model.mesh.lattice
     if not lat.periodic:
         raise InputError(f"a disc is cut from a periodic lattice; the {lat.cell} lattice has no period")
-    period = one_period(lat)
     a = AXES[axis]
-    pitch = np.diag(period.period_um)
-    counts = disc_cell_counts(pitch, a, diameter_um, thickness_um, whole)
-    box = repeat(period, counts)
+    if is_foam(lat):
+        if not whole:
+            raise InputError(f"specimen 'disc' (the 1/8 model) needs a lattice that is its own mirror image in the "
+                             f"disc's mid-planes; this {lat.cell} foam is not: use specimen 'disc-full'")
+        box, counts, lateral_pieces = foam_disc_box(lat, a, diameter_um, thickness_um)
+    else:
+        period = one_period(lat)
+        counts = disc_cell_counts(np.diag(period.period_um), a, diameter_um, thickness_um, whole)
+        box, lateral_pieces = repeat(period, counts), 0
     lo, hi = box.box_um
     centre = 0.5 * (lo + hi) if whole else lo
     planes = [] if whole else [(k, float(lo[k])) for k in range(3)]
-    cut, removed = cut_cylinder(box, centre, a, 0.5 * diameter_um, planes)
+    plates = [(a, float(lo[a])), (a, float(hi[a]))] if whole else [(a, float(hi[a]))]
+    cut, removed = cut_cylinder(box, centre, a, 0.5 * diameter_um, planes, plates)
+    removed = replace(removed, struts_outside=removed.struts_outside + lateral_pieces)
     mesh = mesh_lattice(cut, int(model.mesh.strut_divisions.max()))
     named = [("xyz"[k], v) for k, v in planes]
     factor = symmetry_section_factor(mesh, named) if named else None
@@ -85,7 +111,41 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     facts = {"diameter_mm": diameter_um / 1000, "thickness_mm": (height if whole else 2 * height) / 1000,
              "thickness_requested_mm": thickness_um / 1000, "disc_cells_in_box": list(counts),
              "vertices": cut.n_vertices, "struts": cut.n_struts, **removed.summary()}
+    if is_foam(lat):
+        facts["foam_cells_in_box"] = counts[0] * counts[1] * counts[2]
     symmetry = [(name, value, plane_nodes(mesh, name, value)) for name, value in named]
     return Specimen(model=disc, kind="disc-full" if whole else "disc", axis=a, top=plane_nodes(mesh, axis, hi[a]),
                     bottom=plane_nodes(mesh, axis, lo[a]), height_um=height, area_um2=float(area),
                     symmetry=symmetry, facts=facts)
+
+
+def is_foam(lat) -> bool:
+    """A lattice whose period is its whole box (a registered generator's foam), not one period of a
+    tiling repeated."""
+    return lat.cell in LATTICE_GENERATORS
+
+
+def foam_cells(lat) -> np.ndarray:
+    """The nominal cells per axis of a foam's box (its generator's count)."""
+    return np.asarray(lat.facts.get("cells", lat.cells), int)
+
+
+def foam_disc_box(lat, axis: int, diameter_um: float, thickness_um: float):
+    """The box a foam disc is cut from: the foam ``lat`` itself, which must have been generated over
+    the disc's box (:func:`disc_cell_counts`: as many cells along ``axis``, at least as many
+    across), without the pieces of struts its box cut at the lateral faces; returns the box, the
+    counts and how many pieces were dropped."""
+    cells = foam_cells(lat)
+    pitch = lat.size_um / cells
+    counts = disc_cell_counts(pitch, axis, diameter_um, thickness_um, whole=True, foam=True)
+    lateral = [b for b in range(3) if b != axis]
+    if cells[axis] != counts[axis] or any(cells[b] < counts[b] for b in lateral):
+        raise InputError(f"a {diameter_um:g} x {thickness_um:g} um disc is cut from a foam generated over its box, "
+                         f"{list(counts)} cells; this {lat.cell} foam has {cells.tolist()}: generate it with cells "
+                         f"{list(counts)} (the command line does)")
+    lo, hi = lat.box_um
+    tol = lat.merge_tolerance_um
+    v = lat.vertices[:, lateral]
+    on_face = ((np.abs(v - lo[lateral]) <= tol) | (np.abs(v - hi[lateral]) <= tol)).any(axis=1)
+    touching = on_face[lat.struts].any(axis=1)
+    return lat.with_struts(~touching), tuple(int(n) for n in counts), int(touching.sum())

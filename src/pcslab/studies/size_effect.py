@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from pydantic import model_validator
 
 from pcslab.scaffold import ScaffoldConfig, SolverKey, build_model
 from pcslab.studies.compression import compression
@@ -18,6 +19,13 @@ from pcslab.studies.periodic import periodic_properties
 
 class SizeEffectConfig(SolverKey, ScaffoldConfig):
     """Scaffold keys and the linear solver (``auto`` chooses per specimen size)."""
+
+    @model_validator(mode="after")
+    def _one_material(self):
+        if self.relative_density_definition == "exact":
+            raise ValueError("the size effect compares specimens of one material: relative_density_definition 'exact' "
+                             "(each box's own density) would give every size its own strut thickness; use 'periodic'")
+        return self
 
 
 def specimen_solver(cfg: ScaffoldConfig, n: int) -> tuple[str, str]:
@@ -50,6 +58,7 @@ def size_effect(cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frict
             t0 = time.perf_counter()
             r = compression(model, specimen, plate, strain=0.01, steps=1, axis=axis, solver=solver)
             rows.append({"cells": n, "plate": plate, "specimen_solved": specimen, "E_star_Pa": r.E_star_Pa,
+                         "strut_thickness_um": model.section.diameter_um,
                          "E_over_periodic": r.E_star_Pa / periodic, "poisson_ratio": r.poisson_ratio,
                          "solver_used": (r.solver_report or {}).get("solver_used", solver),
                          "solver_reason": reason, "solve_s": time.perf_counter() - t0})

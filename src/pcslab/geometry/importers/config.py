@@ -8,9 +8,10 @@ first (their voxel size is no scaffold key). Given without ``cell``, it makes th
 and so are the specimens cut from a tiling (``eighth``, ``periodic``, discs): an imported lattice
 is compressed whole (``full``).
 
-Per-strut diameters: where the file has them and ``strut_thickness_um`` is not given, it is set
-to their mean (and a message says so); where it is given, a message says the file's diameters
-are reported but every strut gets the given section.
+Per-strut diameters: where the file has them and neither ``strut_thickness_um`` nor
+``relative_density_target`` is given, the thickness is set to their mean (and a message says so);
+where one is given, a message says the file's diameters are reported but every strut gets the
+section given.
 """
 
 from __future__ import annotations
@@ -78,6 +79,13 @@ def config_defaults(data):
     lat = load(path)
     d = lat.strut_diameters_um
     if d is None:
+        return data
+    if data.get("relative_density_target") is not None:  # it sets the thickness (pcslab.thickness)
+        message = (f"lattice_file {path!r}: its struts' diameters (mean {float(d.mean()):.4g} um) are reported; the "
+                   f"model gives every strut the diameter of relative_density_target {data['relative_density_target']}")
+        if message not in _told:
+            _told.add(message)
+            log.warning(message)
         return data
     given = data.get("strut_thickness_um")
     if given is None:

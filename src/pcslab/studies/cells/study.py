@@ -19,6 +19,7 @@ from pcslab.fem.dofs import nodal_translations
 from pcslab.geometry.lattice import largest_part
 from pcslab.geometry.select import FACES, face
 from pcslab.scaffold import build_lattice, build_model
+from pcslab.thickness import strut_thickness
 from pcslab.studies.cells.config import CellsConfig
 from pcslab.studies.cells.formulations import CorotationalFormulation, LinearFormulation
 from pcslab.studies.cells.placement import (CellPairs, PartnerSearch, cell_spaces, default_snap_tolerance,
@@ -87,7 +88,7 @@ class CellStudy:
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
         self.scaffold_summary = {**lattice.summary(), **mesh.summary(), "struts_removed_islands": removed_struts,
-                                 **density_summary(lattice, cfg.strut_thickness_um)}
+                                 **density_summary(lattice, strut_thickness(cfg, lattice))}
         if formulation == "linear" and size.solver_reason:
             self.scaffold_summary["solver_reason"] = size.solver_reason
 
@@ -108,7 +109,7 @@ class CellStudy:
         """The cells of one replicate: from ``pairs_csv`` if given, else random with ``seed``."""
         cfg = self.cfg
         if cfg.pairs_csv:
-            tolerance = cfg.snap_tolerance_um or default_snap_tolerance(self.mesh, cfg.strut_thickness_um)
+            tolerance = cfg.snap_tolerance_um or default_snap_tolerance(self.mesh, strut_thickness(cfg, self.mesh.lattice))
             return pairs_from_csv(cfg.pairs_csv, self.mesh.nodes, cfg.cell_force_nn * 1e-3, tolerance)
         if self._search is None:
             self._search = PartnerSearch(self.mesh.nodes, self.spaces, cfg.max_separation_um)

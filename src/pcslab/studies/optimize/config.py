@@ -180,9 +180,10 @@ class OptimizeConfig(ConfigModel):
                 if geometry:  # the struts it gives exist (t below the strut length)
                     from pcslab.geometry.density import check_strut_thickness
                     from pcslab.scaffold import build_lattice
+                    from pcslab.thickness import strut_thickness
 
-                    check_strut_thickness(build_lattice(design.model_copy(update={"cells": 1})),
-                                          design.strut_thickness_um)
+                    lat = build_lattice(design.model_copy(update={"cells": 1}))
+                    check_strut_thickness(lat, strut_thickness(design, lat))
             except InputError as e:
                 shown = value if what == "the bound" else f"{value:.6g}"
                 raise ValueError(f"{what} {shown} of {key!r} is not a valid design: "

@@ -23,9 +23,11 @@ def design_config(base: dict, params: dict, scaffold_size_um: float | None, deri
     cfg = {**base, **{k: v for k, v in params.items() if not is_latent(k)}}
     cfg.update(derive(derived or {}, params, cfg))
     if scaffold_size_um:
-        from pcslab.geometry.lattice import cell_pitch
+        from pcslab.geometry.lattice import LATTICE_GENERATORS, cell_pitch
 
-        pitch = cell_pitch(cfg["cell"], cfg["pore_size_um"], cfg["aspect_ratio"])
+        generator = LATTICE_GENERATORS.get(cfg["cell"])
+        size = cfg[generator.size_key] if generator is not None else cfg["pore_size_um"]
+        pitch = cell_pitch(cfg["cell"], size, cfg["aspect_ratio"])
         cfg["cells"] = tuple(max(1, int(round(scaffold_size_um / p))) for p in pitch)
     return cfg
 
@@ -68,9 +70,11 @@ def evaluate_design(task: dict) -> dict:
         try:
             from pcslab.geometry.density import density_summary
             from pcslab.scaffold import build_lattice
+            from pcslab.thickness import strut_thickness
 
             c = CellsConfig(**task["config"])
-            geometric = {k: v for k, v in density_summary(build_lattice(c), c.strut_thickness_um).items()
+            lat = build_lattice(c)
+            geometric = {k: v for k, v in density_summary(lat, strut_thickness(c, lat)).items()
                          if k in GEOMETRIC_KEYS}
         except Exception:
             pass
