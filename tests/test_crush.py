@@ -42,7 +42,7 @@ def test_imperfection_moves_inner_vertices_only():
     assert (np.linalg.norm(kinked.vertices - cube.vertices, axis=1) > 0).sum() > 0.9 * len(cube.vertices) - 8
     with pytest.raises(pl.InputError, match="must not be negative"):
         imperfect_lattice(lat, -1.0)
-    with pytest.raises(pl.InputError, match="more than a quarter of the strut length"):
+    with pytest.raises(pl.InputError, match="more than a quarter of the shortest strut"):
         imperfect_lattice(lat, 20.0)
 
 

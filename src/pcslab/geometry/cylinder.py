@@ -12,11 +12,9 @@ vertex's struts that leave the plane have mirror images in the half not modelled
 plane with one strut leaving it is therefore not dangling (its mirror image is its second strut);
 this keeps the cut 1/8 model the exact image of the whole cut disc.
 
-On a plate (``held_planes``: the disc's flat faces) a vertex is held by the plate, so a strut
-ending there is not dangling whatever else meets it: it carries the plate's load into the disc
-(a foam disc's plates are where the foam's struts were cut at its box, each such strut meeting the
-plate at a vertex of its own; a tiling's vertices on its faces lose struts to the cut at the rim
-the same way).
+Vertices ``held`` by a plate are not dangling whatever else meets them: a foam disc's plates are
+where the box cut the foam's struts, each such strut ending on the plate at a point of its own
+(:mod:`pcslab.studies.discs`), which is the plate's hold on it.
 """
 
 from __future__ import annotations
@@ -44,17 +42,17 @@ class CylinderCut:
                 "struts_removed_islands": self.struts_in_islands}
 
 
-def _effective_degree(vertices: np.ndarray, struts: np.ndarray, planes, tol: float, held=()) -> np.ndarray:
+def _effective_degree(vertices: np.ndarray, struts: np.ndarray, planes, tol: float, held=None) -> np.ndarray:
     """Struts meeting at each vertex, those leaving a symmetry plane counted with their images; a
-    vertex on a ``held`` plane (a plate) counts two more (it is supported there)."""
+    ``held`` vertex (mask) counts two more (a plate supports it)."""
     weight = np.ones((len(struts), 2))
     for axis, value in planes:
         on = np.abs(vertices[:, axis] - value) <= tol
         in_plane = on[struts].all(axis=1)
         weight *= np.where(on[struts] & ~in_plane[:, None], 2.0, 1.0)
     degree = np.bincount(struts.ravel(), weights=weight.ravel(), minlength=len(vertices))
-    for axis, value in held:
-        degree[np.abs(vertices[:, axis] - value) <= tol] += 2.0
+    if held is not None:
+        degree[held] += 2.0
     return degree
 
 
@@ -67,12 +65,12 @@ def _largest_component(n_vertices: int, struts: np.ndarray) -> np.ndarray:
 
 
 def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_planes=(),
-                 held_planes=()) -> tuple[Lattice, CylinderCut]:
+                 held=None) -> tuple[Lattice, CylinderCut]:
     """The struts of ``lat`` within ``radius_um`` of the line through ``centre`` along ``axis``,
     without dangling struts or islands, renumbered; and what was removed.
 
-    ``symmetry_planes``: ``(axis, value)`` planes the lattice is the cut half of; ``held_planes``:
-    ``(axis, value)`` planes whose vertices a plate holds (see module doc).
+    ``symmetry_planes``: ``(axis, value)`` planes the lattice is the cut half of; ``held``: a mask
+    ``(n_vertices,)`` of the vertices a plate holds (see module doc).
     """
     tol = lat.merge_tolerance_um
     lateral = [b for b in range(3) if b != axis]
@@ -84,7 +82,7 @@ def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_pla
     dangling = islands = 0
     while len(index):
         struts = lat.struts[index]
-        degree = _effective_degree(lat.vertices, struts, symmetry_planes, tol, held_planes)
+        degree = _effective_degree(lat.vertices, struts, symmetry_planes, tol, held)
         loose = (degree[struts] < 1.5).any(axis=1)
         if loose.any():
             dangling += int(loose.sum())

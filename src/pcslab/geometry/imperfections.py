@@ -26,5 +26,22 @@ def imperfect_lattice(lattice, amplitude_um: float, seed: int = 0):
     v += d
     shortest = float(lattice.strut_lengths_um.min())
     if amplitude_um > 0.25 * shortest:
-        raise InputError(f"imperfection_um {amplitude_um} is more than a quarter of the strut length {shortest:.4g} um")
+        raise InputError(f"imperfection_um {amplitude_um} is more than a quarter of the shortest strut, "
+                         f"{shortest:.4g} um: give at most {0.25 * shortest:.3g} um{_foam_hint(lattice, amplitude_um)}")
     return lattice.replace(vertices=v, struts=lattice.struts.copy())
+
+
+def _foam_hint(lattice, amplitude_um: float) -> str:
+    """For a foam, whose shortest struts its merge fraction sets: the merge_fraction that would
+    allow ``amplitude_um`` (or nothing)."""
+    facts = lattice.facts
+    if "merge_fraction" not in facts or "mean_foam_strut_um" not in facts:
+        return ""
+    # the foam collapses struts shorter than merge_fraction x its mean strut (geometry.voronoi), so
+    # its shortest strut is about that long, and a quarter of it must reach the amplitude
+    mean = facts["mean_foam_strut_um"]
+    needed = float(np.ceil(100 * 4 * amplitude_um / mean) / 100)
+    if needed >= 0.5:  # merge_fraction lies in [0, 0.5)
+        return ""
+    return (f", or merge_fraction {needed:g} or more (the foam's shortest struts are about merge_fraction, now "
+            f"{facts['merge_fraction']:g}, of its mean strut, {mean:.3g} um)")

@@ -88,7 +88,7 @@ def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int
                              contact_nodes=np.array(touching), plate_contact_nodes=touching[-1],
                              max_plate_penetration_um=max(depth),
                              first_contact_strain=float(s[np.argmax(np.array(touching) > 0)]) if any(touching)
-                             else float("nan"))
+                             else float("nan"), specimen_facts=spec.facts)
 
 
 def _follow_path(problem, steps: int, first: float, lam_cr: float | None, arc_length: bool, options: dict):

@@ -15,14 +15,16 @@ a flat face at), the one nearest H.
 A foam (a Voronoi or Laguerre foam, whose period is its whole box) is not repeated: it is
 generated over the disc's box itself (the cells per axis of :func:`disc_cell_counts`, so nothing
 repeats inside the disc), and the cylinder cut from it. Its flat faces are the box's, where the
-foam's struts were cut (as the ``full`` specimen of a foam is: each cut strut ends on the plate at
-a vertex of its own), and those vertices are held by the plates, so a strut ending there is not
-dangling (:func:`~pcslab.geometry.cylinder.cut_cylinder`; the same holds for a tiling's vertices on
-the plates). The pieces of the struts the box cut at its lateral faces are dropped (they lie at or
-beyond the radius), so every strut within the radius is whole. Only the whole disc is built: the
-1/8 model needs a lattice that is its own mirror image in the disc's mid-planes, which a foam is not.
-The foam is periodic across its box, so its top and bottom faces are cut through the same struts
-(their cut points match under the period): what a disc cut from a larger block would not have.
+box cut the foam's struts (as in the ``full`` specimen of a foam). Such a cut point (a vertex on a
+face of the box joined to one strut of the box: :func:`box_cut_points`) is the plate's hold on
+its strut, so on a plate it is held, not dangling; a strut the box cut at a lateral face is not
+whole and is dropped (it lies at or beyond the radius anyway). A vertex of the lattice itself that
+the cylinder cut leaves with one strut is dangling, on a plate too, as in a tiling's discs; a
+tiling has no cut points (its vertices on the box's faces join three struts), so with A = 1 a
+Voronoi foam's disc is the Kelvin disc. Only the whole disc is built: the 1/8 model needs a lattice
+that is its own mirror image in the disc's mid-planes, which a foam is not. The foam is periodic
+across its box, so its top and bottom faces are cut through the same struts (their cut points
+match under the period), which a disc cut from a larger block would not be.
 
 Stress is the plate force over the nominal area pi D^2 / 4 (a quarter of it for the 1/8 model),
 strain the plate displacement over the thickness modelled (Eq. 2.4-2.5).
@@ -95,13 +97,14 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     else:
         period = one_period(lat)
         counts = disc_cell_counts(np.diag(period.period_um), a, diameter_um, thickness_um, whole)
-        box, lateral_pieces = repeat(period, counts), 0
+        box, lateral_pieces = repeat(period, counts), None
     lo, hi = box.box_um
     centre = 0.5 * (lo + hi) if whole else lo
     planes = [] if whole else [(k, float(lo[k])) for k in range(3)]
-    plates = [(a, float(lo[a])), (a, float(hi[a]))] if whole else [(a, float(hi[a]))]
-    cut, removed = cut_cylinder(box, centre, a, 0.5 * diameter_um, planes, plates)
-    removed = replace(removed, struts_outside=removed.struts_outside + lateral_pieces)
+    held = box_cut_points(box, [a]) if lateral_pieces is not None else None
+    cut, removed = cut_cylinder(box, centre, a, 0.5 * diameter_um, planes, held)
+    if lateral_pieces:
+        removed = replace(removed, struts_outside=removed.struts_outside + lateral_pieces)
     mesh = mesh_lattice(cut, int(model.mesh.strut_divisions.max()))
     named = [("xyz"[k], v) for k, v in planes]
     factor = symmetry_section_factor(mesh, named) if named else None
@@ -143,9 +146,16 @@ def foam_disc_box(lat, axis: int, diameter_um: float, thickness_um: float):
         raise InputError(f"a {diameter_um:g} x {thickness_um:g} um disc is cut from a foam generated over its box, "
                          f"{list(counts)} cells; this {lat.cell} foam has {cells.tolist()}: generate it with cells "
                          f"{list(counts)} (the command line does)")
+    pieces = box_cut_points(lat, lateral)[lat.struts].any(axis=1)
+    return lat.with_struts(~pieces), tuple(int(n) for n in counts), int(pieces.sum())
+
+
+def box_cut_points(lat, axes) -> np.ndarray:
+    """Mask ``(n_vertices,)`` of the points where the box of ``lat`` cut a strut at a face normal to
+    one of ``axes``: vertices on such a face joined to one strut only (a foam's box cut,
+    :func:`~pcslab.geometry.voronoi.cut_box`; a tiling's vertices on its faces join three)."""
     lo, hi = lat.box_um
     tol = lat.merge_tolerance_um
-    v = lat.vertices[:, lateral]
-    on_face = ((np.abs(v - lo[lateral]) <= tol) | (np.abs(v - hi[lateral]) <= tol)).any(axis=1)
-    touching = on_face[lat.struts].any(axis=1)
-    return lat.with_struts(~touching), tuple(int(n) for n in counts), int(touching.sum())
+    v = lat.vertices[:, axes]
+    on_face = ((np.abs(v - lo[axes]) <= tol) | (np.abs(v - hi[axes]) <= tol)).any(axis=1)
+    return on_face & (np.bincount(lat.struts.ravel(), minlength=lat.n_vertices) == 1)
