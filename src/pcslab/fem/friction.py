@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, ModelError
 
 #: stick/slip error over the plate displacement: well above the ~1e-8 relative accuracy of a
 #: linear solve of a slender-strut lattice (condition numbers near 1e8), well below what E* feels
@@ -196,8 +196,11 @@ class PlateFriction:
                     q0 = np.zeros(2 * m)
                     q0[respond.cols] = start
                     q0 = q0.reshape(-1, 2)
-                q, g, its, updates = solve_dual(respond, self.w0, self.N0, self.sign, mu, self.free, self.scale,
-                                                tolerance, max_iterations, q0)
+                try:
+                    q, g, its, updates = solve_dual(respond, self.w0, self.N0, self.sign, mu, self.free, self.scale,
+                                                    tolerance, max_iterations, q0)
+                except ModelError as e:
+                    raise ModelError(f"{e}{self.wedges(mu)}") from None
                 iterations += its
             dU, dR = respond.full(q)  # the displacements afresh, by one solve
         U, R = self.U0 + dU, self.R0 + dR
@@ -206,6 +209,30 @@ class PlateFriction:
         # normal forces agree with them to the tolerance)
         error, stick = complementarity(q, w, g, self.scale)
         return FrictionSolution(U, R, q, normal, stick, iterations, updates, error, method)
+
+    def self_coupling(self) -> np.ndarray:
+        """``|dN_i / dq_i|`` ``(m,)``: how much an in-plane force on plate node ``i`` raises its own
+        compressive normal force (from the plate's dense response matrices; zeros without them)."""
+        m, respond = len(self.nodes), self.respond
+        if not respond.dense:
+            return np.zeros(m)
+        node = respond.cols // 2
+        own = respond.G[node, np.arange(len(node))]
+        return np.sqrt(np.bincount(node, own**2, minlength=m))
+
+    def wedges(self, mu: float) -> str:
+        """Why Coulomb's law may have no single solution here, or nothing: plate nodes where ``mu``
+        times :meth:`self_coupling` exceeds 1, a strut standing on the plate at a slant, which a push
+        along the plate presses harder onto it (it wedges; quasi-static Coulomb problems lose
+        uniqueness as mu grows, Klarbring, Ing. Arch. 60, 1990)."""
+        c = self.self_coupling()
+        k = int((mu * c > 1.0).sum())
+        if not k:
+            return ""
+        return (f"; at {k} plate node{'s' if k > 1 else ''} a strut stands on the plate at a slant that a push along "
+                f"it presses harder onto the plate (mu x dN/dq up to {mu * c.max():.2g}, above 1: it wedges, and "
+                f"Coulomb's law need not have one solution): try a coefficient below {1 / c.max():.2g}, or plate "
+                "'rough' (the bonded limit)")
 
     def solve_displacement_newton(self, mu: float, tolerance: float = TOLERANCE) -> FrictionSolution | None:
         """:func:`~pcslab.fem.friction_primal.coulomb_primal`, or None (its best iterate kept as
