@@ -148,9 +148,9 @@ class ScaffoldConfig(ConfigModel):
         from pcslab.thickness import check_density_keys
 
         check_density_keys(self, STRUT_THICKNESS_DEFAULT_UM)
-        thickness_known = self.relative_density_target is None  # else resolved on the lattice (build_section checks)
-        if self.section == "pipe" and not 0 < self.inner_diameter_um < (self.strut_thickness_um if thickness_known
-                                                                         else float("inf")):
+        # with relative_density_target the thickness is resolved on the lattice (build_section checks it)
+        outer = self.strut_thickness_um if self.relative_density_target is None else float("inf")
+        if self.section == "pipe" and not 0 < self.inner_diameter_um < outer:
             raise ValueError(f"a pipe section needs 0 < inner_diameter_um < strut_thickness_um, got "
                              f"{self.inner_diameter_um} and {self.strut_thickness_um}")
         if self.section == "solid" and self.inner_diameter_um != INNER_DIAMETER_DEFAULT_UM:
@@ -293,7 +293,8 @@ def build_section(cfg: ScaffoldConfig, lattice=None):
     if cfg.section == "pipe" and not inner > 0:
         raise InputError(f"a pipe section needs inner_diameter_um > 0, got {inner}")
     if inner >= t:
-        given = "" if cfg.relative_density_target is None else f" (from relative_density_target {cfg.relative_density_target})"
+        target = cfg.relative_density_target
+        given = "" if target is None else f" (from relative_density_target {target})"
         raise InputError(f"inner_diameter_um {inner} must be smaller than strut_thickness_um {t:.6g}{given}")
     return CircularSection(t, inner)
 

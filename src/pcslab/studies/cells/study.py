@@ -109,7 +109,8 @@ class CellStudy:
         """The cells of one replicate: from ``pairs_csv`` if given, else random with ``seed``."""
         cfg = self.cfg
         if cfg.pairs_csv:
-            tolerance = cfg.snap_tolerance_um or default_snap_tolerance(self.mesh, strut_thickness(cfg, self.mesh.lattice))
+            t = strut_thickness(cfg, self.mesh.lattice)
+            tolerance = cfg.snap_tolerance_um or default_snap_tolerance(self.mesh, t)
             return pairs_from_csv(cfg.pairs_csv, self.mesh.nodes, cfg.cell_force_nn * 1e-3, tolerance)
         if self._search is None:
             self._search = PartnerSearch(self.mesh.nodes, self.spaces, cfg.max_separation_um)
