@@ -160,3 +160,23 @@ def test_relative_density_target_is_a_design_variable(tmp_path):
     optimize(cfg, tmp_path)
     trials = pd.read_csv(tmp_path / "trials.csv")
     assert (trials.state == "COMPLETE").all() and trials.relative_density_target.between(0.005, 0.02).all()
+
+
+@pytest.mark.parametrize("cell", [["--cell", "kelvin"], ["--cell", "voronoi", "--regularity", "0.6", "--seed", "1"]])
+def test_a_disc_is_cut_from_material_of_the_target_density(tmp_path, cell):
+    # the tiling's period, or the foam generated over the disc's box, meets the target; the disc's
+    # summary reports the density of that material
+    args = ["compress", *cell, "--specimen", "disc-full", "--diameter-mm", "0.5", "--thickness-mm", "0.3",
+            "--relative-density-target", "0.01", "--no-plot", "--out", str(tmp_path / "d")]
+    assert main(args) == 0
+    s = summary(tmp_path / "d")
+    assert s["relative_density"] == pytest.approx(0.01, rel=1e-12) and s["relative_density_definition"] == "periodic"
+    assert s["strut_thickness_um"] == pytest.approx(s["lattice"]["strut_thickness_um"], rel=1e-15)
+
+
+def test_the_cells_command_takes_the_target(tmp_path):
+    args = ["cells", "--cells", "3", "--cell-count", "10", "--cell-space-radius-um", "150", "--relative-density-target",
+            "0.01", "--no-plot", "--out", str(tmp_path / "c")]
+    assert main(args) == 0
+    s = summary(tmp_path / "c")
+    assert s["relative_density_periodic"] == pytest.approx(0.01, rel=1e-12) and s["relative_density_target"] == 0.01
