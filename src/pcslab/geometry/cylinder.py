@@ -11,6 +11,10 @@ vertex's struts that leave the plane have mirror images in the half not modelled
 ``2^k`` times, ``k`` the symmetry planes that hold the vertex but not the strut. A vertex on a
 plane with one strut leaving it is therefore not dangling (its mirror image is its second strut);
 this keeps the cut 1/8 model the exact image of the whole cut disc.
+
+Vertices ``held`` by a plate are not dangling whatever else meets them: a foam disc's plates are
+where the box cut the foam's struts, each such strut ending on the plate at a point of its own
+(:mod:`pcslab.studies.discs`), which is the plate's hold on it.
 """
 
 from __future__ import annotations
@@ -38,14 +42,18 @@ class CylinderCut:
                 "struts_removed_islands": self.struts_in_islands}
 
 
-def _effective_degree(vertices: np.ndarray, struts: np.ndarray, planes, tol: float) -> np.ndarray:
-    """Struts meeting at each vertex, those leaving a symmetry plane counted with their images."""
+def _effective_degree(vertices: np.ndarray, struts: np.ndarray, planes, tol: float, held=None) -> np.ndarray:
+    """Struts meeting at each vertex, those leaving a symmetry plane counted with their images; a
+    ``held`` vertex (mask) counts two more (a plate supports it)."""
     weight = np.ones((len(struts), 2))
     for axis, value in planes:
         on = np.abs(vertices[:, axis] - value) <= tol
         in_plane = on[struts].all(axis=1)
         weight *= np.where(on[struts] & ~in_plane[:, None], 2.0, 1.0)
-    return np.bincount(struts.ravel(), weights=weight.ravel(), minlength=len(vertices))
+    degree = np.bincount(struts.ravel(), weights=weight.ravel(), minlength=len(vertices))
+    if held is not None:
+        degree[held] += 2.0
+    return degree
 
 
 def _largest_component(n_vertices: int, struts: np.ndarray) -> np.ndarray:
@@ -56,11 +64,13 @@ def _largest_component(n_vertices: int, struts: np.ndarray) -> np.ndarray:
     return strut_label == np.argmax(np.bincount(strut_label))
 
 
-def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_planes=()) -> tuple[Lattice, CylinderCut]:
+def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_planes=(),
+                 held=None) -> tuple[Lattice, CylinderCut]:
     """The struts of ``lat`` within ``radius_um`` of the line through ``centre`` along ``axis``,
     without dangling struts or islands, renumbered; and what was removed.
 
-    ``symmetry_planes``: ``(axis, value)`` planes the lattice is the cut half of (see module doc).
+    ``symmetry_planes``: ``(axis, value)`` planes the lattice is the cut half of; ``held``: a mask
+    ``(n_vertices,)`` of the vertices a plate holds (see module doc).
     """
     tol = lat.merge_tolerance_um
     lateral = [b for b in range(3) if b != axis]
@@ -72,7 +82,7 @@ def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_pla
     dangling = islands = 0
     while len(index):
         struts = lat.struts[index]
-        degree = _effective_degree(lat.vertices, struts, symmetry_planes, tol)
+        degree = _effective_degree(lat.vertices, struts, symmetry_planes, tol, held)
         loose = (degree[struts] < 1.5).any(axis=1)
         if loose.any():
             dangling += int(loose.sum())
