@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 from pcslab.cli.execution import check_execution
@@ -18,6 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--storage", help="optuna storage URL (PostgreSQL, MySQL) instead of DIR/study.db")
     parser.add_argument("--workers", type=int, default=1, help="designs evaluated at once (local processes) [1]")
     parser.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
+    parser.add_argument("--dashboard", action="store_true", help="serve optuna-dashboard for the study on "
+                        "127.0.0.1 while it runs, and print its address")
+    parser.add_argument("--dashboard-port", type=int, default=8080, help="the dashboard's port (another free one "
+                        "if taken) [8080]")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -35,9 +40,18 @@ def run(args: argparse.Namespace) -> int:
     cfg = build_config(OptimizeConfig, values)
     out = Path(args.out)
     console = Console()
-    with shown("optimize", total=cfg.optimize.trials, unit="trials") as update:
-        best = optimize(cfg, out, storage=args.storage, workers=args.workers, scheduler=args.scheduler,
-                        progress=update)
+    with contextlib.ExitStack() as stack:
+        if args.dashboard:
+            from pcslab.studies.optimize.dashboard import dashboard
+            from pcslab.studies.optimize.engine import open_study, storage_url
+
+            out.mkdir(parents=True, exist_ok=True)
+            open_study(cfg, out, args.storage)  # the storage made (or checked) before the dashboard reads it
+            address = stack.enter_context(dashboard(storage_url(out, args.storage), args.dashboard_port))
+            console.print(f"dashboard: {address} (served while the optimisation runs)")
+        with shown("optimize", total=cfg.optimize.trials, unit="trials") as update:
+            best = optimize(cfg, out, storage=args.storage, workers=args.workers, scheduler=args.scheduler,
+                            progress=update)
     if best.get("params"):
         params = ", ".join(f"{k} = {v:.4g}" for k, v in best["params"].items())
         if best.get("derived"):

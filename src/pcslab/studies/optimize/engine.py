@@ -52,11 +52,16 @@ def _constraint_values(settings, mean: dict) -> list[float]:
     return out
 
 
+def storage_url(out: Path, storage: str | None = None) -> str:
+    """The study's optuna storage: ``storage`` if given, else ``OUT/study.db`` (SQLite)."""
+    return storage or f"sqlite:///{(Path(out) / 'study.db').resolve()}"
+
+
 def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    url = storage or f"sqlite:///{(out / 'study.db').resolve()}"
+    url = storage_url(out, storage)
     directions = ["maximize" if kind == "max" else "minimize" for _, kind in cfg.optimize.objectives]
     try:
         study = optuna.create_study(study_name=STUDY_NAME, storage=url, directions=directions, load_if_exists=True)
