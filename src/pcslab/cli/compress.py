@@ -127,8 +127,11 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
         with shown("crush", total=cfg.strain) as update:
             result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, progress=update,
                                  **cfg.options())
-    else:
-        result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, **cfg.options())
+    else:  # one solve (a disc's: minutes); what it is doing, on a terminal
+        with shown("compress", total=1, unit="solves", transient=True) as update:
+            update(0, note=f"{cfg.specimen} specimen, {cfg.plate} plates: building and solving")
+            result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, **cfg.options())
+            update(1)
     thickness = thickness_summary(cfg, lat)
     dens = density_summary(lat, thickness["strut_thickness_um"])
     # the density of what was simulated: the infinite lattice for the periodic specimen and for a
