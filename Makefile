@@ -48,7 +48,7 @@ test: $(VENV)/.installed-test
 
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install -q -e ".[bench]"
-	for b in linear_solve compression cells cells_nonlinear sweep optimize crush kill_resume friction amg_tuning scale harley_discs voronoi irregularity imports; do $(BIN)/python benchmarks/$$b.py | tail -1; done
+	for b in linear_solve compression cells cells_nonlinear sweep optimize crush kill_resume friction amg_tuning scale harley_discs voronoi irregularity harley_laguerre imports; do $(BIN)/python benchmarks/$$b.py | tail -1; done
 
 # the wheel and sdist, checked as an index would check them
 dist: $(VENV)/.installed
