@@ -265,6 +265,8 @@ def build_material(cfg: ScaffoldConfig):
 
 
 def build_model(cfg: ScaffoldConfig, mesh=None):
+    """The :class:`~pcslab.model.model.Model` that ``cfg`` describes: its section, material and beam
+    theory on ``mesh`` (built from ``cfg`` where not given)."""
     from pcslab.model.model import Model
 
     mesh = build_mesh(cfg) if mesh is None else mesh

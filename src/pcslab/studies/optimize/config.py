@@ -14,6 +14,8 @@
     of = "strut_modulus_mpa"
     relation = "eq11-eq13"
     target_E_star_Pa = 206.0
+
+:class:`OptimizeSettings` holds the ``[optimize]`` keys, :class:`OptimizeConfig` the whole file.
 """
 
 from __future__ import annotations
