@@ -134,3 +134,34 @@ def test_sweep_and_optimisation_figures_label_every_axis_with_a_unit(saved_figur
     assert len(saved_figures) >= 2 and labels
     for text in labels:
         assert UNIT_AT_END.search(text) and not re.search(r"[a-z]+_[a-z]+_[a-z]+", text), text
+
+
+@pytest.mark.parametrize("chosen", ["pyplot", "env"])
+def test_figures_keep_the_backend_the_user_chose(tmp_path, chosen):
+    # a notebook's inline figures must keep showing after pcslab writes a PNG (it used to force Agg)
+    import os
+    import subprocess
+    import sys
+
+    pick = 'import matplotlib; matplotlib.use("svg"); import matplotlib.pyplot\n' if chosen == "pyplot" else ""
+    code = (pick + "import matplotlib\nfrom pcslab.io.plots import plot_stress_strain\n"
+            f"plot_stress_strain({str(tmp_path / 'c.png')!r}, [([0, 1], [0, 1], 'c')])\n"
+            "print(matplotlib.get_backend())")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    if chosen == "env":
+        env["MPLBACKEND"] = "svg"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split()[-1].lower() == "svg" and (tmp_path / "c.png").exists()
+
+
+def test_figures_default_to_agg(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    code = ("import matplotlib\nfrom pcslab.io.plots import plot_stress_strain\n"
+            f"plot_stress_strain({str(tmp_path / 'c.png')!r}, [([0, 1], [0, 1], 'c')])\n"
+            "print(matplotlib.get_backend())")
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split()[-1].lower() == "agg"

@@ -16,9 +16,15 @@ from pcslab.io.labels import label as axis_label
 
 
 def _pyplot():
+    """pyplot, on the file-only Agg backend unless the user has chosen one (``MPLBACKEND``, or
+    pyplot already imported, as in a notebook whose inline figures must keep showing)."""
+    import os
+    import sys
+
     import matplotlib
 
-    matplotlib.use("Agg")
+    if "matplotlib.pyplot" not in sys.modules and not os.environ.get("MPLBACKEND"):
+        matplotlib.use("Agg")  # the CLI and worker processes: no window, no GUI toolkit
     import matplotlib.pyplot as plt
 
     return plt
