@@ -11,7 +11,13 @@ from __future__ import annotations
 
 import re
 
-from griffe import Docstring, Extension
+from griffe import (
+    AliasResolutionError,
+    BuiltinModuleError,
+    CyclicAliasError,
+    Docstring,
+    Extension,
+)
 
 ROLE = re.compile(r":(?:py:)?(?:class|func|mod|meth|attr|data|obj|exc):`(?P<body>[^`]+)`")
 
@@ -44,9 +50,10 @@ def _absolute(target: str, obj) -> str:
         path = f"{scope}.{name}"
         try:
             found = obj.modules_collection[path]
+        except (KeyError, AliasResolutionError, CyclicAliasError):  # not there (or an unresolvable import)
+            found = None
+        if found is not None:
             return found.target_path if found.is_alias else path  # an import: where it is defined
-        except Exception:  # not there, or an alias that does not resolve (KeyError, AliasResolutionError)
-            continue
     return f"{scopes[0]}.{name}"
 
 
@@ -62,7 +69,7 @@ def _comment_docstring(attribute) -> None:
     """The ``#:`` lines right above ``attribute``'s assignment, as its docstring."""
     try:
         lines = attribute.lines_collection[attribute.filepath]  # the whole file
-    except Exception:  # no source (built-in or compiled)
+    except (KeyError, ValueError, BuiltinModuleError):  # no source (built-in or compiled)
         return
     if not attribute.lineno:
         return
