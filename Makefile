@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= results/demo
 
-.PHONY: demo test bench mpi test-mpi dist wheel-demo clean
+.PHONY: demo test bench mpi test-mpi dist wheel-demo docs serve-docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -16,6 +16,10 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 
 $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -q -e ".[test]"
+	touch $@ $(VENV)/.installed
+
+$(VENV)/.installed-docs: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e ".[docs]"
 	touch $@ $(VENV)/.installed
 
 # `--solver petsc` (distributed solves): MPICH and OpenBLAS from the system packages where missing,
@@ -66,5 +70,17 @@ wheel-demo: dist
 	cd $(dir $(WHEEL_VENV)) && $(WHEEL_VENV)/bin/pcslab demo --out $(abspath build/wheel-demo) >/dev/null
 	test -s build/wheel-demo/summary.json && echo "wheel-demo: $$($(WHEEL_VENV)/bin/pcslab --version) ran the demo from its wheel"
 
+# the documentation site (mkdocs.yml) in site/, strict: a broken link, a missing page or a
+# docstring that cannot be read fails the build. Never --quiet: it hides the warnings from
+# --strict too. Material's banner about MkDocs 2 is silenced.
+DOCS_PORT ?= 8000
+docs: $(VENV)/.installed-docs
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+	@echo "docs: the site is in site/ (open site/index.html, or make serve-docs)"
+
+# the same site, rebuilt as its sources change, on this machine only
+serve-docs: $(VENV)/.installed-docs
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs serve --strict --dev-addr 127.0.0.1:$(DOCS_PORT)
+
 clean:
-	rm -rf $(VENV) results build dist
+	rm -rf $(VENV) results build dist site .cache

@@ -3,17 +3,16 @@
 They are executed by a Jupyter kernel of the interpreter running the tests (a kernel spec written
 for ``sys.executable``, so a ``python3`` kernel installed elsewhere on the machine is never
 picked up), in a temporary directory, with the environment of the tests (``PYTHONPATH`` too).
+nbformat, nbclient and ipykernel are in the test extra.
 """
 
 import sys
 import time
 from pathlib import Path
 
+import nbclient  # the test extra: not skipped when missing, so that CI cannot pass without running them
+import nbformat
 import pytest
-
-nbformat = pytest.importorskip("nbformat", reason="the test extra (nbformat, nbclient, ipykernel) is not installed")
-nbclient = pytest.importorskip("nbclient")
-pytest.importorskip("ipykernel")
 
 TUTORIALS = Path(__file__).parents[1] / "docs" / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("*.ipynb"))
