@@ -11,7 +11,8 @@ Timoshenko struts, edges under 1 % of the mean collapsed (the default). Per foam
   two elements per strut): the strain at which the first strut buckles, which the longest struts
   decide (it is not the macroscopic buckling point of a stress-strain curve);
 * the macroscopic buckling point of the same specimen: a corotational crush (linear-elastic
-  struts, no imperfection beyond the foam's own irregularity) to ``--crush-strain`` (0.3), the
+  struts, no imperfection beyond the foam's own irregularity, the viscous stabilisation of
+  ``pcslab compress`` where a static step fails) to ``--crush-strain`` (0.3), the
   buckling point where the initial line meets the plateau line fitted over 0.2-0.3 (thesis Fig.
   1.2B, :mod:`pcslab.studies.curves`), and the plateau modulus; ``--crush-strain 0`` skips it;
 * the nominal cell study on a 7^3-cell foam (Ps 150 um as thesis Table 2.6, t from the same
@@ -54,6 +55,7 @@ def case(regularity: float, seed: int, crush_strain: float = CRUSH_STRAIN) -> di
     import pcslab as pl
     from pcslab.studies.cells.config import CellsConfig
     from pcslab.studies.cells.study import CellStudy
+    from pcslab.studies.compression import DEFAULT_STABILISATION
     from pcslab.studies.crush import crush, first_bifurcation
     from pcslab.studies.periodic import PeriodicCell
     from pcslab.studies.specimens import full_specimen
@@ -73,7 +75,8 @@ def case(regularity: float, seed: int, crush_strain: float = CRUSH_STRAIN) -> di
     row["first_bifurcation_strain"] = 0.01 * lam if lam else float("nan")
     row["longest_strut_over_mean"] = float(small.strut_lengths_um.max() / small.strut_lengths_um.mean())
     if crush_strain > 0:  # the macroscopic buckling point: where the initial and plateau lines meet
-        curve = crush(spec, "rough", crush_strain, steps=int(round(100 * crush_strain)))
+        curve = crush(spec, "rough", crush_strain, steps=int(round(100 * crush_strain)),
+                      stabilisation=DEFAULT_STABILISATION)  # as pcslab compress carries snap-throughs
         lm = curve.landmarks
         row.update({"crush_E_star_Pa": curve.E_star_Pa, "buckling_strain": lm["buckling_strain"],
                     "buckling_stress_Pa": lm["buckling_stress_Pa"], "plateau_modulus_Pa": lm["plateau_modulus_Pa"],
