@@ -50,6 +50,11 @@ demo: $(VENV)/.installed
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
+# ruff's lint and format checks, configured in pyproject.toml ([tool.ruff])
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
 bench: $(VENV)/.installed
 	$(BIN)/python -m pip install -q -e ".[bench]"
 	for b in linear_solve compression cells cells_nonlinear sweep optimize crush kill_resume friction amg_tuning scale harley_discs voronoi irregularity harley_laguerre imports; do $(BIN)/python benchmarks/$$b.py | tail -1; done

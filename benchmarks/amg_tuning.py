@@ -16,13 +16,12 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import report  # noqa: E402
-
 import argparse
 import time
 from dataclasses import replace
 
 import numpy as np
+from _report import report
 
 from pcslab.fem.linalg.multigrid import MultigridSettings
 
@@ -48,8 +47,9 @@ def compression_system(cells: int):
     from pcslab.scaffold import ScaffoldConfig, build_model
     from pcslab.studies.specimens import full_specimen, plate_supports
 
-    cfg = ScaffoldConfig(cell="kelvin", pore_size_um=110.0, strut_thickness_um=2.95, strut_modulus_mpa=5.28,
-                         cells=(cells,) * 3)
+    cfg = ScaffoldConfig(
+        cell="kelvin", pore_size_um=110.0, strut_thickness_um=2.95, strut_modulus_mpa=5.28, cells=(cells,) * 3
+    )
     spec = full_specimen(build_model(cfg), "y")
     t0 = time.perf_counter()
     system = LinearSystem(spec.model, plate_supports(spec, "rough", 0.05 * spec.height_um), backend="pardiso")
@@ -69,13 +69,19 @@ def baseline(system, rhs):
     A = (sp.diags(s) @ K @ sp.diags(s)).tocsr()
     near = system._near_null("amg")
     t0 = time.perf_counter()
-    ml = pyamg.smoothed_aggregation_solver(A, B=near.modes / s[:, None], symmetry="symmetric",
-                                           strength="symmetric", max_coarse=500)
+    ml = pyamg.smoothed_aggregation_solver(
+        A, B=near.modes / s[:, None], symmetry="symmetric", strength="symmetric", max_coarse=500
+    )
     t1 = time.perf_counter()
     history: list[float] = []
     y = ml.solve(s * rhs, tol=1e-10, accel="cg", maxiter=2000, residuals=history)
-    return s * y, {"operator_complexity": ml.operator_complexity(), "levels": len(ml.levels),
-                   "iterations": len(history) - 1, "setup_s": t1 - t0, "solve_s": time.perf_counter() - t1}
+    return s * y, {
+        "operator_complexity": ml.operator_complexity(),
+        "levels": len(ml.levels),
+        "iterations": len(history) - 1,
+        "setup_s": t1 - t0,
+        "solve_s": time.perf_counter() - t1,
+    }
 
 
 def variant(system, rhs, settings):
@@ -86,9 +92,16 @@ def variant(system, rhs, settings):
     t1, c1 = time.perf_counter(), time.process_time()
     y = solver.solve(rhs)
     t2, c2 = time.perf_counter(), time.process_time()
-    return y, {"operator_complexity": solver.cycle.operator_complexity, "levels": len(solver.cycle.sizes),
-               "iterations": solver.iterations[-1], "setup_s": t1 - t0, "solve_s": t2 - t1,
-               "setup_cpu_s": c1 - c0, "solve_cpu_s": c2 - c1, "hierarchy_MB": solver.cycle.nbytes / 1e6}
+    return y, {
+        "operator_complexity": solver.cycle.operator_complexity,
+        "levels": len(solver.cycle.sizes),
+        "iterations": solver.iterations[-1],
+        "setup_s": t1 - t0,
+        "solve_s": t2 - t1,
+        "setup_cpu_s": c1 - c0,
+        "solve_cpu_s": c2 - c1,
+        "hierarchy_MB": solver.cycle.nbytes / 1e6,
+    }
 
 
 def main(argv=None) -> dict:

@@ -14,11 +14,11 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import report  # noqa: E402
-
 import argparse
 import statistics
 import time
+
+from _report import report
 
 
 def main(argv=None) -> dict:
@@ -39,13 +39,20 @@ def main(argv=None) -> dict:
         study = CellStudy(CellsConfig())
         result = study.run([r])[0]
         totals.append(time.perf_counter() - t0)
-        parts.append({**study.timings, **{k: v for k, v in result.summary["timings"].items() if k not in study.timings}})
+        parts.append(
+            {**study.timings, **{k: v for k, v in result.summary["timings"].items() if k not in study.timings}}
+        )
     t1 = time.perf_counter()
     results = study.run(range(100, 100 + args.replicates))
     replicate_s = (time.perf_counter() - t1) / args.replicates
     out = {
-        "nodes": study.mesh.n_nodes, "dofs": study.model.n_dofs, "factorised_dofs": study.solver.system.n_free,
-        "cells": 1000, "import_s": import_s, "total_s": statistics.median(totals), "replicate_s": replicate_s,
+        "nodes": study.mesh.n_nodes,
+        "dofs": study.model.n_dofs,
+        "factorised_dofs": study.solver.system.n_free,
+        "cells": 1000,
+        "import_s": import_s,
+        "total_s": statistics.median(totals),
+        "replicate_s": replicate_s,
         **{k: statistics.median(p[k] for p in parts) for k in parts[0]},
         "simulations_per_hour": 3600 / replicate_s,
         "k_ce_median_N_per_m": statistics.median(r.summary["k_ce_median_N_per_m"] for r in results),

@@ -14,15 +14,26 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import report  # noqa: E402
-
 import argparse
 import time
 
-CASES = {"nominal": {}, "force_100": {"cell_force_nn": 100.0}, "count_4000": {"cell_count": 4000},
-         "force_100_count_4000": {"cell_force_nn": 100.0, "cell_count": 4000}}
-KEYS = ("k_ce_median_N_per_m", "k_ce_geomean_N_per_m", "k_ce_q25_N_per_m", "k_ce_q75_N_per_m", "n_lengthened",
-        "percent_area_contraction", "max_displacement_um")
+from _report import report
+
+CASES = {
+    "nominal": {},
+    "force_100": {"cell_force_nn": 100.0},
+    "count_4000": {"cell_count": 4000},
+    "force_100_count_4000": {"cell_force_nn": 100.0, "cell_count": 4000},
+}
+KEYS = (
+    "k_ce_median_N_per_m",
+    "k_ce_geomean_N_per_m",
+    "k_ce_q25_N_per_m",
+    "k_ce_q75_N_per_m",
+    "n_lengthened",
+    "percent_area_contraction",
+    "max_displacement_um",
+)
 
 
 def main(argv=None) -> dict:
@@ -39,8 +50,13 @@ def main(argv=None) -> dict:
         t0 = time.perf_counter()
         nonlinear = CellStudy(cfg, formulation="corotational").run([args.seed])[0].summary
         out[f"{name}_corotational_s"] = time.perf_counter() - t0
-        for key in ("load_steps", "newton_iterations", "stabilised_steps", "stabilisation_energy_ratio",
-                    "buckled_struts"):
+        for key in (
+            "load_steps",
+            "newton_iterations",
+            "stabilised_steps",
+            "stabilisation_energy_ratio",
+            "buckled_struts",
+        ):
             out[f"{name}_{key}"] = nonlinear[key]
         for key in KEYS:
             out[f"{name}_{key}_linear"] = linear[key]

@@ -12,10 +12,10 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import report  # noqa: E402
-
 import argparse
 import time
+
+from _report import report
 
 
 def main(argv=None) -> dict:
@@ -28,16 +28,25 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     out = {"cells": args.cells, "divisions": args.divisions}
     t0 = time.perf_counter()
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, args.cells), args.divisions),
-                     pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, args.cells), args.divisions),
+        pl.CircularSection(2.95),
+        pl.LinearElastic(5.28, 0.3),
+    )
     out["nodes"], out["dofs"] = model.n_nodes, model.n_dofs
     t1 = time.perf_counter()
     full = compression(model, "full", "rough", strain=0.05, steps=10)
     t2 = time.perf_counter()
     eighth = compression(model, "eighth", "rough", strain=0.05, steps=10)
     t3 = time.perf_counter()
-    out.update(model_s=t1 - t0, full_s=t2 - t1, eighth_s=t3 - t2, total_s=t3 - t0, E_star_full_Pa=full.E_star_Pa,
-               E_star_eighth_Pa=eighth.E_star_Pa)
+    out.update(
+        model_s=t1 - t0,
+        full_s=t2 - t1,
+        eighth_s=t3 - t2,
+        total_s=t3 - t0,
+        E_star_full_Pa=full.E_star_Pa,
+        E_star_eighth_Pa=eighth.E_star_Pa,
+    )
     return report(out)
 
 

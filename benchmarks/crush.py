@@ -35,23 +35,52 @@ def main(argv=None) -> dict:
     parser.add_argument("--plate-contact", action=argparse.BooleanOptionalAction, default=True)
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    model = pl.Model(pl.mesh_lattice(pl.lattice(args.cell, args.pore_size_um, args.cells), args.divisions),
-                     pl.CircularSection(args.strut_thickness_um), pl.LinearElastic(5.28, 0.3))
-    r = compression(model, "eighth", "rough", strain=args.strain, steps=args.steps, formulation="corotational",
-                    material=args.material, imperfection_um=0.5, seed=1, stabilisation=args.stabilisation,
-                    plate_contact=args.plate_contact)
+    model = pl.Model(
+        pl.mesh_lattice(pl.lattice(args.cell, args.pore_size_um, args.cells), args.divisions),
+        pl.CircularSection(args.strut_thickness_um),
+        pl.LinearElastic(5.28, 0.3),
+    )
+    r = compression(
+        model,
+        "eighth",
+        "rough",
+        strain=args.strain,
+        steps=args.steps,
+        formulation="corotational",
+        material=args.material,
+        imperfection_um=0.5,
+        seed=1,
+        stabilisation=args.stabilisation,
+        plate_contact=args.plate_contact,
+    )
     total = time.perf_counter() - t0
-    out = {"cell": args.cell, "material": args.material, "pore_size_um": args.pore_size_um, "cells": args.cells,
-           "divisions": args.divisions,
-           "dofs": r.model.n_dofs, "total_s": total, "steps": r.steps, "newton_iterations": r.newton_iterations,
-           "max_strain_reached": float(r.strain[-1]), "success": r.success, "message": r.message,
-           "stabilisation": args.stabilisation, "stabilised_steps": r.stabilised_steps,
-           "stabilisation_energy_ratio": r.stabilisation_energy_ratio, "bifurcation_strain": r.bifurcation_strain,
-           "plate_contact": args.plate_contact, "nodes": r.model.n_nodes, "plate_contact_nodes": r.plate_contact_nodes,
-           "max_plate_penetration_um": r.max_plate_penetration_um, "first_contact_strain": r.first_contact_strain,
-           "final_stress_Pa": float(r.stress_Pa[-1]), "E_star_Pa": r.E_star_Pa,
-           **{k: v for k, v in r.landmarks.items() if k != "plateau_range"},
-           "machine": f"{platform.machine()}, python {platform.python_version()}"}
+    out = {
+        "cell": args.cell,
+        "material": args.material,
+        "pore_size_um": args.pore_size_um,
+        "cells": args.cells,
+        "divisions": args.divisions,
+        "dofs": r.model.n_dofs,
+        "total_s": total,
+        "steps": r.steps,
+        "newton_iterations": r.newton_iterations,
+        "max_strain_reached": float(r.strain[-1]),
+        "success": r.success,
+        "message": r.message,
+        "stabilisation": args.stabilisation,
+        "stabilised_steps": r.stabilised_steps,
+        "stabilisation_energy_ratio": r.stabilisation_energy_ratio,
+        "bifurcation_strain": r.bifurcation_strain,
+        "plate_contact": args.plate_contact,
+        "nodes": r.model.n_nodes,
+        "plate_contact_nodes": r.plate_contact_nodes,
+        "max_plate_penetration_um": r.max_plate_penetration_um,
+        "first_contact_strain": r.first_contact_strain,
+        "final_stress_Pa": float(r.stress_Pa[-1]),
+        "E_star_Pa": r.E_star_Pa,
+        **{k: v for k, v in r.landmarks.items() if k != "plateau_range"},
+        "machine": f"{platform.machine()}, python {platform.python_version()}",
+    }
     print(json.dumps(out))
     return out
 

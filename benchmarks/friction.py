@@ -34,8 +34,9 @@ def main(argv=None) -> dict:
     parser.add_argument("--diameter-mm", type=float, default=1.5)
     parser.add_argument("--thickness-mm", type=float, default=1.1)
     args = parser.parse_args(argv)
-    cfg = CompressionConfig(cells=1, pore_size_um=110, strut_thickness_um=2.95, strut_modulus_mpa=5.28,
-                            beam="euler-bernoulli")
+    cfg = CompressionConfig(
+        cells=1, pore_size_um=110, strut_thickness_um=2.95, strut_modulus_mpa=5.28, beam="euler-bernoulli"
+    )
     spec = disc_specimen(build_model(cfg), 1000 * args.diameter_mm, 1000 * args.thickness_mm, "y")
     delta = STRAIN * spec.height_um
     system = LinearSystem(spec.model, plate_supports(spec, "frictionless", delta))
@@ -43,7 +44,7 @@ def main(argv=None) -> dict:
     figures, rows = {"plate_nodes": len(nodes)}, []
     t0 = time.perf_counter()
     plates = PlateFriction(system, nodes, spec.axis, sign, delta)
-    plates.respond  # the flexibility matrix, built once
+    _ = plates.respond  # the flexibility matrix, built once (a cached property)
     figures["flexibility_build_s"] = time.perf_counter() - t0
     for mu in (0.1, 0.3, 0.5):
         t = time.perf_counter()
@@ -63,20 +64,48 @@ def main(argv=None) -> dict:
         primal_cg = primal.cg_iterations if primal is not None else -1
         g_its = gradient.iterations if gradient is not None else friction.MAX_ITERATIONS
         p_its = primal.iterations if primal is not None else -1
-        rows.append((mu, E_n, newton.iterations, t_newton, g_its, t_gradient, abs(E_g / E_n - 1), p_its, primal_cg,
-                     t_primal, abs(E_p / E_n - 1)))
-        figures.update({f"newton_iterations_mu_{mu}": newton.iterations, f"newton_mu_{mu}_s": t_newton,
-                        f"gradient_iterations_mu_{mu}": g_its, f"gradient_mu_{mu}_s": t_gradient,
-                        f"E_star_Pa_mu_{mu}": E_n, f"gradient_vs_newton_E_rel_mu_{mu}": abs(E_g / E_n - 1),
-                        f"primal_iterations_mu_{mu}": p_its, f"primal_cg_iterations_mu_{mu}": primal_cg, f"primal_mu_{mu}_s": t_primal,
-                        f"primal_vs_newton_E_rel_mu_{mu}": abs(E_p / E_n - 1)})
-    print(f"1/8 disc {args.diameter_mm} x {args.thickness_mm} mm, {len(nodes)} plate nodes, {system.n_free} "
-          f"unknowns; flexibility matrix built in {figures['flexibility_build_s']:.1f} s")
-    print(" mu | E* (Pa) | Newton its | Newton s | gradient its | gradient s | |E_grad/E_newton - 1| | "
-          "displacement Newton its (CG) | s | |E_disp/E_newton - 1|")
+        rows.append(
+            (
+                mu,
+                E_n,
+                newton.iterations,
+                t_newton,
+                g_its,
+                t_gradient,
+                abs(E_g / E_n - 1),
+                p_its,
+                primal_cg,
+                t_primal,
+                abs(E_p / E_n - 1),
+            )
+        )
+        figures.update(
+            {
+                f"newton_iterations_mu_{mu}": newton.iterations,
+                f"newton_mu_{mu}_s": t_newton,
+                f"gradient_iterations_mu_{mu}": g_its,
+                f"gradient_mu_{mu}_s": t_gradient,
+                f"E_star_Pa_mu_{mu}": E_n,
+                f"gradient_vs_newton_E_rel_mu_{mu}": abs(E_g / E_n - 1),
+                f"primal_iterations_mu_{mu}": p_its,
+                f"primal_cg_iterations_mu_{mu}": primal_cg,
+                f"primal_mu_{mu}_s": t_primal,
+                f"primal_vs_newton_E_rel_mu_{mu}": abs(E_p / E_n - 1),
+            }
+        )
+    print(
+        f"1/8 disc {args.diameter_mm} x {args.thickness_mm} mm, {len(nodes)} plate nodes, {system.n_free} "
+        f"unknowns; flexibility matrix built in {figures['flexibility_build_s']:.1f} s"
+    )
+    print(
+        " mu | E* (Pa) | Newton its | Newton s | gradient its | gradient s | |E_grad/E_newton - 1| | "
+        "displacement Newton its (CG) | s | |E_disp/E_newton - 1|"
+    )
     for r in rows:
-        print(f"{r[0]:.1f} | {r[1]:.4f} | {r[2]} | {r[3]:.2f} | {r[4]} | {r[5]:.2f} | {r[6]:.1e} | {r[7]} ({r[8]}) | "
-              f"{r[9]:.2f} | {r[10]:.1e}")
+        print(
+            f"{r[0]:.1f} | {r[1]:.4f} | {r[2]} | {r[3]:.2f} | {r[4]} | {r[5]:.2f} | {r[6]:.1e} | {r[7]} ({r[8]}) | "
+            f"{r[9]:.2f} | {r[10]:.1e}"
+        )
     print(json.dumps({k: (None if isinstance(v, float) and np.isnan(v) else v) for k, v in figures.items()}))
     return figures
 
@@ -88,12 +117,13 @@ def _E(normal, spec) -> float:
 
 def _gradient(plates: PlateFriction, mu: float):
     """The projected-gradient solution on the same flexibility matrix (Newton switched off)."""
-    from pcslab.fem.friction_gradient import solve_dual
     from pcslab.fem.friction import FrictionSolution, complementarity
+    from pcslab.fem.friction_gradient import solve_dual
 
     r = plates.respond
-    q, g, iterations, updates = solve_dual(r, plates.w0, plates.N0, plates.sign, mu, plates.free, plates.scale,
-                                           friction.TOLERANCE, friction.MAX_ITERATIONS)
+    q, g, iterations, updates = solve_dual(
+        r, plates.w0, plates.N0, plates.sign, mu, plates.free, plates.scale, friction.TOLERANCE, friction.MAX_ITERATIONS
+    )
     dU, dR = r.full(q)
     U, R = plates.U0 + dU, plates.R0 + dR
     w, normal = U[plates.tdofs].reshape(-1, 2), plates.sign * R[plates.ndofs]

@@ -37,8 +37,13 @@ def template(pore_size_um: float, cells=(1, 1, 1)):
 
     rho = HARLEY_2007A[int(pore_size_um)]["relative_density"][0]
     t = pore_size_um * math.sqrt(rho / EQ13_COEFFICIENT)  # Eq. 1.3
-    cfg = CompressionConfig(cells=cells, pore_size_um=pore_size_um, strut_thickness_um=round(t, 3),
-                            strut_modulus_mpa=5.28, beam="euler-bernoulli")
+    cfg = CompressionConfig(
+        cells=cells,
+        pore_size_um=pore_size_um,
+        strut_thickness_um=round(t, 3),
+        strut_modulus_mpa=5.28,
+        beam="euler-bernoulli",
+    )
     return build_model(cfg), round(t, 3)
 
 
@@ -58,9 +63,15 @@ def disc_moduli(pore_size_um: float, scale: int, solver: str = "auto") -> dict:
     def modulus(top_force_uN: float) -> float:
         return top_force_uN / spec.area_um2 * 1e6 / STRAIN
 
-    row = {"pore_size_um": pore_size_um, "strut_thickness_um": t, "scale": scale, "diameter_mm": D / 1000,
-           "thickness_mm": spec.facts["thickness_mm"], "struts": spec.facts["struts"],
-           "unknowns": 6 * spec.model.n_nodes}
+    row = {
+        "pore_size_um": pore_size_um,
+        "strut_thickness_um": t,
+        "scale": scale,
+        "diameter_mm": D / 1000,
+        "thickness_mm": spec.facts["thickness_mm"],
+        "struts": spec.facts["struts"],
+        "unknowns": 6 * spec.model.n_nodes,
+    }
     axis = spec.axis
     rough = LinearSystem(spec.model, plate_supports(spec, "rough", delta), backend=solver).solve()
     row["E_bonded_Pa"] = modulus(-rough.r.reshape(-1, 6)[spec.top, axis].sum())
@@ -85,10 +96,13 @@ def reference_moduli(pore_size_um: float) -> dict:
     n = 2 * max(1, round(1000 / pore_size_um / 2))  # even, for the 1/8 corner
     cube, _ = template(pore_size_um, (n, n, n))
     periodic, _ = template(pore_size_um, (1, 1, 1))
-    return {"pore_size_um": pore_size_um, "cube_cells": n,
-            "E_cube_bonded_Pa": compression(cube, "eighth", "rough", STRAIN, steps=1).E_star_Pa,
-            "E_cube_frictionless_Pa": compression(cube, "eighth", "frictionless", STRAIN, steps=1).E_star_Pa,
-            "E_periodic_Pa": compression(periodic, "periodic", "rough", STRAIN, steps=1).E_star_Pa}
+    return {
+        "pore_size_um": pore_size_um,
+        "cube_cells": n,
+        "E_cube_bonded_Pa": compression(cube, "eighth", "rough", STRAIN, steps=1).E_star_Pa,
+        "E_cube_frictionless_Pa": compression(cube, "eighth", "frictionless", STRAIN, steps=1).E_star_Pa,
+        "E_periodic_Pa": compression(periodic, "periodic", "rough", STRAIN, steps=1).E_star_Pa,
+    }
 
 
 def append_row(path: Path, row: dict) -> None:
@@ -124,13 +138,18 @@ def main(argv=None) -> dict:
                 continue
             row = disc_moduli(ps, k, a.solver)
             append_row(discs, row)
-            print(f"Ps {ps:g} um, disc 1/{k}: bonded {row['E_bonded_Pa']:.4g} Pa, frictionless "
-                  f"{row['E_frictionless_Pa']:.4g} Pa, mu 0.3 {row['E_mu_0.3_Pa']:.4g} Pa ({row['elapsed_s']:.0f} s)",
-                  flush=True)
+            print(
+                f"Ps {ps:g} um, disc 1/{k}: bonded {row['E_bonded_Pa']:.4g} Pa, frictionless "
+                f"{row['E_frictionless_Pa']:.4g} Pa, mu 0.3 {row['E_mu_0.3_Pa']:.4g} Pa ({row['elapsed_s']:.0f} s)",
+                flush=True,
+            )
     table = pd.read_csv(discs).merge(pd.read_csv(refs), on="pore_size_um")
     print(table.to_string(index=False))
-    figures = {"rows": len(table), "elapsed_s": float(table["elapsed_s"].sum()),
-               **{f"E_bonded_Pa_{int(r.pore_size_um)}_k{int(r.scale)}": r.E_bonded_Pa for r in table.itertuples()}}
+    figures = {
+        "rows": len(table),
+        "elapsed_s": float(table["elapsed_s"].sum()),
+        **{f"E_bonded_Pa_{int(r.pore_size_um)}_k{int(r.scale)}": r.E_bonded_Pa for r in table.itertuples()},
+    }
     print(json.dumps(figures))
     return figures
 

@@ -43,8 +43,11 @@ def foam(pore_size_um: float, cv: float, seed: int):
         return kelvin_lattice(pore_size_um, 1), {"pore_diameter_cv": 0.0, "pore_volume_cv": 0.0}
     lag = laguerre_foam(pore_size_um, cv * pore_size_um, "lognormal", CELLS, seed)
     d = lag.pore_diameters_um
-    figures = {"pore_diameter_cv": float(d.std(ddof=1) / d.mean()),
-               "pore_volume_cv": float((d**3).std(ddof=1) / (d**3).mean()), "seeds": len(lag.foam.seeds)}
+    figures = {
+        "pore_diameter_cv": float(d.std(ddof=1) / d.mean()),
+        "pore_volume_cv": float((d**3).std(ddof=1) / (d**3).mean()),
+        "seeds": len(lag.foam.seeds),
+    }
     lattice = foam_lattice(lag.foam, "laguerre", lag.mean_um, {"seeds": len(lag.foam.seeds), **lag.facts()}, seed)
     return lattice, figures | {"pore_diameter_mean_um": float(np.mean(d))}
 
@@ -61,14 +64,23 @@ def case(pore_size_um: int, cv: float, seed: int) -> dict:
     rho = HARLEY_2007A[pore_size_um]["relative_density"][0]
     lattice, figures = foam(float(pore_size_um), cv, seed)
     t = thickness_for_relative_density(lattice, rho, "periodic")
-    c = PeriodicCell(pl.Model(pl.mesh_lattice(lattice, 1), pl.CircularSection(t), pl.LinearElastic(ES, NU))
-                     ).elastic_constants()
-    return {"pore_size_um": pore_size_um, "cv": cv, "seed": seed, "relative_density": rho, "strut_thickness_um": t,
-            **figures, "E_mean_Pa": float(np.mean([c[f"E_{a}_Pa"] for a in "xyz"])),
-            "nu_mean": float(np.mean([c[k] for k in c if k.startswith("nu_")])),
-            "G_mean_Pa": float(np.mean([c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")])), "K_Pa": c["K_Pa"],
-            "measured_E_star_Pa": HARLEY_2007A[pore_size_um]["E_star_Pa"][0],
-            "elapsed_s": time.perf_counter() - t0}
+    c = PeriodicCell(
+        pl.Model(pl.mesh_lattice(lattice, 1), pl.CircularSection(t), pl.LinearElastic(ES, NU))
+    ).elastic_constants()
+    return {
+        "pore_size_um": pore_size_um,
+        "cv": cv,
+        "seed": seed,
+        "relative_density": rho,
+        "strut_thickness_um": t,
+        **figures,
+        "E_mean_Pa": float(np.mean([c[f"E_{a}_Pa"] for a in "xyz"])),
+        "nu_mean": float(np.mean([c[k] for k in c if k.startswith("nu_")])),
+        "G_mean_Pa": float(np.mean([c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")])),
+        "K_Pa": c["K_Pa"],
+        "measured_E_star_Pa": HARLEY_2007A[pore_size_um]["E_star_Pa"][0],
+        "elapsed_s": time.perf_counter() - t0,
+    }
 
 
 def plot(summary, path: Path) -> None:
@@ -80,12 +92,31 @@ def plot(summary, path: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for size, rows in summary.groupby("pore_size_um"):
         base = rows[rows.cv == 0.0].iloc[0]
-        axes[0].errorbar(rows.cv, rows.E_mean_Pa_mean, yerr=rows.E_mean_Pa_sd, marker="o", capsize=3,
-                         label=f"{size} um (measured {base.measured_E_star_Pa_mean:.0f} Pa)")
-        axes[1].errorbar(rows.cv, rows.nu_mean_mean / base.nu_mean_mean, yerr=rows.nu_mean_sd / base.nu_mean_mean,
-                         marker="s", capsize=3, label=f"{size} um: nu")
-        axes[1].errorbar(rows.cv, rows.K_Pa_mean / base.K_Pa_mean, yerr=rows.K_Pa_sd / base.K_Pa_mean,
-                         marker="^", ls="--", capsize=3, label=f"{size} um: K")
+        axes[0].errorbar(
+            rows.cv,
+            rows.E_mean_Pa_mean,
+            yerr=rows.E_mean_Pa_sd,
+            marker="o",
+            capsize=3,
+            label=f"{size} um (measured {base.measured_E_star_Pa_mean:.0f} Pa)",
+        )
+        axes[1].errorbar(
+            rows.cv,
+            rows.nu_mean_mean / base.nu_mean_mean,
+            yerr=rows.nu_mean_sd / base.nu_mean_mean,
+            marker="s",
+            capsize=3,
+            label=f"{size} um: nu",
+        )
+        axes[1].errorbar(
+            rows.cv,
+            rows.K_Pa_mean / base.K_Pa_mean,
+            yerr=rows.K_Pa_sd / base.K_Pa_mean,
+            marker="^",
+            ls="--",
+            capsize=3,
+            label=f"{size} um: K",
+        )
     axes[0].set_ylabel("E (mean over axes), Pa")
     axes[1].set_ylabel("over the Kelvin lattice's")
     for ax in axes:
@@ -121,10 +152,13 @@ def main(argv=None) -> dict:
                 row = case(size, cv, seed)
                 done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
                 write_table(done, csv, parquet=False)
-                print(f"{size} um, CV {cv:g}, seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, "
-                      f"G {row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, achieved CV "
-                      f"{row['pore_diameter_cv']:.3f} (volumes {row['pore_volume_cv']:.3f}) "
-                      f"({row['elapsed_s']:.1f} s)", flush=True)
+                print(
+                    f"{size} um, CV {cv:g}, seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, "
+                    f"G {row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, achieved CV "
+                    f"{row['pore_diameter_cv']:.3f} (volumes {row['pore_volume_cv']:.3f}) "
+                    f"({row['elapsed_s']:.1f} s)",
+                    flush=True,
+                )
     columns = [*COLUMNS, "measured_E_star_Pa"]
     grouped = done.groupby(["pore_size_um", "cv"])[columns]
     summary = grouped.mean().add_suffix("_mean").join(grouped.std(ddof=1).fillna(0.0).add_suffix("_sd"))
@@ -133,13 +167,26 @@ def main(argv=None) -> dict:
     write_table(summary, args.out / "harley_laguerre_summary.csv", parquet=False)
     if (summary.cv == 0.0).any():
         plot(summary, args.out / "harley_laguerre.png")
-    print(summary[["pore_size_um", "cv", "E_mean_Pa_mean", "E_mean_Pa_sd", "nu_mean_mean", "K_Pa_mean",
-                   "pore_volume_cv_mean", "measured_E_star_Pa_mean"]].to_string(index=False,
-                                                                              float_format=lambda v: f"{v:.4g}"))
-    figures = {"foams": int(len(done)), "elapsed_s": float(done.elapsed_s.sum()),
-               **{f"E_mean_Pa_{int(r.pore_size_um)}um_cv{r.cv:g}": float(r.E_mean_Pa_mean)
-                  for r in summary.itertuples()},
-               **{f"nu_mean_{int(r.pore_size_um)}um_cv{r.cv:g}": float(r.nu_mean_mean) for r in summary.itertuples()}}
+    print(
+        summary[
+            [
+                "pore_size_um",
+                "cv",
+                "E_mean_Pa_mean",
+                "E_mean_Pa_sd",
+                "nu_mean_mean",
+                "K_Pa_mean",
+                "pore_volume_cv_mean",
+                "measured_E_star_Pa_mean",
+            ]
+        ].to_string(index=False, float_format=lambda v: f"{v:.4g}")
+    )
+    figures = {
+        "foams": len(done),
+        "elapsed_s": float(done.elapsed_s.sum()),
+        **{f"E_mean_Pa_{int(r.pore_size_um)}um_cv{r.cv:g}": float(r.E_mean_Pa_mean) for r in summary.itertuples()},
+        **{f"nu_mean_{int(r.pore_size_um)}um_cv{r.cv:g}": float(r.nu_mean_mean) for r in summary.itertuples()},
+    }
     print(json.dumps(figures))
     return figures
 

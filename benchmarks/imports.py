@@ -35,8 +35,11 @@ def main(argv=None) -> dict:
     parser.add_argument("--voxel-um", type=float, default=2.4)
     args = parser.parse_args(argv)
     kelvin = pl.kelvin_lattice(150.0, args.cells)
-    out = {"cells": args.cells, "voxel_um": args.voxel_um, "machine": f"{platform.machine()}, python "
-           f"{platform.python_version()}"}
+    out = {
+        "cells": args.cells,
+        "voxel_um": args.voxel_um,
+        "machine": f"{platform.machine()}, python {platform.python_version()}",
+    }
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         t0 = time.perf_counter()
@@ -49,8 +52,13 @@ def main(argv=None) -> dict:
             lat = read_lattice(tmp / "k.tif", voxel_size_um=args.voxel_um)
             out[f"import_{run}_s"] = time.perf_counter() - t0
             out[f"import_{run}_steps_s"] = lat.facts["seconds"]
-        out.update(vertices=lat.n_vertices, struts=lat.n_struts, kelvin_vertices=kelvin.n_vertices,
-                   kelvin_struts=kelvin.n_struts, strut_diameter_mean_um=float(lat.strut_diameters_um.mean()))
+        out.update(
+            vertices=lat.n_vertices,
+            struts=lat.n_struts,
+            kelvin_vertices=kelvin.n_vertices,
+            kelvin_struts=kelvin.n_struts,
+            strut_diameter_mean_um=float(lat.strut_diameters_um.mean()),
+        )
         big = pl.kelvin_lattice(150.0, 20)
         t0 = time.perf_counter()
         write_lattice(big, tmp / "big")
@@ -60,10 +68,12 @@ def main(argv=None) -> dict:
             back = read_lattice(tmp / "big" / name)
             out[f"read_20_cubed_{name.split('.')[1]}_s"] = time.perf_counter() - t0
             assert back.n_struts == big.n_struts
-    print(f"{image.shape} voxels: imported in {out['import_first_s']:.2f} s (first), {out['import_second_s']:.2f} s "
-          f"(second): {lat.n_vertices} vertices, {lat.n_struts} struts (Kelvin {kelvin.n_vertices}, "
-          f"{kelvin.n_struts}); 20^3 Kelvin written {out['write_20_cubed_s']:.2f} s, read CSV "
-          f"{out['read_20_cubed_csv_s']:.2f} s, VTU {out['read_20_cubed_vtu_s']:.2f} s")
+    print(
+        f"{image.shape} voxels: imported in {out['import_first_s']:.2f} s (first), {out['import_second_s']:.2f} s "
+        f"(second): {lat.n_vertices} vertices, {lat.n_struts} struts (Kelvin {kelvin.n_vertices}, "
+        f"{kelvin.n_struts}); 20^3 Kelvin written {out['write_20_cubed_s']:.2f} s, read CSV "
+        f"{out['read_20_cubed_csv_s']:.2f} s, VTU {out['read_20_cubed_vtu_s']:.2f} s"
+    )
     print(json.dumps(out))
     return out
 

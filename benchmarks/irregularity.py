@@ -35,8 +35,18 @@ from pathlib import Path
 
 REGULARITIES = (1.0, 0.8, 0.6, 0.4, 0.2)
 RHO, ES, NU = 0.00479, 5.28, 0.3
-COLUMNS = ("E_mean_Pa", "nu_mean", "G_mean_Pa", "K_Pa", "first_bifurcation_strain", "buckling_strain",
-           "buckling_stress_Pa", "plateau_modulus_Pa", "k_ce_median_N_per_m", "percent_area_contraction")
+COLUMNS = (
+    "E_mean_Pa",
+    "nu_mean",
+    "G_mean_Pa",
+    "K_Pa",
+    "first_bifurcation_strain",
+    "buckling_strain",
+    "buckling_stress_Pa",
+    "plateau_modulus_Pa",
+    "k_ce_median_N_per_m",
+    "percent_area_contraction",
+)
 #: nominal strain of the corotational crush of the 4^3 specimen (its plateau fitted from 0.2 on)
 CRUSH_STRAIN = 0.3
 
@@ -62,33 +72,62 @@ def case(regularity: float, seed: int, crush_strain: float = CRUSH_STRAIN) -> di
 
     t0 = time.perf_counter()
     lattice, t = foam(110.0, 10, regularity, seed)
-    c = PeriodicCell(pl.Model(pl.mesh_lattice(lattice, 1), pl.CircularSection(t), pl.LinearElastic(ES, NU))
-                     ).elastic_constants()
-    row = {"regularity": regularity, "seed": seed, "strut_thickness_um": t,
-           "E_mean_Pa": float(np.mean([c[f"E_{a}_Pa"] for a in "xyz"])),
-           "nu_mean": float(np.mean([c[k] for k in c if k.startswith("nu_")])),
-           "G_mean_Pa": float(np.mean([c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")])), "K_Pa": c["K_Pa"],
-           "E_spread": float(np.ptp([c[f"E_{a}_Pa"] for a in "xyz"]) / np.mean([c[f"E_{a}_Pa"] for a in "xyz"]))}
+    c = PeriodicCell(
+        pl.Model(pl.mesh_lattice(lattice, 1), pl.CircularSection(t), pl.LinearElastic(ES, NU))
+    ).elastic_constants()
+    row = {
+        "regularity": regularity,
+        "seed": seed,
+        "strut_thickness_um": t,
+        "E_mean_Pa": float(np.mean([c[f"E_{a}_Pa"] for a in "xyz"])),
+        "nu_mean": float(np.mean([c[k] for k in c if k.startswith("nu_")])),
+        "G_mean_Pa": float(np.mean([c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")])),
+        "K_Pa": c["K_Pa"],
+        "E_spread": float(np.ptp([c[f"E_{a}_Pa"] for a in "xyz"]) / np.mean([c[f"E_{a}_Pa"] for a in "xyz"])),
+    }
     small, t_small = foam(110.0, 4, regularity, seed)
     spec = full_specimen(pl.Model(pl.mesh_lattice(small, 2), pl.CircularSection(t_small), pl.LinearElastic(ES, NU)))
     lam = first_bifurcation(spec, "rough", 0.01 * spec.height_um)
     row["first_bifurcation_strain"] = 0.01 * lam if lam else float("nan")
     row["longest_strut_over_mean"] = float(small.strut_lengths_um.max() / small.strut_lengths_um.mean())
     if crush_strain > 0:  # the macroscopic buckling point: where the initial and plateau lines meet
-        curve = crush(spec, "rough", crush_strain, steps=int(round(100 * crush_strain)),
-                      stabilisation=DEFAULT_STABILISATION)  # as pcslab compress carries snap-throughs
+        curve = crush(
+            spec, "rough", crush_strain, steps=round(100 * crush_strain), stabilisation=DEFAULT_STABILISATION
+        )  # as pcslab compress carries snap-throughs
         lm = curve.landmarks
-        row.update({"crush_E_star_Pa": curve.E_star_Pa, "buckling_strain": lm["buckling_strain"],
-                    "buckling_stress_Pa": lm["buckling_stress_Pa"], "plateau_modulus_Pa": lm["plateau_modulus_Pa"],
-                    "crush_strain_reached": float(curve.strain[-1])})
-    cells_lattice, t_cells = foam(150.0, 7, regularity, seed)
-    cfg = CellsConfig(cell="voronoi", regularity=regularity, pore_size_um=150.0, strut_thickness_um=t_cells, cells=7,
-                      strut_modulus_mpa=ES, poisson_ratio=NU, cell_count=1000, cell_force_nn=25.0,
-                      cell_space_radius_um=400.0, max_separation_um=100.0, supports="fixed-z-faces", seed=seed)
+        row.update(
+            {
+                "crush_E_star_Pa": curve.E_star_Pa,
+                "buckling_strain": lm["buckling_strain"],
+                "buckling_stress_Pa": lm["buckling_stress_Pa"],
+                "plateau_modulus_Pa": lm["plateau_modulus_Pa"],
+                "crush_strain_reached": float(curve.strain[-1]),
+            }
+        )
+    _cells_lattice, t_cells = foam(150.0, 7, regularity, seed)
+    cfg = CellsConfig(
+        cell="voronoi",
+        regularity=regularity,
+        pore_size_um=150.0,
+        strut_thickness_um=t_cells,
+        cells=7,
+        strut_modulus_mpa=ES,
+        poisson_ratio=NU,
+        cell_count=1000,
+        cell_force_nn=25.0,
+        cell_space_radius_um=400.0,
+        max_separation_um=100.0,
+        supports="fixed-z-faces",
+        seed=seed,
+    )
     summary = CellStudy(cfg).run(seeds=(seed,))[0].summary
-    row.update({"k_ce_median_N_per_m": summary["k_ce_median_N_per_m"],
-                "percent_area_contraction": summary["percent_area_contraction"],
-                "elapsed_s": time.perf_counter() - t0})
+    row.update(
+        {
+            "k_ce_median_N_per_m": summary["k_ce_median_N_per_m"],
+            "percent_area_contraction": summary["percent_area_contraction"],
+            "elapsed_s": time.perf_counter() - t0,
+        }
+    )
     return row
 
 
@@ -100,15 +139,33 @@ def plot(summary, path: Path) -> None:
 
     base = summary[summary.regularity == 1.0].iloc[0]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    for column in ("E_mean_Pa", "G_mean_Pa", "K_Pa", "first_bifurcation_strain", "buckling_strain",
-                   "buckling_stress_Pa"):
+    for column in (
+        "E_mean_Pa",
+        "G_mean_Pa",
+        "K_Pa",
+        "first_bifurcation_strain",
+        "buckling_strain",
+        "buckling_stress_Pa",
+    ):
         if f"{column}_mean" not in summary:
             continue
-        axes[0].errorbar(summary.regularity, summary[f"{column}_mean"] / base[f"{column}_mean"],
-                         yerr=summary[f"{column}_sd"] / base[f"{column}_mean"], marker="o", capsize=3, label=column)
+        axes[0].errorbar(
+            summary.regularity,
+            summary[f"{column}_mean"] / base[f"{column}_mean"],
+            yerr=summary[f"{column}_sd"] / base[f"{column}_mean"],
+            marker="o",
+            capsize=3,
+            label=column,
+        )
     for column in ("k_ce_median_N_per_m", "percent_area_contraction"):
-        axes[1].errorbar(summary.regularity, summary[f"{column}_mean"] / base[f"{column}_mean"],
-                         yerr=summary[f"{column}_sd"] / base[f"{column}_mean"], marker="s", capsize=3, label=column)
+        axes[1].errorbar(
+            summary.regularity,
+            summary[f"{column}_mean"] / base[f"{column}_mean"],
+            yerr=summary[f"{column}_sd"] / base[f"{column}_mean"],
+            marker="s",
+            capsize=3,
+            label=column,
+        )
     for ax in axes:
         ax.invert_xaxis()
         ax.set_xlabel("regularity A (1: Kelvin)")
@@ -143,11 +200,14 @@ def main(argv=None) -> dict:
             row = case(a, seed, args.crush_strain)
             done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
             write_table(done, csv, parquet=False)
-            print(f"A {a:g} seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, G "
-                  f"{row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, first bifurcation "
-                  f"{row['first_bifurcation_strain']:.3g}, buckling point {row.get('buckling_strain', float('nan')):.3g} "
-                  f"at {row.get('buckling_stress_Pa', float('nan')):.3g} Pa, k_ce {row['k_ce_median_N_per_m']:.3g} N/m "
-                  f"({row['elapsed_s']:.0f} s)", flush=True)
+            print(
+                f"A {a:g} seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, G "
+                f"{row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, first bifurcation "
+                f"{row['first_bifurcation_strain']:.3g}, buckling point {row.get('buckling_strain', float('nan')):.3g} "
+                f"at {row.get('buckling_stress_Pa', float('nan')):.3g} Pa, k_ce {row['k_ce_median_N_per_m']:.3g} N/m "
+                f"({row['elapsed_s']:.0f} s)",
+                flush=True,
+            )
     grouped = done.groupby("regularity")[[c for c in COLUMNS if c in done]]
     summary = grouped.mean().add_suffix("_mean").join(grouped.std(ddof=1).fillna(0.0).add_suffix("_sd"))
     summary["foams"] = done.groupby("regularity").size()
@@ -156,9 +216,16 @@ def main(argv=None) -> dict:
     if 1.0 in set(summary.regularity):
         plot(summary, args.out / "irregularity.png")
     print(summary.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    figures = {"foams": int(len(done)), "elapsed_s": float(done.elapsed_s.sum()),
-               **{f"{c}_A{a:g}": float(v) for a, row in summary.set_index("regularity").iterrows()
-                  for c, v in row.items() if c.endswith("_mean")}}
+    figures = {
+        "foams": len(done),
+        "elapsed_s": float(done.elapsed_s.sum()),
+        **{
+            f"{c}_A{a:g}": float(v)
+            for a, row in summary.set_index("regularity").iterrows()
+            for c, v in row.items()
+            if c.endswith("_mean")
+        },
+    }
     print(json.dumps(figures))
     return figures
 

@@ -25,7 +25,9 @@ import numpy as np
 import pandas as pd
 
 BASE = "[base]\ncells = 3\ncell_count = 60\ncell_space_radius_um = 150.0\nfine_divisions = 4\n"
-OPTIMIZE = BASE + """[optimize]
+OPTIMIZE = (
+    BASE
+    + """[optimize]
 trials = 16
 replicates = 2
 seed = 2
@@ -36,22 +38,38 @@ strut_thickness_um = [1.0, 8.0]
 [optimize.constraints]
 porosity_percent_eq13 = { min = 98.0 }
 """
-SWEEP = BASE + """[sweep]
+)
+SWEEP = (
+    BASE
+    + """[sweep]
 replicates = 40
 seed = 3
 [sweep.variables]
 cell_force_nn = [10.0, 40.0]
 strut_modulus_mpa = [1.0, 5.0]
 """
+)
 
 
 def command(kind: str, cfg: Path, out: Path, workers: int) -> list[str]:
-    return [sys.executable, "-m", "pcslab.cli.main", kind, str(cfg), "--out", str(out), "--workers", str(workers),
-            "--no-plot" if kind == "sweep" else "--trials=16"]
+    return [
+        sys.executable,
+        "-m",
+        "pcslab.cli.main",
+        kind,
+        str(cfg),
+        "--out",
+        str(out),
+        "--workers",
+        str(workers),
+        "--no-plot" if kind == "sweep" else "--trials=16",
+    ]
 
 
 def run(cmd, timeout=None) -> int:
-    return subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=timeout).returncode
+    return subprocess.run(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=timeout, check=False
+    ).returncode
 
 
 def kill_after(cmd, delay: float) -> bool:

@@ -38,16 +38,30 @@ def main(argv=None) -> dict:
     p = periodic_properties(model)
     t2 = time.perf_counter()
     f = foam.facts
-    out = {"distribution": args.distribution, "mean_um": args.mean, "sd_um": args.sd, "seeds": f["seeds"],
-           "vertices": foam.n_vertices, "struts": foam.n_struts, "weight_iterations": f["weight_iterations"],
-           "pore_diameter_mean_um": f["pore_diameter_mean_um"], "pore_diameter_sd_um": f["pore_diameter_sd_um"],
-           "pore_diameter_skewness": f["pore_diameter_skewness"], "build_s": t1 - t0, "homogenise_s": t2 - t1,
-           "foam_and_E_star_s": t2 - t0, "E_star_Pa": p.E_star_Pa, "poisson_ratio": p.poisson_ratio,
-           "machine": f"{platform.machine()}, python {platform.python_version()}"}
-    print(f"{f['seeds']:,}-seed Laguerre foam ({args.distribution}, {args.mean:g} +- {args.sd:g} um): built in "
-          f"{out['build_s']:.2f} s ({f['weight_iterations']} Newton iterations; pore diameters "
-          f"{f['pore_diameter_mean_um']:.4g} +- {f['pore_diameter_sd_um']:.3g} um), E* {p.E_star_Pa:.4g} Pa in "
-          f"{out['homogenise_s']:.2f} s more")
+    out = {
+        "distribution": args.distribution,
+        "mean_um": args.mean,
+        "sd_um": args.sd,
+        "seeds": f["seeds"],
+        "vertices": foam.n_vertices,
+        "struts": foam.n_struts,
+        "weight_iterations": f["weight_iterations"],
+        "pore_diameter_mean_um": f["pore_diameter_mean_um"],
+        "pore_diameter_sd_um": f["pore_diameter_sd_um"],
+        "pore_diameter_skewness": f["pore_diameter_skewness"],
+        "build_s": t1 - t0,
+        "homogenise_s": t2 - t1,
+        "foam_and_E_star_s": t2 - t0,
+        "E_star_Pa": p.E_star_Pa,
+        "poisson_ratio": p.poisson_ratio,
+        "machine": f"{platform.machine()}, python {platform.python_version()}",
+    }
+    print(
+        f"{f['seeds']:,}-seed Laguerre foam ({args.distribution}, {args.mean:g} +- {args.sd:g} um): built in "
+        f"{out['build_s']:.2f} s ({f['weight_iterations']} Newton iterations; pore diameters "
+        f"{f['pore_diameter_mean_um']:.4g} +- {f['pore_diameter_sd_um']:.3g} um), E* {p.E_star_Pa:.4g} Pa in "
+        f"{out['homogenise_s']:.2f} s more"
+    )
     print(json.dumps(out))
     return out
 

@@ -14,13 +14,12 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import report  # noqa: E402
-
 import argparse
 import statistics
 import time
 
 import numpy as np
+from _report import report
 
 
 def run_once(cells: int, divisions: int, backend: str, condense: bool, extra: int, seed: int) -> dict:
@@ -47,11 +46,19 @@ def run_once(cells: int, divisions: int, backend: str, condense: bool, extra: in
     system.solve_many(F)
     t5 = time.perf_counter()
     return {
-        "nodes": mesh.n_nodes, "dofs": model.n_dofs, "reduced_dofs": system.n_free, "nonzeros": int(system.K_ff.nnz),
-        "backend": system.factor.name, "condense": condense,
-        "geometry_mesh_s": t1 - t0, "assembly_s": system.timings["assembly_s"] + system.timings["check_s"],
-        "factor_s": system.timings["factor_s"], "solve_s": t3 - t2, "extra_rhs_s": (t5 - t4) / extra,
-        "total_s": t3 - t0, "max_displacement_um": float(np.abs(u).max()),
+        "nodes": mesh.n_nodes,
+        "dofs": model.n_dofs,
+        "reduced_dofs": system.n_free,
+        "nonzeros": int(system.K_ff.nnz),
+        "backend": system.factor.name,
+        "condense": condense,
+        "geometry_mesh_s": t1 - t0,
+        "assembly_s": system.timings["assembly_s"] + system.timings["check_s"],
+        "factor_s": system.timings["factor_s"],
+        "solve_s": t3 - t2,
+        "extra_rhs_s": (t5 - t4) / extra,
+        "total_s": t3 - t0,
+        "max_displacement_um": float(np.abs(u).max()),
     }
 
 
@@ -65,8 +72,10 @@ def main(argv=None) -> dict:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args(argv)
 
-    runs = [run_once(args.cells, args.divisions, args.backend, not args.no_condense, args.extra, seed=r)
-            for r in range(args.repeat)]
+    runs = [
+        run_once(args.cells, args.divisions, args.backend, not args.no_condense, args.extra, seed=r)
+        for r in range(args.repeat)
+    ]
     out = {k: (statistics.median(r[k] for r in runs) if k.endswith("_s") else runs[0][k]) for k in runs[0]}
     out.update(cells=args.cells, divisions=args.divisions, repeat=args.repeat)
     return report(out)

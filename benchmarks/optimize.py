@@ -35,11 +35,17 @@ def main(argv=None) -> dict:
         best = optimize(cfg, Path(args.out or tmp), workers=args.workers)
         total = time.perf_counter() - t0
     t_star = cfg.base.pore_size_um * math.sqrt(0.02 / 8.19)
-    out = {"trials": best["trials"], "feasible_trials": best["feasible_trials"], "workers": args.workers,
-           "total_s": total, "per_trial_s": total / best["trials"], "best_params": best["params"],
-           "best_percent_area_contraction": best.get("percent_area_contraction"),
-           "expected_optimum": {"strut_modulus_mpa": 10.0, "strut_thickness_um": t_star},
-           "machine": f"{platform.machine()}, python {platform.python_version()}"}
+    out = {
+        "trials": best["trials"],
+        "feasible_trials": best["feasible_trials"],
+        "workers": args.workers,
+        "total_s": total,
+        "per_trial_s": total / best["trials"],
+        "best_params": best["params"],
+        "best_percent_area_contraction": best.get("percent_area_contraction"),
+        "expected_optimum": {"strut_modulus_mpa": 10.0, "strut_thickness_um": t_star},
+        "machine": f"{platform.machine()}, python {platform.python_version()}",
+    }
     print(json.dumps(out))
     return out
 

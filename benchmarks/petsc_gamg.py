@@ -16,12 +16,11 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import report  # noqa: E402
-
 import argparse
 import time
 
 import numpy as np
+from _report import report
 
 CHEBYSHEV_JACOBI = {"mg_levels_ksp_type": "chebyshev", "mg_levels_pc_type": "jacobi"}  # GAMG's own default
 #: name -> (near-null space, level smoother options)
@@ -43,8 +42,9 @@ def run(cells: int, names: list[str]) -> dict:
     from pcslab.studies.specimens import full_specimen, plate_supports
 
     PETSc = petsc()
-    cfg = CompressionConfig(cell="kelvin", pore_size_um=110, strut_thickness_um=2.95, strut_modulus_mpa=5.28,
-                            cells=cells)
+    cfg = CompressionConfig(
+        cell="kelvin", pore_size_um=110, strut_thickness_um=2.95, strut_modulus_mpa=5.28, cells=cells
+    )
     t0 = time.perf_counter()
     spec = full_specimen(build_model(cfg), "y")
     bc = plate_supports(spec, "rough", 0.01 * spec.height_um)
@@ -64,11 +64,15 @@ def run(cells: int, names: list[str]) -> dict:
         reference = u if reference is None else reference
         s = system.solver_summary()
         out["unknowns"] = system.n_free
-        out[name] = {"iterations": s["solver_iterations"], "levels": s["gamg_levels"],
-                     "assembly_s": round(system.timings["assembly_s"], 3),
-                     "setup_s": round(system.timings["factor_s"], 3), "solve_s": round(t3 - t2, 3),
-                     "total_s": round(t3 - t1, 3),
-                     "difference": float(np.abs(u - reference).max() / np.abs(reference).max())}
+        out[name] = {
+            "iterations": s["solver_iterations"],
+            "levels": s["gamg_levels"],
+            "assembly_s": round(system.timings["assembly_s"], 3),
+            "setup_s": round(system.timings["factor_s"], 3),
+            "solve_s": round(t3 - t2, 3),
+            "total_s": round(t3 - t1, 3),
+            "difference": float(np.abs(u - reference).max() / np.abs(reference).max()),
+        }
         if PETSc.COMM_WORLD.getRank() == 0:
             print(name, out[name], flush=True)
     return out

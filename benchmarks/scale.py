@@ -21,8 +21,6 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _report import peak_rss_mb, report  # noqa: E402
-
 import argparse
 import json
 import os
@@ -30,6 +28,7 @@ import subprocess
 import time
 
 import numpy as np
+from _report import peak_rss_mb, report
 
 HARLEY_EIGHTH_UNKNOWNS = 7.0e6
 
@@ -40,16 +39,25 @@ def one_case(solver: str, cells: int) -> dict:
     from pcslab.studies.compression import compression
 
     t0 = time.perf_counter()
-    cfg = ScaffoldConfig(cell="kelvin", pore_size_um=110.0, strut_thickness_um=2.95, strut_modulus_mpa=5.28,
-                         cells=(cells,) * 3)
+    cfg = ScaffoldConfig(
+        cell="kelvin", pore_size_um=110.0, strut_thickness_um=2.95, strut_modulus_mpa=5.28, cells=(cells,) * 3
+    )
     model = build_model(cfg)
     t1 = time.perf_counter()
     r = compression(model, "full", "rough", 0.05, steps=10, solver=solver)
     t2 = time.perf_counter()
     rep = r.solver_report or {}
-    return {"solver": solver, "cells": cells, "dofs": int(r.model.n_dofs), "E_star_Pa": r.E_star_Pa,
-            "build_s": t1 - t0, "compression_s": t2 - t1, "total_s": t2 - t0, "peak_MB": peak_rss_mb(),
-            **{k: v for k, v in rep.items() if k != "solver_tolerance"}}
+    return {
+        "solver": solver,
+        "cells": cells,
+        "dofs": int(r.model.n_dofs),
+        "E_star_Pa": r.E_star_Pa,
+        "build_s": t1 - t0,
+        "compression_s": t2 - t1,
+        "total_s": t2 - t0,
+        "peak_MB": peak_rss_mb(),
+        **{k: v for k, v in rep.items() if k != "solver_tolerance"},
+    }
 
 
 def fit(rows: list[dict], key: str) -> tuple[float, float]:
@@ -63,7 +71,7 @@ def fit(rows: list[dict], key: str) -> tuple[float, float]:
 def run_subprocess(solver: str, cells: int, timeout: float) -> dict | None:
     cmd = [sys.executable, __file__, "--one", solver, str(cells)]
     try:
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=os.environ.copy())
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=os.environ.copy(), check=False)
     except subprocess.TimeoutExpired:
         print(f"{solver} {cells}^3: over {timeout:.0f} s, stopped", flush=True)
         return None
@@ -116,7 +124,8 @@ def main(argv=None) -> dict:
             c, p = fit(mine, key)
             out[f"{solver}_{key}_exponent"] = p
             out[f"{solver}_{key.removesuffix('_s').removesuffix('_MB')}_at_extrapolated_{unit}"] = (
-                c * args.extrapolate_unknowns ** p)
+                c * args.extrapolate_unknowns**p
+            )
     out["extrapolated_unknowns"] = args.extrapolate_unknowns
     return report(out)
 

@@ -35,11 +35,20 @@ def main(argv=None) -> dict:
         t0 = time.perf_counter()
         res = sweep(cfg, out, workers=args.workers)
         total = time.perf_counter() - t0
-    summary = {"simulations": res["simulations"], "failed": res["failed"], "workers": args.workers,
-               "total_s": total, "solve_loop_s": res["total_s"], "simulations_per_s": res["simulations"] / total,
-               "machine": f"{platform.machine()}, python {platform.python_version()}"}
-    print(res["summary"][["case_id", "failed", "k_ce_median_N_per_m", "k_ce_abs_mean_N_per_m",
-                          "percent_area_contraction_mean"]].to_string(index=False))
+    summary = {
+        "simulations": res["simulations"],
+        "failed": res["failed"],
+        "workers": args.workers,
+        "total_s": total,
+        "solve_loop_s": res["total_s"],
+        "simulations_per_s": res["simulations"] / total,
+        "machine": f"{platform.machine()}, python {platform.python_version()}",
+    }
+    print(
+        res["summary"][
+            ["case_id", "failed", "k_ce_median_N_per_m", "k_ce_abs_mean_N_per_m", "percent_area_contraction_mean"]
+        ].to_string(index=False)
+    )
     print(json.dumps(summary))
     return summary
 

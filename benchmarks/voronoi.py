@@ -39,9 +39,20 @@ def main(argv=None) -> dict:
     model = pl.Model(pl.mesh_lattice(foam, 1), pl.CircularSection(3.0), pl.LinearElastic(5.0, 0.3))
     p = periodic_properties(model)
     t2 = time.perf_counter()
-    cfg = CellsConfig(cell="voronoi", regularity=args.regularity, pore_size_um=150.0, strut_thickness_um=3.0,
-                      cells=7, strut_modulus_mpa=5.0, cell_count=1000, cell_force_nn=25.0, cell_space_radius_um=400.0,
-                      max_separation_um=100.0, supports="fixed-z-faces", seed=args.seed)
+    cfg = CellsConfig(
+        cell="voronoi",
+        regularity=args.regularity,
+        pore_size_um=150.0,
+        strut_thickness_um=3.0,
+        cells=7,
+        strut_modulus_mpa=5.0,
+        cell_count=1000,
+        cell_force_nn=25.0,
+        cell_space_radius_um=400.0,
+        max_separation_um=100.0,
+        supports="fixed-z-faces",
+        seed=args.seed,
+    )
     # timed as benchmarks/cells.py times the Kelvin case: lazy imports warmed up first, the median
     # of three builds and runs
     CellStudy(CellsConfig(cells=2, cell_space_radius_um=100, cell_count=10)).run([0])
@@ -51,14 +62,25 @@ def main(argv=None) -> dict:
         summary = CellStudy(cfg).run(seeds=(args.seed,))[0].summary
         runs.append(time.perf_counter() - t3)
     t3, t4 = 0.0, statistics.median(runs)
-    out = {"regularity": args.regularity, "seeds": 2000, "vertices": foam.n_vertices, "struts": foam.n_struts,
-           "build_s": t1 - t0, "homogenise_s": t2 - t1, "foam_and_E_star_s": t2 - t0, "E_star_Pa": p.E_star_Pa,
-           "poisson_ratio": p.poisson_ratio, "cell_study_s": t4 - t3,
-           "k_ce_median_N_per_m": summary["k_ce_median_N_per_m"],
-           "percent_area_contraction": summary["percent_area_contraction"],
-           "machine": f"{platform.machine()}, python {platform.python_version()}"}
-    print(f"2,000-seed foam (A = {args.regularity}): built in {out['build_s']:.2f} s, E* {p.E_star_Pa:.4g} Pa "
-          f"in {out['homogenise_s']:.2f} s more; nominal cell study on a 7^3 foam: {out['cell_study_s']:.2f} s")
+    out = {
+        "regularity": args.regularity,
+        "seeds": 2000,
+        "vertices": foam.n_vertices,
+        "struts": foam.n_struts,
+        "build_s": t1 - t0,
+        "homogenise_s": t2 - t1,
+        "foam_and_E_star_s": t2 - t0,
+        "E_star_Pa": p.E_star_Pa,
+        "poisson_ratio": p.poisson_ratio,
+        "cell_study_s": t4 - t3,
+        "k_ce_median_N_per_m": summary["k_ce_median_N_per_m"],
+        "percent_area_contraction": summary["percent_area_contraction"],
+        "machine": f"{platform.machine()}, python {platform.python_version()}",
+    }
+    print(
+        f"2,000-seed foam (A = {args.regularity}): built in {out['build_s']:.2f} s, E* {p.E_star_Pa:.4g} Pa "
+        f"in {out['homogenise_s']:.2f} s more; nominal cell study on a 7^3 foam: {out['cell_study_s']:.2f} s"
+    )
     print(json.dumps(out))
     return out
 

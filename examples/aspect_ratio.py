@@ -33,8 +33,13 @@ PORE_SIZE_UM, REFERENCE_THICKNESS_UM = 110.0, 2.95
 ASPECT_RATIOS = (0.5, 0.667, 0.8, 1.0, 1.25, 1.5, 2.0)
 
 
-def case(aspect_ratio: float, rho: float, beam: str = "euler-bernoulli", cell_lattice_um: float = 1000.0,
-         cell_count: int = 1000) -> dict:
+def case(
+    aspect_ratio: float,
+    rho: float,
+    beam: str = "euler-bernoulli",
+    cell_lattice_um: float = 1000.0,
+    cell_count: int = 1000,
+) -> dict:
     import pcslab as pl
     from pcslab.geometry.density import thickness_for_relative_density
     from pcslab.studies.cells.config import CellsConfig
@@ -45,17 +50,41 @@ def case(aspect_ratio: float, rho: float, beam: str = "euler-bernoulli", cell_la
     period = pl.kelvin_lattice(PORE_SIZE_UM, 1, aspect_ratio=aspect_ratio)
     t = thickness_for_relative_density(period, rho, "periodic")
     model = pl.Model(pl.mesh_lattice(period, 1), pl.CircularSection(t), pl.LinearElastic(ES, NU), beam=beam)
-    row = {"aspect_ratio": aspect_ratio, "relative_density": rho, "strut_thickness_um": t,
-           "strut_length_um": period.strut_length_um, **PeriodicCell(model).elastic_constants()}
+    row = {
+        "aspect_ratio": aspect_ratio,
+        "relative_density": rho,
+        "strut_thickness_um": t,
+        "strut_length_um": period.strut_length_um,
+        **PeriodicCell(model).elastic_constants(),
+    }
     pitch = period.size_um
     counts = [math.ceil(cell_lattice_um / p) for p in pitch]
-    cfg = CellsConfig(cell="kelvin", pore_size_um=PORE_SIZE_UM, aspect_ratio=aspect_ratio, strut_thickness_um=t,
-                      cells=counts, strut_modulus_mpa=ES, poisson_ratio=NU, cell_count=cell_count,
-                      cell_force_nn=25.0, cell_space_radius_um=400.0, max_separation_um=100.0,
-                      supports="fixed-z-faces", divisions=1, fine_zone="auto", fine_divisions=10, seed=1)
+    cfg = CellsConfig(
+        cell="kelvin",
+        pore_size_um=PORE_SIZE_UM,
+        aspect_ratio=aspect_ratio,
+        strut_thickness_um=t,
+        cells=counts,
+        strut_modulus_mpa=ES,
+        poisson_ratio=NU,
+        cell_count=cell_count,
+        cell_force_nn=25.0,
+        cell_space_radius_um=400.0,
+        max_separation_um=100.0,
+        supports="fixed-z-faces",
+        divisions=1,
+        fine_zone="auto",
+        fine_divisions=10,
+        seed=1,
+    )
     cells = CellStudy(cfg).run(seeds=(1,))[0].summary
-    row.update({"k_ce_median_N_per_m": cells["k_ce_median_N_per_m"],
-                "percent_area_contraction": cells["percent_area_contraction"], "elapsed_s": time.perf_counter() - t0})
+    row.update(
+        {
+            "k_ce_median_N_per_m": cells["k_ce_median_N_per_m"],
+            "percent_area_contraction": cells["percent_area_contraction"],
+            "elapsed_s": time.perf_counter() - t0,
+        }
+    )
     return row
 
 
@@ -107,8 +136,11 @@ def main(argv=None) -> dict:
     for ar in args.aspect_ratios:
         rows.append(case(ar, rho, cell_lattice_um=args.cell_lattice_um, cell_count=args.cell_count))
         r = rows[-1]
-        print(f"AR {ar:g}: t {r['strut_thickness_um']:.3f} um, E_x {r['E_x_Pa']:.4g}, E_y {r['E_y_Pa']:.4g}, "
-              f"E_z {r['E_z_Pa']:.4g} Pa, k_ce {r['k_ce_median_N_per_m']:.3g} N/m ({r['elapsed_s']:.0f} s)", flush=True)
+        print(
+            f"AR {ar:g}: t {r['strut_thickness_um']:.3f} um, E_x {r['E_x_Pa']:.4g}, E_y {r['E_y_Pa']:.4g}, "
+            f"E_z {r['E_z_Pa']:.4g} Pa, k_ce {r['k_ce_median_N_per_m']:.3g} N/m ({r['elapsed_s']:.0f} s)",
+            flush=True,
+        )
     table = pd.DataFrame(rows)
     write_table(table, args.out / "aspect_ratio.csv", parquet=False)
     plot(table, args.out / "aspect_ratio.png")
@@ -116,11 +148,19 @@ def main(argv=None) -> dict:
     if 1.0 in args.aspect_ratios:
         one = table[table.aspect_ratio == 1.0].iloc[0]
         closed = kelvin_periodic_modulus_Pa(ES, one.strut_thickness_um, one.strut_length_um)
-        figures.update({"ar1_cubic_symmetry": float(max(abs(one.E_x_Pa / one.E_y_Pa - 1),
-                                                        abs(one.E_z_Pa / one.E_y_Pa - 1))),
-                        "ar1_vs_zhu_knott_mills": float(one.E_y_Pa / closed - 1)})
-    figures["max_betti_asymmetry"] = float(max((table.nu_xy / table.E_x_Pa - table.nu_yx / table.E_y_Pa).abs().max()
-                                               / (table.nu_yx / table.E_y_Pa).abs().min(), 0.0))
+        figures.update(
+            {
+                "ar1_cubic_symmetry": float(max(abs(one.E_x_Pa / one.E_y_Pa - 1), abs(one.E_z_Pa / one.E_y_Pa - 1))),
+                "ar1_vs_zhu_knott_mills": float(one.E_y_Pa / closed - 1),
+            }
+        )
+    figures["max_betti_asymmetry"] = float(
+        max(
+            (table.nu_xy / table.E_x_Pa - table.nu_yx / table.E_y_Pa).abs().max()
+            / (table.nu_yx / table.E_y_Pa).abs().min(),
+            0.0,
+        )
+    )
     (args.out / "summary.json").write_text(json.dumps(figures, indent=2) + "\n")
     print(table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     print(json.dumps(figures))

@@ -33,8 +33,14 @@ PORE_SIZES_UM = (96.0, 110.0)
 CELLS = ("kelvin", "cubic")
 
 
-def case(cell: str, pore_size_um: float, rho: float, corner_cells: int = 8, cell_lattice_um: float = 1000.0,
-         cell_count: int = 1000) -> dict:
+def case(
+    cell: str,
+    pore_size_um: float,
+    rho: float,
+    corner_cells: int = 8,
+    cell_lattice_um: float = 1000.0,
+    cell_count: int = 1000,
+) -> dict:
     """One lattice at one density: its E*, compression landmarks and the nominal cell study."""
     import pcslab as pl
     from pcslab.geometry.density import periodic_relative_density, thickness_for_relative_density
@@ -47,29 +53,69 @@ def case(cell: str, pore_size_um: float, rho: float, corner_cells: int = 8, cell
     t0 = time.perf_counter()
     period = pl.lattice(cell, pore_size_um, 1)
     t = thickness_for_relative_density(period, rho, "periodic")
-    row = {"cell": cell, "pore_size_um": pore_size_um, "relative_density": rho, "strut_thickness_um": t,
-           "relative_density_check": periodic_relative_density(period, t)}
+    row = {
+        "cell": cell,
+        "pore_size_um": pore_size_um,
+        "relative_density": rho,
+        "strut_thickness_um": t,
+        "relative_density_check": periodic_relative_density(period, t),
+    }
     model = pl.Model(pl.mesh_lattice(period, 1), pl.CircularSection(t), pl.LinearElastic(ES, NU))
     row["E_star_periodic_Pa"] = periodic_properties(model).E_star_Pa
     if cell == "cubic":  # the spring model (Eq. 2.6-2.9) of the infinite lattice, the independent check
         row["E_star_spring_Pa"] = cubic_periodic_modulus_Pa(ES, t, pore_size_um)
-    corner = pl.Model(pl.mesh_lattice(pl.lattice(cell, pore_size_um, corner_cells), 2), pl.CircularSection(t),
-                      pl.LinearElastic(ES, NU))
-    crushed = compression(corner, "eighth", "rough", strain=0.5, steps=40, formulation="corotational",
-                          imperfection_um=0.5, seed=1, stabilisation=1e-3)
-    row.update({"E_star_corner_Pa": crushed.E_star_Pa, "buckling_strain": crushed.landmarks["buckling_strain"],
-                "buckling_stress_Pa": crushed.landmarks["buckling_stress_Pa"],
-                "plateau_modulus_Pa": crushed.landmarks["plateau_modulus_Pa"],
-                "crush_reached_strain": float(crushed.strain[-1])})
+    corner = pl.Model(
+        pl.mesh_lattice(pl.lattice(cell, pore_size_um, corner_cells), 2),
+        pl.CircularSection(t),
+        pl.LinearElastic(ES, NU),
+    )
+    crushed = compression(
+        corner,
+        "eighth",
+        "rough",
+        strain=0.5,
+        steps=40,
+        formulation="corotational",
+        imperfection_um=0.5,
+        seed=1,
+        stabilisation=1e-3,
+    )
+    row.update(
+        {
+            "E_star_corner_Pa": crushed.E_star_Pa,
+            "buckling_strain": crushed.landmarks["buckling_strain"],
+            "buckling_stress_Pa": crushed.landmarks["buckling_stress_Pa"],
+            "plateau_modulus_Pa": crushed.landmarks["plateau_modulus_Pa"],
+            "crush_reached_strain": float(crushed.strain[-1]),
+        }
+    )
     cells = math.ceil(cell_lattice_um / pore_size_um)
-    cfg = CellsConfig(cell=cell, pore_size_um=pore_size_um, strut_thickness_um=t, cells=cells, strut_modulus_mpa=ES,
-                      poisson_ratio=NU, cell_count=cell_count, cell_force_nn=25.0, cell_space_radius_um=400.0,
-                      max_separation_um=100.0, supports="fixed-z-faces", divisions=1, fine_zone="auto",
-                      fine_divisions=10, seed=1)
+    cfg = CellsConfig(
+        cell=cell,
+        pore_size_um=pore_size_um,
+        strut_thickness_um=t,
+        cells=cells,
+        strut_modulus_mpa=ES,
+        poisson_ratio=NU,
+        cell_count=cell_count,
+        cell_force_nn=25.0,
+        cell_space_radius_um=400.0,
+        max_separation_um=100.0,
+        supports="fixed-z-faces",
+        divisions=1,
+        fine_zone="auto",
+        fine_divisions=10,
+        seed=1,
+    )
     result = CellStudy(cfg).run(seeds=(1,))[0].summary
-    row.update({"cells_per_axis": cells, "k_ce_median_N_per_m": result["k_ce_median_N_per_m"],
-                "percent_area_contraction": result["percent_area_contraction"],
-                "elapsed_s": time.perf_counter() - t0})
+    row.update(
+        {
+            "cells_per_axis": cells,
+            "k_ce_median_N_per_m": result["k_ce_median_N_per_m"],
+            "percent_area_contraction": result["percent_area_contraction"],
+            "elapsed_s": time.perf_counter() - t0,
+        }
+    )
     return row
 
 
@@ -79,13 +125,21 @@ def plot(table, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    panels = [("E_star_periodic_Pa", "E* (Pa), infinite lattice"), ("buckling_stress_Pa", "buckling stress (Pa)"),
-              ("plateau_modulus_Pa", "plateau modulus (Pa)"), ("k_ce_median_N_per_m", "k_ce median (N/m)")]
+    panels = [
+        ("E_star_periodic_Pa", "E* (Pa), infinite lattice"),
+        ("buckling_stress_Pa", "buckling stress (Pa)"),
+        ("plateau_modulus_Pa", "plateau modulus (Pa)"),
+        ("k_ce_median_N_per_m", "k_ce median (N/m)"),
+    ]
     fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 3.4))
     for ax, (column, label) in zip(axes, panels):
         for (cell, ps), group in table.groupby(["cell", "pore_size_um"]):
-            ax.plot(group["relative_density"], group[column], "o-" if cell == "kelvin" else "s--",
-                    label=f"{cell}, Ps {ps:g} um")
+            ax.plot(
+                group["relative_density"],
+                group[column],
+                "o-" if cell == "kelvin" else "s--",
+                label=f"{cell}, Ps {ps:g} um",
+            )
         ax.set_xscale("log")
         ax.set_xlabel("relative density")
         ax.set_ylabel(label)
@@ -122,22 +176,32 @@ def main(argv=None) -> dict:
                 row = case(cell, ps, rho, args.corner_cells, args.cell_lattice_um, args.cell_count)
                 done = pd.concat([done, pd.DataFrame([row])], ignore_index=True) if len(done) else pd.DataFrame([row])
                 write_table(done, csv, parquet=False)  # atomically, after every case
-                print(f"{cell} Ps {ps:g} rho {rho:g}: t {row['strut_thickness_um']:.3f} um, E* "
-                      f"{row['E_star_periodic_Pa']:.4g} Pa, buckling {row['buckling_strain']:.3g} at "
-                      f"{row['buckling_stress_Pa']:.3g} Pa, k_ce {row['k_ce_median_N_per_m']:.3g} N/m "
-                      f"({row['elapsed_s']:.0f} s)", flush=True)
+                print(
+                    f"{cell} Ps {ps:g} rho {rho:g}: t {row['strut_thickness_um']:.3f} um, E* "
+                    f"{row['E_star_periodic_Pa']:.4g} Pa, buckling {row['buckling_strain']:.3g} at "
+                    f"{row['buckling_stress_Pa']:.3g} Pa, k_ce {row['k_ce_median_N_per_m']:.3g} N/m "
+                    f"({row['elapsed_s']:.0f} s)",
+                    flush=True,
+                )
     table = pd.read_csv(csv)
     plot(table, args.out / "equal_density.png")
     cubic = table[table.cell == "cubic"]
-    wide = table.pivot_table(index=["pore_size_um", "relative_density"], columns="cell",
-                             values=["E_star_periodic_Pa", "buckling_stress_Pa", "k_ce_median_N_per_m"])
-    figures = {"cases": len(table),
-               "cubic_spring_max_rel_error": float((cubic.E_star_periodic_Pa / cubic.E_star_spring_Pa - 1).abs().max()),
-               "E_cubic_over_kelvin": [float(v) for v in (wide["E_star_periodic_Pa"]["cubic"]
-                                                          / wide["E_star_periodic_Pa"]["kelvin"])],
-               "k_ce_cubic_over_kelvin": [float(v) for v in (wide["k_ce_median_N_per_m"]["cubic"]
-                                                             / wide["k_ce_median_N_per_m"]["kelvin"])],
-               "elapsed_s": float(table.elapsed_s.sum())}
+    wide = table.pivot_table(
+        index=["pore_size_um", "relative_density"],
+        columns="cell",
+        values=["E_star_periodic_Pa", "buckling_stress_Pa", "k_ce_median_N_per_m"],
+    )
+    figures = {
+        "cases": len(table),
+        "cubic_spring_max_rel_error": float((cubic.E_star_periodic_Pa / cubic.E_star_spring_Pa - 1).abs().max()),
+        "E_cubic_over_kelvin": [
+            float(v) for v in (wide["E_star_periodic_Pa"]["cubic"] / wide["E_star_periodic_Pa"]["kelvin"])
+        ],
+        "k_ce_cubic_over_kelvin": [
+            float(v) for v in (wide["k_ce_median_N_per_m"]["cubic"] / wide["k_ce_median_N_per_m"]["kelvin"])
+        ],
+        "elapsed_s": float(table.elapsed_s.sum()),
+    }
     (args.out / "summary.json").write_text(json.dumps(figures, indent=2) + "\n")
     print(table.drop(columns=["relative_density_check"]).to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     print(json.dumps(figures))

@@ -30,13 +30,26 @@ def kelvin_rows():
         for section, inner in (("beam", 0.0), ("pipe", 1e-4)):
             for beam in ("timoshenko", "euler-bernoulli"):
                 for m in (1, 10):
-                    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(ps, 10), m), pl.CircularSection(t, inner),
-                                     pl.LinearElastic(ES, NU), beam=beam)
+                    model = pl.Model(
+                        pl.mesh_lattice(pl.kelvin_lattice(ps, 10), m),
+                        pl.CircularSection(t, inner),
+                        pl.LinearElastic(ES, NU),
+                        beam=beam,
+                    )
                     E = compression(model, "eighth", "rough").E_star_Pa
                     thesis = THESIS_TABLE_3_1[ps][section]
-                    rows.append({"Ps_um": ps, "section": section, "beam": beam, "divisions": m, "E_star_Pa": E,
-                                 "E_star_thesis_strain_Pa": 2 * E, "thesis_Pa": thesis,
-                                 "ratio_thesis_strain": 2 * E / thesis})
+                    rows.append(
+                        {
+                            "Ps_um": ps,
+                            "section": section,
+                            "beam": beam,
+                            "divisions": m,
+                            "E_star_Pa": E,
+                            "E_star_thesis_strain_Pa": 2 * E,
+                            "thesis_Pa": thesis,
+                            "ratio_thesis_strain": 2 * E / thesis,
+                        }
+                    )
     return pd.DataFrame(rows)
 
 
@@ -47,10 +60,19 @@ def cubic_rows():
         E = compression(model, "eighth", "rough").E_star_Pa
         whole = cubic_spring_modulus_Pa(ES, t, ps, (10, 10, 10))  # Eq. 2.6-2.9 for the whole specimen
         corner = cubic_spring_modulus_Pa(ES, t, ps, (5, 5, 5))  # a 5^3 lattice with full-section struts
-        rows.append({"Ps_um": ps, "E_star_Pa": E, "spring_whole_10_Pa": whole, "spring_5_cubed_full_struts_Pa": corner,
-                     "x2_spring_5_cubed_Pa": 2 * corner, "E_star_thesis_strain_Pa": 2 * E,
-                     "thesis_pipe_Pa": THESIS_TABLE_3_4[ps]["pipe"], "thesis_analytic_Pa": THESIS_TABLE_3_4[ps]["analytic"],
-                     "ratio_x2_spring_5_cubed_to_thesis": 2 * corner / THESIS_TABLE_3_4[ps]["pipe"]})
+        rows.append(
+            {
+                "Ps_um": ps,
+                "E_star_Pa": E,
+                "spring_whole_10_Pa": whole,
+                "spring_5_cubed_full_struts_Pa": corner,
+                "x2_spring_5_cubed_Pa": 2 * corner,
+                "E_star_thesis_strain_Pa": 2 * E,
+                "thesis_pipe_Pa": THESIS_TABLE_3_4[ps]["pipe"],
+                "thesis_analytic_Pa": THESIS_TABLE_3_4[ps]["analytic"],
+                "ratio_x2_spring_5_cubed_to_thesis": 2 * corner / THESIS_TABLE_3_4[ps]["pipe"],
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -61,5 +83,11 @@ if __name__ == "__main__":
     print()
     print(c.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
     best = k[(k.beam == "timoshenko") & (k.divisions == 10)]
-    print(json.dumps({"kelvin_max_abs_dev_thesis_strain": float((best.ratio_thesis_strain - 1).abs().max()),
-                      "cubic_max_abs_dev_x2_spring_5_cubed": float((c.ratio_x2_spring_5_cubed_to_thesis - 1).abs().max())}))
+    print(
+        json.dumps(
+            {
+                "kelvin_max_abs_dev_thesis_strain": float((best.ratio_thesis_strain - 1).abs().max()),
+                "cubic_max_abs_dev_x2_spring_5_cubed": float((c.ratio_x2_spring_5_cubed_to_thesis - 1).abs().max()),
+            }
+        )
+    )

@@ -14,7 +14,7 @@ import sys
 
 def main() -> int:
     method, n = sys.argv[1], int(sys.argv[2])
-    argv = sys.argv[sys.argv.index("--") + 1:]
+    argv = sys.argv[sys.argv.index("--") + 1 :]
     from optuna.storages import RDBStorage
 
     if method in ("create_new_trial", "set_trial_param"):

@@ -28,5 +28,6 @@ def line_model(points, divisions=1, beam="euler-bernoulli", diameter=3.0, E_MPa=
     pts = np.asarray(points, float)
     n = len(pts) - 1
     lat = pl.custom_lattice(pts, np.column_stack([np.arange(n), np.arange(1, n + 1)]))
-    return pl.Model(pl.mesh_lattice(lat, divisions), pl.CircularSection(diameter), pl.LinearElastic(E_MPa, nu), beam=beam)
-
+    return pl.Model(
+        pl.mesh_lattice(lat, divisions), pl.CircularSection(diameter), pl.LinearElastic(E_MPa, nu), beam=beam
+    )

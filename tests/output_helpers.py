@@ -16,7 +16,7 @@ def printed_files(text: str) -> tuple[str, list[str]]:
     wraps long lines, so the newlines are dropped first)."""
     report = re.search(r"\nreport: .*/(report\.html) \(with (environment\.json):.*\)\s*$", text)
     if report:  # every run's last line: its report.html and environment.json, written after the results
-        text = text[:report.start()]
+        text = text[: report.start()]
     flat = text.replace("\n", "")
     m = re.search(r"results in (.*?)/ ?\((.*)\)\s*$", flat)
     assert m, f"no 'results in DIR/ (files)' line in {text!r}"

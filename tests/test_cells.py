@@ -5,14 +5,14 @@ import pandas as pd
 import pytest
 
 import pcslab as pl
-from pcslab.studies.cells import CellPairs, CellsConfig, CellSpace, CellStudy, PartnerSearch, pair_loads, random_pairs
 from pcslab.io.config import build_config
+from pcslab.studies.cells import CellPairs, CellsConfig, CellSpace, CellStudy, PartnerSearch, pair_loads, random_pairs
 from pcslab.studies.cells.placement import pairs_from_csv, pairs_to_csv
 from pcslab.studies.cells.results import cell_table, contraction
 from pcslab.studies.cells.supports import remove_rigid_motion
 
 E, NU, T = 5.0, 0.3, 3.0
-SMALL = dict(cells=3, cell_space_radius_um=150.0, cell_count=60, max_separation_um=60.0, fine_divisions=4)
+SMALL = {"cells": 3, "cell_space_radius_um": 150.0, "cell_count": 60, "max_separation_um": 60.0, "fine_divisions": 4}
 
 
 def bar(length=100.0, divisions=10):
@@ -143,12 +143,15 @@ def test_csv_round_trip(tmp_path):
     np.testing.assert_allclose(snapped.snap_a_um, np.sqrt(3 * 0.25), rtol=1e-9)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(cell_space_center_um=(5000, 5000, 5000)), "lies outside the scaffold"),
-    (dict(cell_space_radius_um=1.0, cell_space_center_um=(1.0, 1.0, 1.0)), "holds no mesh node"),
-    (dict(max_separation_um=0.5), "max_separation_um 0.5 um is too small"),
-    (dict(supports="sideways"), "supports 'sideways' is not one of"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"cell_space_center_um": (5000, 5000, 5000)}, "lies outside the scaffold"),
+        ({"cell_space_radius_um": 1.0, "cell_space_center_um": (1.0, 1.0, 1.0)}, "holds no mesh node"),
+        ({"max_separation_um": 0.5}, "max_separation_um 0.5 um is too small"),
+        ({"supports": "sideways"}, "supports 'sideways' is not one of"),
+    ],
+)
 def test_bad_cell_input(kwargs, match):
     with pytest.raises(pl.InputError, match=match):
         study = CellStudy(CellsConfig(**{**SMALL, **kwargs}))
@@ -167,7 +170,8 @@ def test_bad_forces_and_csv(tmp_path):
         pairs_from_csv(tmp_path / "bad.csv", study.mesh.nodes, 0.025)
     x = study.mesh.nodes[0]
     pd.DataFrame([[*x, *x]], columns=["ax_um", "ay_um", "az_um", "bx_um", "by_um", "bz_um"]).to_csv(
-        tmp_path / "same.csv", index=False)
+        tmp_path / "same.csv", index=False
+    )
     with pytest.raises(pl.InputError, match=r"line 2: A and B snap to the same node"):
         pairs_from_csv(tmp_path / "same.csv", study.mesh.nodes, 0.025)
 

@@ -14,9 +14,19 @@ def _chains(lengths_um: np.ndarray, m: int, area_profile: np.ndarray) -> np.ndar
     A, I = np.pi * d**2 / 4, np.pi * d**4 / 64
     E = np.full(g * m, 5.0)
     G = E / 2.6
-    p = ElementProperties(E=E, G=G, A=A, Iy=I, Iz=I, J=2 * I, Asy=0.9 * A, Asz=0.9 * A,
-                          L=np.repeat(lengths_um / m, m), R=np.broadcast_to(np.eye(3), (g * m, 3, 3)),
-                          c=d / 2)
+    p = ElementProperties(
+        E=E,
+        G=G,
+        A=A,
+        Iy=I,
+        Iz=I,
+        J=2 * I,
+        Asy=0.9 * A,
+        Asz=0.9 * A,
+        L=np.repeat(lengths_um / m, m),
+        R=np.broadcast_to(np.eye(3), (g * m, 3, 3)),
+        c=d / 2,
+    )
     return local_stiffness(p).reshape(g, m, 12, 12), p
 
 
@@ -25,8 +35,8 @@ def _dense(k: np.ndarray):
     n = 6 * (m + 1)
     K = np.zeros((g, n, n))
     for j in range(m):
-        K[:, 6 * j:6 * j + 12, 6 * j:6 * j + 12] += k[:, j]
-    b = np.r_[0:6, n - 6:n]
+        K[:, 6 * j : 6 * j + 12, 6 * j : 6 * j + 12] += k[:, j]
+    b = np.r_[0:6, n - 6 : n]
     i = np.arange(6, n - 6)
     return K[:, b][:, :, b], K[:, b][:, :, i], K[:, i][:, :, i]
 

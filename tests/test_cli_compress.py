@@ -11,9 +11,31 @@ from pcslab.reference import THESIS_TABLE_3_4, cubic_spring_modulus_Pa
 
 def test_compress_writes_curve_summary_comparison(tmp_path):
     out = tmp_path / "c"
-    rc = main(["compress", "--cell", "cubic", "--pore-size-um", "96", "--strut-thickness-um", "2.55",
-               "--strut-modulus-mpa", "5.28", "--cells", "4", "--specimen", "eighth", "--plate", "rough",
-               "--strain", "0.1", "--steps", "5", "--out", str(out)])
+    rc = main(
+        [
+            "compress",
+            "--cell",
+            "cubic",
+            "--pore-size-um",
+            "96",
+            "--strut-thickness-um",
+            "2.55",
+            "--strut-modulus-mpa",
+            "5.28",
+            "--cells",
+            "4",
+            "--specimen",
+            "eighth",
+            "--plate",
+            "rough",
+            "--strain",
+            "0.1",
+            "--steps",
+            "5",
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
     for key in ("E_star_Pa", "poisson_ratio", "relative_density", "cells", "specimen", "plate"):
@@ -30,8 +52,10 @@ def test_compress_writes_curve_summary_comparison(tmp_path):
 
 def test_compress_periodic_and_toml(tmp_path):
     cfg = tmp_path / "c.toml"
-    cfg.write_text('[compression]\ncell = "kelvin"\npore_size_um = 110.0\nstrut_thickness_um = 2.95\n'
-                   'strut_modulus_mpa = 5.28\nspecimen = "periodic"\nbeam = "euler-bernoulli"\n')
+    cfg.write_text(
+        '[compression]\ncell = "kelvin"\npore_size_um = 110.0\nstrut_thickness_um = 2.95\n'
+        'strut_modulus_mpa = 5.28\nspecimen = "periodic"\nbeam = "euler-bernoulli"\n'
+    )
     out = tmp_path / "p"
     assert main(["compress", str(cfg), "--out", str(out), "--no-plot"]) == 0
     s = json.loads((out / "summary.json").read_text())
@@ -47,8 +71,24 @@ def test_compress_bad_input(tmp_path, capsys):
 
 def test_size_effect_command(tmp_path):
     out = tmp_path / "s"
-    assert main(["size-effect", "--pore-size-um", "110", "--strut-thickness-um", "2.95", "--sizes", "2", "3", "4",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "size-effect",
+                "--pore-size-um",
+                "110",
+                "--strut-thickness-um",
+                "2.95",
+                "--sizes",
+                "2",
+                "3",
+                "4",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     frame = pd.read_csv(out / "size_effect.csv")
     assert len(frame) == 6 and set(frame.plate) == {"rough", "frictionless"}
     fr = frame[frame.plate == "frictionless"].sort_values("cells")
@@ -60,8 +100,9 @@ def test_thesis_cubic_analytic_value_is_the_corner_with_whole_specimen_strain():
     # docs/validation.md: Table 3.4's analytic E* = 2 x the spring model of a 5^3 lattice (the
     # corner with full-section struts), i.e. the strain taken over the whole 10-cell height
     for ps, t in ((96, 2.55), (110, 2.95)):
-        np.testing.assert_allclose(2 * cubic_spring_modulus_Pa(5.28, t, ps, (5, 5, 5)),
-                                   THESIS_TABLE_3_4[ps]["analytic"], rtol=3e-4)
+        np.testing.assert_allclose(
+            2 * cubic_spring_modulus_Pa(5.28, t, ps, (5, 5, 5)), THESIS_TABLE_3_4[ps]["analytic"], rtol=3e-4
+        )
 
 
 def test_periodic_summary_and_comparison_use_one_density_and_no_plate(tmp_path, capsys, monkeypatch):
@@ -70,8 +111,25 @@ def test_periodic_summary_and_comparison_use_one_density_and_no_plate(tmp_path, 
 
     monkeypatch.setenv("COLUMNS", "1000")
     out = tmp_path / "p"
-    assert main(["compress", "--cell", "kelvin", "--pore-size-um", "110", "--strut-thickness-um", "2.95",
-                 "--specimen", "periodic", "--out", str(out), "--no-plot"]) == 0
+    assert (
+        main(
+            [
+                "compress",
+                "--cell",
+                "kelvin",
+                "--pore-size-um",
+                "110",
+                "--strut-thickness-um",
+                "2.95",
+                "--specimen",
+                "periodic",
+                "--out",
+                str(out),
+                "--no-plot",
+            ]
+        )
+        == 0
+    )
     s = json.loads((out / "summary.json").read_text())
     comparison = pd.read_csv(out / "comparison.csv")
     # the infinite Kelvin lattice: rho = (3 pi / sqrt 2) (t / Ps)^2 (pcslab.geometry.density)

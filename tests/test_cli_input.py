@@ -37,19 +37,25 @@ def test_help_exits_cleanly_for_every_command(capsys, argv):
 
 # --- config layout and values -----------------------------------------------------------------
 
-@pytest.mark.parametrize("text, message", [
-    ('cells = 3\n[cells]\ncell_count = 5\n', "not valid TOML"),                    # a key and a table of one name
-    ('seed = 1\n[cells]\ncell_count = 5\n', "'seed' lie outside the [cells] table"),
-    ('[scaffold]\ncells = 2\n', "table [scaffold] is not read by this command"),
-    ('[cells]\ncell_count = true\n', "cell_count must be a number, got the boolean True"),
-    ('[cells]\ncell_force_nn = inf\n', "cell_force_nn: Input should be a finite number"),
-    ('[cells]\nstrut_modulus_mpa = nan\n', "strut_modulus_mpa: Input should be a finite number"),
-    ('[cells]\ncells = [2, true, 2]\n', "cells[1] must be a number, got the boolean True"),
-    ('[cells]\nformulation = "banana"\n', "formulation: Input should be 'linear' or 'corotational'"),
-    ('[cells]\nmaterial = "neo-hookean"\n', "material 'neo-hookean' needs formulation 'corotational'"),
-    ('[cells]\nfine_zone = "box"\nfine_zone_lower_um = [200, 10, 10]\nfine_zone_upper_um = [100, 200, 200]\n',
-     "must lie below fine_zone_upper_um [100.0, 200.0, 200.0] on every axis (not on x)"),
-])
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("cells = 3\n[cells]\ncell_count = 5\n", "not valid TOML"),  # a key and a table of one name
+        ("seed = 1\n[cells]\ncell_count = 5\n", "'seed' lie outside the [cells] table"),
+        ("[scaffold]\ncells = 2\n", "table [scaffold] is not read by this command"),
+        ("[cells]\ncell_count = true\n", "cell_count must be a number, got the boolean True"),
+        ("[cells]\ncell_force_nn = inf\n", "cell_force_nn: Input should be a finite number"),
+        ("[cells]\nstrut_modulus_mpa = nan\n", "strut_modulus_mpa: Input should be a finite number"),
+        ("[cells]\ncells = [2, true, 2]\n", "cells[1] must be a number, got the boolean True"),
+        ('[cells]\nformulation = "banana"\n', "formulation: Input should be 'linear' or 'corotational'"),
+        ('[cells]\nmaterial = "neo-hookean"\n', "material 'neo-hookean' needs formulation 'corotational'"),
+        (
+            '[cells]\nfine_zone = "box"\nfine_zone_lower_um = [200, 10, 10]\nfine_zone_upper_um = [100, 200, 200]\n',
+            "must lie below fine_zone_upper_um [100.0, 200.0, 200.0] on every axis (not on x)",
+        ),
+    ],
+)
 def test_cells_config_mistakes(tmp_path, capsys, text, message):
     cfg = tmp_path / "c.toml"
     cfg.write_text(text)
@@ -59,18 +65,23 @@ def test_cells_config_mistakes(tmp_path, capsys, text, message):
 def test_cells_table_and_cells_key_are_told_apart(tmp_path):
     # thesis Table 2.6 keys inside [cells], including `cells` (per axis) and `formulation`
     cfg = tmp_path / "c.toml"
-    cfg.write_text('[cells]\ncells = 2\ncell_count = 10\ncell_space_radius_um = 100.0\nfine_divisions = 2\n'
-                   'formulation = "linear"\n')
+    cfg.write_text(
+        "[cells]\ncells = 2\ncell_count = 10\ncell_space_radius_um = 100.0\nfine_divisions = 2\n"
+        'formulation = "linear"\n'
+    )
     assert main(["cells", str(cfg), "--out", str(tmp_path / "o"), "--no-plot"]) == 0
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["cells"] == [2, 2, 2] and summary["n_cells"] == 10
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--cell-force-nn", "inf"], "cell_force_nn: Input should be a finite number"),
-    (["--cell-force-nn", "nan"], "cell_force_nn: Input should be a finite number"),
-    (["--strut-thickness-um=-inf"], "strut_thickness_um: Input should be a finite number"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--cell-force-nn", "inf"], "cell_force_nn: Input should be a finite number"),
+        (["--cell-force-nn", "nan"], "cell_force_nn: Input should be a finite number"),
+        (["--strut-thickness-um=-inf"], "strut_thickness_um: Input should be a finite number"),
+    ],
+)
 def test_non_finite_flags(tmp_path, capsys, argv, message):
     assert message in one_line_error(capsys, ["cells", *TINY_CELLS, *argv, "--out", str(tmp_path / "o")])
 
@@ -78,16 +89,30 @@ def test_non_finite_flags(tmp_path, capsys, argv, message):
 def test_binary_and_directory_configs(tmp_path, capsys):
     binary = tmp_path / "b.toml"
     binary.write_bytes(bytes(range(256)))
-    assert "is not a text (UTF-8) TOML file" in one_line_error(capsys, ["cells", str(binary), "--out", str(tmp_path / "o")])
+    assert "is not a text (UTF-8) TOML file" in one_line_error(
+        capsys, ["cells", str(binary), "--out", str(tmp_path / "o")]
+    )
     assert "is a directory" in one_line_error(capsys, ["cells", str(tmp_path), "--out", str(tmp_path / "o")])
 
 
 # --- physically invalid results ---------------------------------------------------------------
 
+
 def test_contraction_over_100_percent_is_marked_invalid(tmp_path, capsys):
     # 50 cells of 1 mN on a 2^3 scaffold crush it past its own size in a linear analysis
-    rc = main(["cells", *TINY_SCAFFOLD, "--cell-count", "50", "--cell-force-nn", "1e6", "--no-plot",
-               "--out", str(tmp_path / "o")])
+    rc = main(
+        [
+            "cells",
+            *TINY_SCAFFOLD,
+            "--cell-count",
+            "50",
+            "--cell-force-nn",
+            "1e6",
+            "--no-plot",
+            "--out",
+            str(tmp_path / "o"),
+        ]
+    )
     out = capsys.readouterr().out
     assert rc == 3 and "INVALID RESULT" in out
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
@@ -102,12 +127,16 @@ def test_nominal_sized_result_is_valid(tmp_path):
 
 # --- models too big to build ------------------------------------------------------------------
 
-@pytest.mark.parametrize("argv", [
-    ["cells", "--cells", "400"],
-    ["lattice", "--cells", "400"],
-    ["lattice", "--cells", "3", "--divisions", "1000000"],
-    ["compress", "--cells", "120"],
-])
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["cells", "--cells", "400"],
+        ["lattice", "--cells", "400"],
+        ["lattice", "--cells", "3", "--divisions", "1000000"],
+        ["compress", "--cells", "120"],
+    ],
+)
 def test_models_that_cannot_fit_are_refused_before_building(tmp_path, capsys, argv):
     line = one_line_error(capsys, [*argv, "--out", str(tmp_path / "o")])
     assert "refused before building" in line and "GiB is available" in line and "nodes" in line
@@ -156,21 +185,24 @@ HEADER = "ax_um,ay_um,az_um,bx_um,by_um,bz_um\n"
 @pytest.fixture(scope="module")
 def node_row():
     """A valid row: two mesh nodes of the tiny scaffold, the first moved by 1 um."""
-    from pcslab.studies.cells import CellStudy, CellsConfig
+    from pcslab.studies.cells import CellsConfig, CellStudy
 
     nodes = CellStudy(CellsConfig(cells=2, cell_space_radius_um=100, fine_divisions=2, cell_count=10)).mesh.nodes
     return ",".join(f"{v:.6f}" for v in [*(nodes[10] + [1.0, 0, 0]), *nodes[40]])
 
 
-@pytest.mark.parametrize("body, message", [
-    (None, "is empty"),
-    ("", "has no rows"),
-    ("{row}\n1,abc,3,4,5,6\n", "line 3, column ay_um: 'abc' is not a finite number"),
-    ("{row}\n1,,3,4,5,6\n", "line 3, column ay_um: '' is not a finite number"),
-    ("1,2,inf,4,5,6\n", "line 2, column az_um: 'inf' is not a finite number"),
-    ("{row}\n{row},7\n", "line 3: 7 fields where the header has 6"),
-    ("{row}\n5000,5000,5000,10,10,10\n", "line 3: point A [5000.0, 5000.0, 5000.0] um is"),
-])
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        (None, "is empty"),
+        ("", "has no rows"),
+        ("{row}\n1,abc,3,4,5,6\n", "line 3, column ay_um: 'abc' is not a finite number"),
+        ("{row}\n1,,3,4,5,6\n", "line 3, column ay_um: '' is not a finite number"),
+        ("1,2,inf,4,5,6\n", "line 2, column az_um: 'inf' is not a finite number"),
+        ("{row}\n{row},7\n", "line 3: 7 fields where the header has 6"),
+        ("{row}\n5000,5000,5000,10,10,10\n", "line 3: point A [5000.0, 5000.0, 5000.0] um is"),
+    ],
+)
 def test_bad_pair_files(tmp_path, capsys, node_row, body, message):
     path = tmp_path / "pairs.csv"
     path.write_text("" if body is None else HEADER + body.format(row=node_row))
@@ -185,12 +217,24 @@ def test_good_pair_file_and_snap_tolerance(tmp_path, capsys, node_row):
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["n_cells"] == 1 and abs(summary["max_snap_distance_um"] - 1.0) < 1e-5  # moved by 1 um
     capsys.readouterr()
-    line = one_line_error(capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(path), "--snap-tolerance-um", "0.5",
-                                   "--out", str(tmp_path / "o2")])
+    line = one_line_error(
+        capsys,
+        [
+            "cells",
+            *TINY_SCAFFOLD,
+            "--pairs-csv",
+            str(path),
+            "--snap-tolerance-um",
+            "0.5",
+            "--out",
+            str(tmp_path / "o2"),
+        ],
+    )
     assert "beyond the snap tolerance 0.5 um" in line
 
 
 # --- output directories -----------------------------------------------------------------------
+
 
 def test_output_directory_mistakes(tmp_path, capsys):
     assert "--out is empty" in one_line_error(capsys, ["lattice", "--cells", "1", "--out", ""])
@@ -230,33 +274,49 @@ def test_files_respect_the_umask(tmp_path):
 
 # --- study keys and services ------------------------------------------------------------------
 
-SWEEP = '[base]\ncells = 2\ncell_count = 10\ncell_space_radius_um = 100.0\nfine_divisions = 2\n' \
-        '[sweep]\nreplicates = 1\n{sweep}\n[sweep.variables]\ncell_force_nn = [10.0]\n'
-OPTIMIZE = '[base]\ncells = 2\ncell_count = 10\ncell_space_radius_um = 100.0\nfine_divisions = 2\n' \
-           '[optimize]\ntrials = 2\nreplicates = 1\n{optimize}\n'
-VARIABLES = '[optimize.variables]\nstrut_modulus_mpa = [1.0, 10.0]\n'
+SWEEP = (
+    "[base]\ncells = 2\ncell_count = 10\ncell_space_radius_um = 100.0\nfine_divisions = 2\n"
+    "[sweep]\nreplicates = 1\n{sweep}\n[sweep.variables]\ncell_force_nn = [10.0]\n"
+)
+OPTIMIZE = (
+    "[base]\ncells = 2\ncell_count = 10\ncell_space_radius_um = 100.0\nfine_divisions = 2\n"
+    "[optimize]\ntrials = 2\nreplicates = 1\n{optimize}\n"
+)
+VARIABLES = "[optimize.variables]\nstrut_modulus_mpa = [1.0, 10.0]\n"
 
 
-@pytest.mark.parametrize("text, message", [
-    (SWEEP.format(sweep='formulation = "banana"'), "formulation: Input should be 'linear' or 'corotational'"),
-    (SWEEP.format(sweep='seed = true'), "seed must be a number, got the boolean True"),
-    (SWEEP.format(sweep='') + "porosity_precent = [1.0]\n", "'porosity_precent' is not a cell-matrix key"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (SWEEP.format(sweep='formulation = "banana"'), "formulation: Input should be 'linear' or 'corotational'"),
+        (SWEEP.format(sweep="seed = true"), "seed must be a number, got the boolean True"),
+        (SWEEP.format(sweep="") + "porosity_precent = [1.0]\n", "'porosity_precent' is not a cell-matrix key"),
+    ],
+)
 def test_sweep_key_mistakes(tmp_path, capsys, text, message):
     cfg = tmp_path / "s.toml"
     cfg.write_text(text)
     assert message in one_line_error(capsys, ["sweep", str(cfg), "--out", str(tmp_path / "o")])
 
 
-@pytest.mark.parametrize("text, message", [
-    (OPTIMIZE.format(optimize='minimize = ["percent_area_contractoin"]') + VARIABLES,
-     "objective 'percent_area_contractoin' is not a result of a cell-matrix simulation; did you mean "
-     "'percent_area_contraction'?"),
-    (OPTIMIZE.format(optimize='[optimize.constraints]\nporosity_precent = { min = 98.0 }') + VARIABLES,
-     "constraint 'porosity_precent' is not a result of a cell-matrix simulation; did you mean 'porosity_percent'?"),
-    (OPTIMIZE.format(optimize='formulation = "banana"') + VARIABLES, "Input should be 'linear' or 'corotational'"),
-    (OPTIMIZE.format(optimize=''), "give at least one design variable with bounds"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (
+            OPTIMIZE.format(optimize='minimize = ["percent_area_contractoin"]') + VARIABLES,
+            (
+                "objective 'percent_area_contractoin' is not a result of a cell-matrix simulation; did you mean "
+                "'percent_area_contraction'?"
+            ),
+        ),
+        (
+            OPTIMIZE.format(optimize="[optimize.constraints]\nporosity_precent = { min = 98.0 }") + VARIABLES,
+            "constraint 'porosity_precent' is not a result of a cell-matrix simulation; did you mean 'porosity_percent'?",
+        ),
+        (OPTIMIZE.format(optimize='formulation = "banana"') + VARIABLES, "Input should be 'linear' or 'corotational'"),
+        (OPTIMIZE.format(optimize=""), "give at least one design variable with bounds"),
+    ],
+)
 def test_optimize_key_mistakes(tmp_path, capsys, text, message):
     cfg = tmp_path / "o.toml"
     cfg.write_text(text)
@@ -266,12 +326,14 @@ def test_optimize_key_mistakes(tmp_path, capsys, text, message):
 def test_bad_service_addresses(tmp_path, capsys):
     sweep = tmp_path / "s.toml"
     sweep.write_text(SWEEP.format(sweep=""))
-    assert "is not an address" in one_line_error(capsys, ["sweep", str(sweep), "--scheduler", "notaurl",
-                                                          "--out", str(tmp_path / "a")])
+    assert "is not an address" in one_line_error(
+        capsys, ["sweep", str(sweep), "--scheduler", "notaurl", "--out", str(tmp_path / "a")]
+    )
     opt = tmp_path / "o.toml"
     opt.write_text(OPTIMIZE.format(optimize="") + VARIABLES)
     assert "cannot open the optuna storage 'bogus://x'" in one_line_error(
-        capsys, ["optimize", str(opt), "--storage", "bogus://x", "--out", str(tmp_path / "b")])
+        capsys, ["optimize", str(opt), "--storage", "bogus://x", "--out", str(tmp_path / "b")]
+    )
 
 
 def test_size_effect_names_the_size_that_is_too_small(tmp_path, capsys):
@@ -280,11 +342,15 @@ def test_size_effect_names_the_size_that_is_too_small(tmp_path, capsys):
 
 # --- second pass: what a hostile tester found after the first -----------------------------------
 
-@pytest.mark.parametrize("argv, message", [
-    (["cells", "--cell-count", "abc"], "pcslab cells: error: argument --cell-count: invalid int value: 'abc'"),
-    (["cells", "--bogus-flag"], "pcslab cells: error: unrecognized arguments: --bogus-flag"),
-    (["demo", "--cells", "2"], "pcslab demo: error: unrecognized arguments: --cells 2"),
-])
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["cells", "--cell-count", "abc"], "pcslab cells: error: argument --cell-count: invalid int value: 'abc'"),
+        (["cells", "--bogus-flag"], "pcslab cells: error: unrecognized arguments: --bogus-flag"),
+        (["demo", "--cells", "2"], "pcslab demo: error: unrecognized arguments: --cells 2"),
+    ],
+)
 def test_argparse_mistakes_are_one_line_naming_the_command(tmp_path, capsys, argv, message):
     with pytest.raises(SystemExit) as stop:
         main([*argv, "--out", str(tmp_path / "o")])
@@ -292,33 +358,55 @@ def test_argparse_mistakes_are_one_line_naming_the_command(tmp_path, capsys, arg
     assert stop.value.code == 2 and err.count("\n") == 1 and message in err and "usage:" not in err
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["lattice", "--pore-size-um=1e308"], "pore_size_um: Input should be less than or equal to 1000000"),
-    (["lattice", "--pore-size-um=1e-300"], "um is below 1 nm"),
-    (["cells", "--cell-count", "99999999999999999999"], "cell_count: Input should be less than or equal to 10000000"),
-    (["cells", "--pore-size-um", "140", "--strut-length-um", "50"], "give pore_size_um (140.0) or strut_length_um"),
-    (["cells", "--fine-zone", "sphere", "--fine-zone-lower-um", "0", "0", "0"], "describe a box fine zone"),
-    (["cells", "--fine-zone-center-um", "1", "1", "1"], "but fine_zone is 'auto'"),
-    (["cells", "--cell-spaces", '[{"center_um": [150, 150, 150], "radius_um": 100}]', "--cell-space-center-um",
-      "10", "10", "10"], "give cell_spaces or cell_space_center_um, not both"),
-    (["cells", "--snap-tolerance-um", "3"], "there is no pairs_csv"),
-    (["cells", "--pairs-csv", ""], "pairs_csv must not be empty"),
-    (["lattice", "--section", "pipe", "--inner-diameter-um", "5"], "needs 0 < inner_diameter_um < strut_thickness_um"),
-    (["compress", "--specimen", "periodic", "--plate", "frictionless"], "has no meaning for the periodic specimen"),
-    (["compress", "--imperfection-um", "5"], "imperfection_um act in large displacements only"),
-    (["compress", "--steps", "100000000"], "steps: Input should be less than or equal to 100000"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["lattice", "--pore-size-um=1e308"], "pore_size_um: Input should be less than or equal to 1000000"),
+        (["lattice", "--pore-size-um=1e-300"], "um is below 1 nm"),
+        (
+            ["cells", "--cell-count", "99999999999999999999"],
+            "cell_count: Input should be less than or equal to 10000000",
+        ),
+        (["cells", "--pore-size-um", "140", "--strut-length-um", "50"], "give pore_size_um (140.0) or strut_length_um"),
+        (["cells", "--fine-zone", "sphere", "--fine-zone-lower-um", "0", "0", "0"], "describe a box fine zone"),
+        (["cells", "--fine-zone-center-um", "1", "1", "1"], "but fine_zone is 'auto'"),
+        (
+            [
+                "cells",
+                "--cell-spaces",
+                '[{"center_um": [150, 150, 150], "radius_um": 100}]',
+                "--cell-space-center-um",
+                "10",
+                "10",
+                "10",
+            ],
+            "give cell_spaces or cell_space_center_um, not both",
+        ),
+        (["cells", "--snap-tolerance-um", "3"], "there is no pairs_csv"),
+        (["cells", "--pairs-csv", ""], "pairs_csv must not be empty"),
+        (
+            ["lattice", "--section", "pipe", "--inner-diameter-um", "5"],
+            "needs 0 < inner_diameter_um < strut_thickness_um",
+        ),
+        (["compress", "--specimen", "periodic", "--plate", "frictionless"], "has no meaning for the periodic specimen"),
+        (["compress", "--imperfection-um", "5"], "imperfection_um act in large displacements only"),
+        (["compress", "--steps", "100000000"], "steps: Input should be less than or equal to 100000"),
+    ],
+)
 def test_out_of_range_and_contradictory_keys(tmp_path, capsys, argv, message):
     assert message in one_line_error(capsys, [*argv, "--out", str(tmp_path / "o")])
     assert not (tmp_path / "o").exists()  # a refused run leaves no directory behind
 
 
-@pytest.mark.parametrize("text, message", [
-    ('[cells]\ncell_count = "10"\n', "cell_count must be a number, got the string '10'"),
-    ('[cells]\ncells = "2"\n', "cells must be a number or a list of numbers, got the string '2'"),
-    ('[cells]\ncel_count = 5\n', "cel_count: Extra inputs are not permitted (got 5); did you mean 'cell_count'?"),
-    ('[cells]\nsupports = "' + "x" * 100_000 + '"\n', "supports 'xxxx"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('[cells]\ncell_count = "10"\n', "cell_count must be a number, got the string '10'"),
+        ('[cells]\ncells = "2"\n', "cells must be a number or a list of numbers, got the string '2'"),
+        ("[cells]\ncel_count = 5\n", "cel_count: Extra inputs are not permitted (got 5); did you mean 'cell_count'?"),
+        ('[cells]\nsupports = "' + "x" * 100_000 + '"\n', "supports 'xxxx"),
+    ],
+)
 def test_loose_types_and_misspelt_keys(tmp_path, capsys, text, message):
     cfg = tmp_path / "c.toml"
     cfg.write_text(text)
@@ -328,9 +416,10 @@ def test_loose_types_and_misspelt_keys(tmp_path, capsys, text, message):
 
 def test_switches_take_only_booleans(tmp_path, capsys):
     cfg = tmp_path / "c.toml"
-    cfg.write_text('[compression]\narc_length = 1\n')
+    cfg.write_text("[compression]\narc_length = 1\n")
     assert "arc_length must be true or false, got 1" in one_line_error(
-        capsys, ["compress", str(cfg), "--out", str(tmp_path / "o")])
+        capsys, ["compress", str(cfg), "--out", str(tmp_path / "o")]
+    )
 
 
 def test_a_directory_holds_one_command_s_results(tmp_path, capsys):
@@ -353,9 +442,24 @@ def test_linear_compression_far_outside_its_range_is_invalid(tmp_path, capsys):
 def test_a_large_specimen_spreading_under_its_plates_is_still_linear(tmp_path):
     # a 1/8 disc 5 mm across at 5 % strain: its rim moves by more than a strut length, its struts
     # barely deform (frictionless plates, Poisson's ratio about 0.5)
-    args = ["compress", "--pore-size-um", "110", "--strut-thickness-um", "2.95", "--specimen", "disc",
-            "--diameter-mm", "5", "--thickness-mm", "0.44", "--plate", "frictionless", "--no-plot",
-            "--out", str(tmp_path / "d")]
+    args = [
+        "compress",
+        "--pore-size-um",
+        "110",
+        "--strut-thickness-um",
+        "2.95",
+        "--specimen",
+        "disc",
+        "--diameter-mm",
+        "5",
+        "--thickness-mm",
+        "0.44",
+        "--plate",
+        "frictionless",
+        "--no-plot",
+        "--out",
+        str(tmp_path / "d"),
+    ]
     assert main(args) == 0
     summary = json.loads((tmp_path / "d" / "summary.json").read_text())
     assert summary["valid"] and summary["displacement_over_strut_length"] > 1
@@ -364,33 +468,48 @@ def test_a_large_specimen_spreading_under_its_plates_is_still_linear(tmp_path):
 
 def test_sweep_with_no_usable_result_exits_3(tmp_path, capsys):
     cfg = tmp_path / "s.toml"
-    cfg.write_text(SWEEP.format(sweep="include_base = false").replace(
-        "cell_force_nn = [10.0]", "cell_space_center_um = [[5000.0, 5000.0, 5000.0]]"))
+    cfg.write_text(
+        SWEEP.format(sweep="include_base = false").replace(
+            "cell_force_nn = [10.0]", "cell_space_center_um = [[5000.0, 5000.0, 5000.0]]"
+        )
+    )
     assert main(["sweep", str(cfg), "--workers", "1", "--no-plot", "--out", str(tmp_path / "o")]) == 3
     assert "lies outside the scaffold" in capsys.readouterr().out.replace("\n", "")
 
 
-@pytest.mark.parametrize("optimize, message", [
-    ('minimize = ["percent_area_contraction"]\n' + VARIABLES.replace("[1.0, 10.0]", "[-10.0, -1.0]"),
-     "the bound -10.0 of 'strut_modulus_mpa' is not a valid design"),
-    ('minimize = ["percent_area_contraction"]\n[optimize.variables]\nseed = [0.0, 100.0]\n',
-     "'seed' is not a numeric cell-matrix key that can be a design variable"),
-    ('minimize = ["percent_area_contraction"]\nmaximize = ["percent_area_contraction"]\n' + VARIABLES,
-     "'percent_area_contraction' appear among the objectives more than once"),
-    ('minimize = []\n[optimize.targets]\nk_ce_median_N_per_m = 0.0\n' + VARIABLES, "targets must be positive"),
-])
+@pytest.mark.parametrize(
+    "optimize, message",
+    [
+        (
+            'minimize = ["percent_area_contraction"]\n' + VARIABLES.replace("[1.0, 10.0]", "[-10.0, -1.0]"),
+            "the bound -10.0 of 'strut_modulus_mpa' is not a valid design",
+        ),
+        (
+            'minimize = ["percent_area_contraction"]\n[optimize.variables]\nseed = [0.0, 100.0]\n',
+            "'seed' is not a numeric cell-matrix key that can be a design variable",
+        ),
+        (
+            'minimize = ["percent_area_contraction"]\nmaximize = ["percent_area_contraction"]\n' + VARIABLES,
+            "'percent_area_contraction' appear among the objectives more than once",
+        ),
+        ("minimize = []\n[optimize.targets]\nk_ce_median_N_per_m = 0.0\n" + VARIABLES, "targets must be positive"),
+    ],
+)
 def test_optimisation_bounds_and_objectives(tmp_path, capsys, optimize, message):
     cfg = tmp_path / "o.toml"
     cfg.write_text(OPTIMIZE.format(optimize=optimize))
     assert message in one_line_error(capsys, ["optimize", str(cfg), "--out", str(tmp_path / "o")])
 
 
-@pytest.mark.parametrize("flags, message", [
-    (["--scheduler", "tcp://127.0.0.1:99999"], "the port must lie in 1..65535"),
-    (["--scheduler", ""], "--scheduler is empty"),
-    (["--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"], "give one of the two"),
-    (["--workers", "1000000"], "per core on this"),
-])
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (["--scheduler", "tcp://127.0.0.1:99999"], "the port must lie in 1..65535"),
+        (["--scheduler", ""], "--scheduler is empty"),
+        (["--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"], "give one of the two"),
+        (["--workers", "1000000"], "per core on this"),
+    ],
+)
 def test_execution_flags(tmp_path, capsys, flags, message):
     cfg = tmp_path / "s.toml"
     cfg.write_text(SWEEP.format(sweep=""))
@@ -401,7 +520,8 @@ def test_execution_flags(tmp_path, capsys, flags, message):
 def test_memory_limit_values(tmp_path, capsys, monkeypatch, limit):
     monkeypatch.setenv("PCSLAB_MEMORY_LIMIT_GB", limit)
     assert "PCSLAB_MEMORY_LIMIT_GB must be a positive number of GiB" in one_line_error(
-        capsys, ["lattice", "--cells", "1", "--out", str(tmp_path / "o")])
+        capsys, ["lattice", "--cells", "1", "--out", str(tmp_path / "o")]
+    )
 
 
 def test_sweep_values_and_sizes_once(tmp_path, capsys):
@@ -412,9 +532,11 @@ def test_sweep_values_and_sizes_once(tmp_path, capsys):
     assert "are the same simulation" in one_line_error(capsys, ["sweep", str(cfg), "--out", str(tmp_path / "b")])
     cfg.write_text(SWEEP.format(sweep="").replace("replicates = 1", "replicates = 1000000000"))
     assert "replicates: Input should be less than or equal to 100000" in one_line_error(
-        capsys, ["sweep", str(cfg), "--out", str(tmp_path / "c")])
+        capsys, ["sweep", str(cfg), "--out", str(tmp_path / "c")]
+    )
     assert "--sizes lists 2 more than once" in one_line_error(
-        capsys, ["size-effect", "--sizes", "2", "2", "--out", str(tmp_path / "d")])
+        capsys, ["size-effect", "--sizes", "2", "2", "--out", str(tmp_path / "d")]
+    )
 
 
 def test_pair_files_from_spreadsheets_and_odd_paths(tmp_path, capsys, node_row):
@@ -425,8 +547,11 @@ def test_pair_files_from_spreadsheets_and_odd_paths(tmp_path, capsys, node_row):
     dup = tmp_path / "dup.csv"
     dup.write_text("ax_um," + HEADER + "1," + node_row + "\n")
     assert "the header names ax_um more than once" in one_line_error(
-        capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(dup), "--out", str(tmp_path / "a")])
+        capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(dup), "--out", str(tmp_path / "a")]
+    )
     assert "is not a regular file" in one_line_error(
-        capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", "/dev/null", "--out", str(tmp_path / "b")])
+        capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", "/dev/null", "--out", str(tmp_path / "b")]
+    )
     assert "is a directory" in one_line_error(
-        capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(tmp_path), "--out", str(tmp_path / "c")])
+        capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(tmp_path), "--out", str(tmp_path / "c")]
+    )

@@ -58,8 +58,9 @@ def test_periodic_kelvin_equals_closed_form(ps, t):
     assert 0.95 * expected < timo.E_star_Pa < expected  # shear deformation softens it a little
     # cubic symmetry of the Kelvin foam: the same modulus along x, y, z; nu ~ 0.5 for [001] (ZKM 1997)
     for axis in "xz":
-        np.testing.assert_allclose(periodic_properties(model("kelvin", ps, t, 1), axis).E_star_Pa, timo.E_star_Pa,
-                                   rtol=1e-9)
+        np.testing.assert_allclose(
+            periodic_properties(model("kelvin", ps, t, 1), axis).E_star_Pa, timo.E_star_Pa, rtol=1e-9
+        )
     np.testing.assert_allclose(timo.poisson_ratio, 0.5, atol=0.01)
 
 

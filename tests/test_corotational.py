@@ -4,20 +4,18 @@ import numpy as np
 import pytest
 
 import pcslab as pl
-from tests.fem_helpers import line_model
 from pcslab.fem.beam import global_stiffness
 from pcslab.fem.corotational import CorotationalElements, forces_and_tangents
 from pcslab.fem.nonlinear import CorotationalProblem
 from pcslab.fem.rotations import exp_so3, inverse_spin_jacobian, log_so3
+from tests.fem_helpers import line_model
 
 E, NU, D = 5.0, 0.3, 3.0  # the strut of tests.fem_helpers.line_model
 
 
-
-
 def test_rotation_maps(rng):
     theta = rng.normal(size=(200, 3))
-    theta *= (rng.uniform(0, 3.0, size=(200, 1)) / np.linalg.norm(theta, axis=1)[:, None])
+    theta *= rng.uniform(0, 3.0, size=(200, 1)) / np.linalg.norm(theta, axis=1)[:, None]
     theta[:3] *= 1e-9
     R = exp_so3(theta)
     np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape), atol=1e-14)
@@ -35,7 +33,7 @@ def test_rotation_maps(rng):
 def test_reference_tangent_is_the_linear_element(beam):
     m = line_model([[0, 0, 0], [30, 10, -5]], beam=beam)
     ref = CorotationalElements.from_properties(m.elements, m.properties)
-    f, K, d_l = forces_and_tangents(ref, m.nodes, np.zeros((2, 3)), np.broadcast_to(np.eye(3), (2, 3, 3)).copy())
+    f, K, _d_l = forces_and_tangents(ref, m.nodes, np.zeros((2, 3)), np.broadcast_to(np.eye(3), (2, 3, 3)).copy())
     k_lin = global_stiffness(m.properties)[0]
     np.testing.assert_allclose(K[0], k_lin, rtol=0, atol=1e-12 * np.abs(k_lin).max())
     np.testing.assert_allclose(f, 0.0, atol=1e-15)
@@ -109,8 +107,7 @@ def test_euler_buckling_of_a_pinned_column_with_a_small_imperfection():
     x = np.linspace(0, L, n + 1)
     m = line_model(np.column_stack([np.zeros(n + 1), x, 1e-3 * L * np.sin(np.pi * x / L)]))
     euler = np.pi**2 * E * (np.pi * D**4 / 64) / L**2
-    bc = (pl.Constraints().fix([0], ["ux", "uy", "uz", "ry"]).fix([n], ["ux", "uz"])
-          .prescribe([n], "uy", -0.01 * L))
+    bc = pl.Constraints().fix([0], ["ux", "uy", "uz", "ry"]).fix([n], ["ux", "uz"]).prescribe([n], "uy", -0.01 * L)
     p = CorotationalProblem(m, bc)
     forces = []
     result = p.solve(steps=100, max_step=0.01, callback=lambda prob, rep: forces.append(-prob.reactions()[n, 1]))
@@ -194,8 +191,9 @@ def test_arc_length_follows_the_snap_through_of_a_shallow_arch():
     F = pl.Loads().force([apex], fy=-0.01).vector(m.n_dofs)
     p = CorotationalProblem(m, planar, F)
     path = []
-    res = p.solve_arc_length(arc_length=0.2, max_steps=400, lam_max=1.5,
-                             callback=lambda pr, rep: path.append(pr.lam * 0.01))
+    res = p.solve_arc_length(
+        arc_length=0.2, max_steps=400, lam_max=1.5, callback=lambda pr, rep: path.append(pr.lam * 0.01)
+    )
     assert res.success
     path = np.array(path)
     peak = int(np.argmax(path[: len(path) // 2]))
@@ -227,8 +225,9 @@ def test_closed_form_derivative_of_the_inverse_spin_jacobian(rng, angle):
     theta *= angle / np.linalg.norm(theta, axis=1)[:, None]  # both sides of the small-angle switch
     m = rng.normal(size=(20, 3))
     # reference: central differences (h = 1e-6) of T_s^-T m, error ~1e-10
-    np.testing.assert_allclose(d_inverse_transpose(theta, m), d_inverse_transpose_by_differences(theta, m),
-                               rtol=0, atol=1e-8)
+    np.testing.assert_allclose(
+        d_inverse_transpose(theta, m), d_inverse_transpose_by_differences(theta, m), rtol=0, atol=1e-8
+    )
 
 
 def test_stabilised_steps_stay_on_the_static_path_of_a_buckled_column():
@@ -240,8 +239,7 @@ def test_stabilised_steps_stay_on_the_static_path_of_a_buckled_column():
     L, n = 100.0, 20
     x = np.linspace(0, L, n + 1)
     m = line_model(np.column_stack([np.zeros(n + 1), x, 1e-3 * L * np.sin(np.pi * x / L)]))
-    bc = (pl.Constraints().fix([0], ["ux", "uy", "uz", "ry"]).fix([n], ["ux", "uz"])
-          .prescribe([n], "uy", -0.01 * L))
+    bc = pl.Constraints().fix([0], ["ux", "uy", "uz", "ry"]).fix([n], ["ux", "uz"]).prescribe([n], "uy", -0.01 * L)
     beta = 1e-3
     static, damped = CorotationalProblem(m, bc), CorotationalProblem(m, bc)
     for lam in np.linspace(0.02, 1.0, 50):
@@ -281,24 +279,36 @@ def test_arc_length_follows_a_snap_back_under_displacement_control():
     m, planar, apex = shallow_arch()
     q = CorotationalProblem(m, planar.prescribe([apex], "uy", -6.0))
     v, P = [0.0], [0.0]
-    assert q.solve(steps=60, max_step=1 / 60,
-                   callback=lambda p, r: (v.append(-p.U[apex, 1]), P.append(-p.reactions()[apex, 1]))).success
+    assert q.solve(
+        steps=60, max_step=1 / 60, callback=lambda p, r: (v.append(-p.U[apex, 1]), P.append(-p.reactions()[apex, 1]))
+    ).success
     limit, softening = max(P), -np.min(np.diff(P) / np.diff(v))
     n, h, length = 2 * apex, 8.0, 50.0
     k_spring = 0.3 * softening
     points = np.vstack([m.nodes, [[0.0, h + length, 0.0]]])
     struts = np.vstack([m.elements, [[apex, n + 1]]])
     factor = np.r_[np.ones(n), k_spring * length / (E * np.pi * D**2 / 4)]
-    ms = pl.Model(pl.mesh_lattice(pl.custom_lattice(points, struts), 1), pl.CircularSection(D), pl.LinearElastic(E, NU),
-                  beam="euler-bernoulli", section_factor=factor)
+    ms = pl.Model(
+        pl.mesh_lattice(pl.custom_lattice(points, struts), 1),
+        pl.CircularSection(D),
+        pl.LinearElastic(E, NU),
+        beam="euler-bernoulli",
+        section_factor=factor,
+    )
     top = n + 1
-    bc = (pl.Constraints().fix([0, n]).fix(np.arange(n + 2), ["uz", "rx", "ry"]).fix([top], ["ux", "rz"])
-          .prescribe([top], "uy", -(6.0 + 1.5 * limit / k_spring)))
+    bc = (
+        pl.Constraints()
+        .fix([0, n])
+        .fix(np.arange(n + 2), ["uz", "rx", "ry"])
+        .fix([top], ["ux", "rz"])
+        .prescribe([top], "uy", -(6.0 + 1.5 * limit / k_spring))
+    )
     assert not CorotationalProblem(ms, bc).solve(steps=60, max_step=1 / 60).success
     p = CorotationalProblem(ms, bc)
     path = []
-    res = p.solve_arc_length(arc_length=0.5, max_steps=300, callback=lambda pr, rep: path.append(
-        (pr.lam, -pr.reactions()[top, 1])))
+    res = p.solve_arc_length(
+        arc_length=0.5, max_steps=300, callback=lambda pr, rep: path.append((pr.lam, -pr.reactions()[top, 1]))
+    )
     assert res.success and p.lam == pytest.approx(1.0)
     lam, force = np.array(path).T
     first_peak = int(np.argmax(np.diff(force) < 0))

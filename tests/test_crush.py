@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import pcslab as pl
-from pcslab.studies.compression import compression
 from pcslab.geometry.imperfections import imperfect_lattice
+from pcslab.studies.compression import compression
 from pcslab.studies.curves import curve_landmarks
 
 
@@ -48,14 +48,25 @@ def test_imperfection_moves_inner_vertices_only():
 
 @pytest.mark.slow
 def test_corotational_crush_of_a_small_kelvin_corner(tmp_path):
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95),
-                     pl.LinearElastic(5.28, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
+    )
     # small strain, perfect lattice: the linear answer
     linear = compression(model, "eighth", "rough", strain=0.002, steps=1)
     small = compression(model, "eighth", "rough", strain=0.002, steps=2, formulation="corotational")
     np.testing.assert_allclose(small.E_star_Pa, linear.E_star_Pa, rtol=5e-3)
-    big = compression(model, "eighth", "rough", strain=0.5, steps=25, formulation="corotational",
-                      imperfection_um=0.3, seed=1, snapshot_every=5, snapshot_dir=tmp_path)
+    big = compression(
+        model,
+        "eighth",
+        "rough",
+        strain=0.5,
+        steps=25,
+        formulation="corotational",
+        imperfection_um=0.3,
+        seed=1,
+        snapshot_every=5,
+        snapshot_dir=tmp_path,
+    )
     assert big.success and big.strain[-1] == pytest.approx(0.5)
     lm = big.landmarks
     assert 0 < lm["plateau_modulus_Pa"] < big.E_star_Pa and lm["plateau_r2"] > 0.9
@@ -67,14 +78,49 @@ def test_compress_cli_corotational(tmp_path):
     from pcslab.cli.main import main
 
     out = tmp_path / "c"
-    rc = main(["compress", "--cell", "cubic", "--pore-size-um", "96", "--strut-thickness-um", "2.55",
-               "--strut-modulus-mpa", "5.28", "--cells", "2", "--divisions", "2", "--specimen", "eighth",
-               "--formulation", "corotational", "--imperfection-um", "0.2", "--strain", "0.05", "--steps", "10",
-               "--out", str(out), "--no-plot"])
+    rc = main(
+        [
+            "compress",
+            "--cell",
+            "cubic",
+            "--pore-size-um",
+            "96",
+            "--strut-thickness-um",
+            "2.55",
+            "--strut-modulus-mpa",
+            "5.28",
+            "--cells",
+            "2",
+            "--divisions",
+            "2",
+            "--specimen",
+            "eighth",
+            "--formulation",
+            "corotational",
+            "--imperfection-um",
+            "0.2",
+            "--strain",
+            "0.05",
+            "--steps",
+            "10",
+            "--out",
+            str(out),
+            "--no-plot",
+        ]
+    )
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
-    for key in ("E_star_Pa", "plateau_modulus_Pa", "buckling_stress_Pa", "buckling_strain", "plateau_r2",
-                "max_strain_reached", "plate_contact_nodes", "max_plate_penetration_um", "first_contact_strain"):
+    for key in (
+        "E_star_Pa",
+        "plateau_modulus_Pa",
+        "buckling_stress_Pa",
+        "buckling_strain",
+        "plateau_r2",
+        "max_strain_reached",
+        "plate_contact_nodes",
+        "max_plate_penetration_um",
+        "first_contact_strain",
+    ):
         assert key in s
     assert s["max_strain_reached"] == pytest.approx(0.05)
     assert s["plate_contact_nodes"] == 0 and s["max_plate_penetration_um"] == 0.0  # no node reached the plate
@@ -89,10 +135,13 @@ def test_cubic_columns_buckle_at_their_euler_strain_and_then_carry_the_critical_
     # pi^2 I / (A L^2) x (1, 4) with I / A = t^2 / 16, and past it the plate force stays near the
     # critical load (flat post-buckling of an Euler column: P = P_cr (1 + O(w^2)))
     t, L = 2.55, 96.0
-    model = pl.Model(pl.mesh_lattice(pl.lattice("cubic", 96.0, 4), 4), pl.CircularSection(t), pl.LinearElastic(5.28, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.lattice("cubic", 96.0, 4), 4), pl.CircularSection(t), pl.LinearElastic(5.28, 0.3)
+    )
     linear = compression(model, "eighth", "rough", strain=0.001, steps=1)
-    r = compression(model, "eighth", "rough", strain=0.05, steps=10, formulation="corotational", imperfection_um=0.5,
-                    seed=1)
+    r = compression(
+        model, "eighth", "rough", strain=0.05, steps=10, formulation="corotational", imperfection_um=0.5, seed=1
+    )
     assert r.success and r.strain[-1] == pytest.approx(0.05)
     euler = np.pi**2 * t**2 / 16 / L**2
     assert euler < r.bifurcation_strain < 4 * euler
@@ -112,10 +161,12 @@ def test_kelvin_corner_reaches_80_percent_strain():
     # strain), and E* before buckling is the linear solver's on the same imperfect corner
     from pcslab.studies.compression import eighth_specimen, plate_supports
 
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95),
-                     pl.LinearElastic(5.28, 0.3))
-    r = compression(model, "eighth", "rough", strain=0.8, steps=80, formulation="corotational", imperfection_um=0.5,
-                    seed=1)
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
+    )
+    r = compression(
+        model, "eighth", "rough", strain=0.8, steps=80, formulation="corotational", imperfection_um=0.5, seed=1
+    )
     assert r.success and r.strain[-1] == pytest.approx(0.8)
     assert r.stabilisation_energy_ratio < 0.05
     assert r.max_plate_penetration_um < 1e-3 and r.first_contact_strain < 0.5  # docs/validation.md
@@ -129,8 +180,17 @@ def test_kelvin_corner_reaches_80_percent_strain():
     assert 0.05 < lm["buckling_strain"] < 0.2
     # the arc-length method follows the snap-backs instead (the plate moves back at times) and
     # gives the same curve: plateau, buckling point and final stress within 2 %
-    arc = compression(model, "eighth", "rough", strain=0.8, steps=80, formulation="corotational", imperfection_um=0.5,
-                      seed=1, arc_length=True)
+    arc = compression(
+        model,
+        "eighth",
+        "rough",
+        strain=0.8,
+        steps=80,
+        formulation="corotational",
+        imperfection_um=0.5,
+        seed=1,
+        arc_length=True,
+    )
     assert arc.success and arc.strain[-1] == pytest.approx(0.8)
     assert (np.diff(arc.strain) < 0).any()
     for key in ("plateau_modulus_Pa", "buckling_strain", "buckling_stress_Pa"):

@@ -58,23 +58,28 @@ def test_inverse_thickness(definition, make):
     lat = make()
     for target in (0.003, 0.006, 0.02):
         t = pl.thickness_for_relative_density(lat, target, definition)
-        rho = pl.relative_density(lat, t) if definition == "exact" else pl.relative_density_eq13(
-            lat.pore_size_um, t)
+        rho = pl.relative_density(lat, t) if definition == "exact" else pl.relative_density_eq13(lat.pore_size_um, t)
         np.testing.assert_allclose(rho, target, rtol=1e-12)
     t = pl.thickness_for_porosity(lat, 98.0, definition)
     rho = pl.relative_density(lat, t) if definition == "exact" else pl.relative_density_eq13(lat.pore_size_um, t)
     np.testing.assert_allclose(pl.porosity_percent(rho), 98.0, rtol=1e-12)
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda lat: pl.thickness_for_relative_density(lat, 0.0), r"must lie in \(0, 1\), got 0.0"),
-    (lambda lat: pl.thickness_for_relative_density(lat, 1.5), r"must lie in \(0, 1\), got 1.5"),
-    (lambda lat: pl.thickness_for_porosity(lat, 100.0), r"must lie in \(0, 100\) percent, got 100.0"),
-    (lambda lat: pl.thickness_for_porosity(lat, -3), r"percent, got -3"),
-    (lambda lat: pl.thickness_for_relative_density(lat, 0.01, "volume"), "unknown density definition 'volume'"),
-    (lambda lat: pl.relative_density(lat, 60.0), r"strut thickness 60.0 um must be smaller than the strut length 53.03"),
-    (lambda lat: pl.relative_density(lat, -1.0), "strut_thickness_um must be positive, got -1.0"),
-])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda lat: pl.thickness_for_relative_density(lat, 0.0), r"must lie in \(0, 1\), got 0.0"),
+        (lambda lat: pl.thickness_for_relative_density(lat, 1.5), r"must lie in \(0, 1\), got 1.5"),
+        (lambda lat: pl.thickness_for_porosity(lat, 100.0), r"must lie in \(0, 100\) percent, got 100.0"),
+        (lambda lat: pl.thickness_for_porosity(lat, -3), r"percent, got -3"),
+        (lambda lat: pl.thickness_for_relative_density(lat, 0.01, "volume"), "unknown density definition 'volume'"),
+        (
+            lambda lat: pl.relative_density(lat, 60.0),
+            r"strut thickness 60.0 um must be smaller than the strut length 53.03",
+        ),
+        (lambda lat: pl.relative_density(lat, -1.0), "strut_thickness_um must be positive, got -1.0"),
+    ],
+)
 def test_bad_density_input(call, match):
     with pytest.raises(pl.InputError, match=match):
         call(pl.kelvin_lattice(150, 1))

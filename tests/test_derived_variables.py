@@ -19,9 +19,15 @@ EQ11_13 = {"of": "strut_modulus_mpa", "relation": "eq11-eq13", "target_E_star_Pa
 
 
 def config(variables=None, derived=None, **settings):
-    optimize_keys = {"trials": 3, "replicates": 1, "seed": 2, "minimize": ["percent_area_contraction"],
-                     "variables": variables or {"strut_modulus_mpa": [2.0, 10.0]},
-                     "derived": derived if derived is not None else {"strut_thickness_um": EQ11_13}, **settings}
+    optimize_keys = {
+        "trials": 3,
+        "replicates": 1,
+        "seed": 2,
+        "minimize": ["percent_area_contraction"],
+        "variables": variables or {"strut_modulus_mpa": [2.0, 10.0]},
+        "derived": derived if derived is not None else {"strut_thickness_um": EQ11_13},
+        **settings,
+    }
     return build_config(OptimizeConfig, {"base": BASE, "optimize": optimize_keys})
 
 
@@ -37,11 +43,13 @@ def test_the_eq11_eq13_thickness_keeps_the_target_modulus():
 
 def test_a_power_law_and_a_latent_variable(tmp_path):
     table = tmp_path / "t.csv"  # measured the other way round: Es rising down the table, t its column
-    pd.DataFrame({"collagen_wt_percent": [0.25, 0.5, 1.0], "strut_thickness_um": [2.0, 3.0, 5.0]}).to_csv(table,
-                                                                                                          index=False)
-    derived = {"strut_modulus_mpa": {"of": "collagen_wt_percent", "relation": "power", "coefficient": 8.0,
-                                     "exponent": 1.5},
-               "strut_thickness_um": {"of": "collagen_wt_percent", "relation": "table", "table_csv": str(table)}}
+    pd.DataFrame({"collagen_wt_percent": [0.25, 0.5, 1.0], "strut_thickness_um": [2.0, 3.0, 5.0]}).to_csv(
+        table, index=False
+    )
+    derived = {
+        "strut_modulus_mpa": {"of": "collagen_wt_percent", "relation": "power", "coefficient": 8.0, "exponent": 1.5},
+        "strut_thickness_um": {"of": "collagen_wt_percent", "relation": "table", "table_csv": str(table)},
+    }
     cfg = config(variables={"collagen_wt_percent": [0.25, 1.0]}, derived=derived)
     design = design_config(cfg.base.model_dump(), {"collagen_wt_percent": 0.75}, None, cfg.optimize.derived)
     assert "collagen_wt_percent" not in design  # latent: read by the derived keys only
@@ -51,24 +59,51 @@ def test_a_power_law_and_a_latent_variable(tmp_path):
 
 def test_bad_relations_get_one_line_errors(tmp_path):
     flat = tmp_path / "flat.csv"
-    pd.DataFrame({"strut_modulus_mpa": [1.0, 5.0, 3.0], "strut_thickness_um": [2.0, 3.0, 4.0]}).to_csv(flat,
-                                                                                                       index=False)
+    pd.DataFrame({"strut_modulus_mpa": [1.0, 5.0, 3.0], "strut_thickness_um": [2.0, 3.0, 4.0]}).to_csv(
+        flat, index=False
+    )
     cases = [
         ({"strut_thickness_um": {**EQ11_13, "range": [1.0, 3.0]}}, r"gives \d.* outside its range \[1.0, 3.0\]"),
-        ({"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "table", "table_csv": str(flat)}},
-         "not strictly monotone in 'strut_modulus_mpa'"),
-        ({"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 100.0,
-                                 "exponent": 1.0}}, "derived value .* of 'strut_thickness_um' is not a valid design"),
-        ({"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": -1.0,
-                                 "exponent": 1.0}}, "must stay finite and positive"),
-        ({"strut_thickness_um": {"of": "pore_size_um", "relation": "power", "coefficient": 1.0, "exponent": 1.0}},
-         "follows 'pore_size_um', which is not a design variable"),
+        (
+            {"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "table", "table_csv": str(flat)}},
+            "not strictly monotone in 'strut_modulus_mpa'",
+        ),
+        (
+            {
+                "strut_thickness_um": {
+                    "of": "strut_modulus_mpa",
+                    "relation": "power",
+                    "coefficient": 100.0,
+                    "exponent": 1.0,
+                }
+            },
+            "derived value .* of 'strut_thickness_um' is not a valid design",
+        ),
+        (
+            {
+                "strut_thickness_um": {
+                    "of": "strut_modulus_mpa",
+                    "relation": "power",
+                    "coefficient": -1.0,
+                    "exponent": 1.0,
+                }
+            },
+            "must stay finite and positive",
+        ),
+        (
+            {"strut_thickness_um": {"of": "pore_size_um", "relation": "power", "coefficient": 1.0, "exponent": 1.0}},
+            "follows 'pore_size_um', which is not a design variable",
+        ),
         ({"strut_modulus_mpa": EQ11_13}, "both a design variable and derived"),
         ({"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "power"}}, "needs coefficient, exponent"),
-        ({"cell": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 1.0, "exponent": 1.0}},
-         "'cell' is not a numeric cell-matrix key"),
-        ({"cell_count": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 10.0, "exponent": 1.0}},
-         "'cell_count' takes whole numbers"),
+        (
+            {"cell": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 1.0, "exponent": 1.0}},
+            "'cell' is not a numeric cell-matrix key",
+        ),
+        (
+            {"cell_count": {"of": "strut_modulus_mpa", "relation": "power", "coefficient": 10.0, "exponent": 1.0}},
+            "'cell_count' takes whole numbers",
+        ),
     ]
     for derived, match in cases:
         with pytest.raises(pl.InputError, match=match):
@@ -76,8 +111,9 @@ def test_bad_relations_get_one_line_errors(tmp_path):
     with pytest.raises(pl.InputError, match="leaves the table"):
         table = tmp_path / "short.csv"
         pd.DataFrame({"strut_modulus_mpa": [3.0, 6.0], "strut_thickness_um": [3.0, 4.0]}).to_csv(table, index=False)
-        config(derived={"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "table",
-                                               "table_csv": str(table)}})
+        config(
+            derived={"strut_thickness_um": {"of": "strut_modulus_mpa", "relation": "table", "table_csv": str(table)}}
+        )
 
 
 def test_the_optimiser_searches_the_variable_and_reports_the_derived_key(tmp_path):
@@ -85,8 +121,10 @@ def test_the_optimiser_searches_the_variable_and_reports_the_derived_key(tmp_pat
     best = optimize(cfg, tmp_path)
     trials = pd.read_csv(tmp_path / "trials.csv")
     assert len(trials) == 4 and "strut_modulus_mpa" in trials and "strut_thickness_um" in trials
-    expected = [derive(cfg.optimize.derived, {"strut_modulus_mpa": es}, cfg.base.model_dump())["strut_thickness_um"]
-                for es in trials.strut_modulus_mpa]
+    expected = [
+        derive(cfg.optimize.derived, {"strut_modulus_mpa": es}, cfg.base.model_dump())["strut_thickness_um"]
+        for es in trials.strut_modulus_mpa
+    ]
     np.testing.assert_allclose(trials.strut_thickness_um, expected, rtol=1e-12)
     # the derived thickness is constrained like a result: designs above 6 um are infeasible
     assert (trials.feasible == (trials.strut_thickness_um <= 6.0)).all()

@@ -11,7 +11,7 @@ from pcslab.geometry.cylinder import cut_cylinder
 from pcslab.geometry.lattice import custom_lattice, lattice
 from pcslab.studies.compression import compression
 
-DISC = dict(diameter_mm=0.66, thickness_mm=0.44)
+DISC = {"diameter_mm": 0.66, "thickness_mm": 0.44}
 
 
 @pytest.fixture(scope="module")
@@ -62,26 +62,46 @@ def summary(out):
 
 
 def test_compress_a_disc_from_the_command_line(tmp_path):
-    args = ["compress", "--pore-size-um", "110", "--strut-thickness-um", "2.95", "--specimen", "disc",
-            "--diameter-mm", "0.66", "--thickness-mm", "0.44", "--plate", "friction", "--friction-coefficient", "0.3",
-            "--no-plot", "--out", str(tmp_path / "d")]
+    args = [
+        "compress",
+        "--pore-size-um",
+        "110",
+        "--strut-thickness-um",
+        "2.95",
+        "--specimen",
+        "disc",
+        "--diameter-mm",
+        "0.66",
+        "--thickness-mm",
+        "0.44",
+        "--plate",
+        "friction",
+        "--friction-coefficient",
+        "0.3",
+        "--no-plot",
+        "--out",
+        str(tmp_path / "d"),
+    ]
     assert main(args) == 0
     s = summary(tmp_path / "d")
     assert s["specimen"] == "disc" and s["plate"] == "friction" and s["friction_iterations"] > 0
     assert s["diameter_mm"] == pytest.approx(0.66) and s["struts"] > 0 and s["cells"] == [3, 2, 3]
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--specimen", "disc", "--diameter-mm", "0.2", "--thickness-mm", "0.44"], "narrower than three cells"),
-    (["--specimen", "disc-full", "--diameter-mm", "2", "--thickness-mm", "0.1"], "thinner than one cell"),
-    (["--specimen", "disc", "--diameter-mm", "2", "--thickness-mm", "0.11"], "at least two cells thick"),
-    (["--specimen", "disc", "--diameter-mm", "2"], "needs thickness_mm"),
-    (["--diameter-mm", "2"], "diameter_mm sizes a disc"),
-    (["--plate", "friction"], "needs friction_coefficient"),
-    (["--plate", "friction", "--friction-coefficient", "-0.1"], "-0.1"),
-    (["--plate", "rough", "--friction-coefficient", "0.1"], "acts on plate 'friction' only"),
-    (["--plate", "friction", "--friction-coefficient", "0.1", "--formulation", "corotational"], "linear analyses"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--specimen", "disc", "--diameter-mm", "0.2", "--thickness-mm", "0.44"], "narrower than three cells"),
+        (["--specimen", "disc-full", "--diameter-mm", "2", "--thickness-mm", "0.1"], "thinner than one cell"),
+        (["--specimen", "disc", "--diameter-mm", "2", "--thickness-mm", "0.11"], "at least two cells thick"),
+        (["--specimen", "disc", "--diameter-mm", "2"], "needs thickness_mm"),
+        (["--diameter-mm", "2"], "diameter_mm sizes a disc"),
+        (["--plate", "friction"], "needs friction_coefficient"),
+        (["--plate", "friction", "--friction-coefficient", "-0.1"], "-0.1"),
+        (["--plate", "rough", "--friction-coefficient", "0.1"], "acts on plate 'friction' only"),
+        (["--plate", "friction", "--friction-coefficient", "0.1", "--formulation", "corotational"], "linear analyses"),
+    ],
+)
 def test_bad_discs_and_plates_are_refused_in_one_line(tmp_path, capsys, argv, message):
     assert main(["compress", "--pore-size-um", "110", *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
@@ -92,7 +112,7 @@ def test_a_bonded_flat_disc_is_stiffened_as_gent_and_lindley_say(template):
     # a bonded, nearly incompressible disc of shape factor S = D / (4 H) has E_c = E (1 + 2 S^2)
     # (Gent & Lindley, Proc. Inst. Mech. Eng. 173, 1959); the Kelvin lattice's nu is 0.496 and E
     # its frictionless disc's. Harley's disc scaled by 1/8: 2.5 mm x 0.44 mm, S = 1.42
-    disc = dict(diameter_mm=2.5, thickness_mm=0.44)
+    disc = {"diameter_mm": 2.5, "thickness_mm": 0.44}
     free = compression(template, "disc", "frictionless", 0.01, steps=1, **disc)
     bonded = compression(template, "disc", "rough", 0.01, steps=1, **disc)
     assert free.poisson_ratio == pytest.approx(0.5, abs=0.01)
@@ -110,8 +130,9 @@ def test_the_size_estimate_of_a_disc_counts_about_the_nodes_built(template):
     from pcslab.studies.compression import CompressionConfig
     from pcslab.studies.discs import disc_specimen
 
-    cfg = CompressionConfig(pore_size_um=110, strut_thickness_um=2.95, specimen="disc", diameter_mm=3.0,
-                            thickness_mm=0.88)
+    cfg = CompressionConfig(
+        pore_size_um=110, strut_thickness_um=2.95, specimen="disc", diameter_mm=3.0, thickness_mm=0.88
+    )
     est = estimate("kelvin", disc_equivalent_cells(cfg), 1, solve="linear")
     built = disc_specimen(template, 3000.0, 880.0, "y").model.n_nodes
     assert built <= est.nodes <= 1.25 * built

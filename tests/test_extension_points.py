@@ -85,8 +85,11 @@ def test_amg_backend_agrees_with_the_factorisation():
     u = direct.solution.u
     np.testing.assert_allclose(amg.solution.u, u, rtol=0, atol=1e-7 * np.abs(u).max())
     small = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28))
-    system = pl.LinearSystem(small, pl.Constraints().fix(pl.face(small.mesh, "y_min"))
-                             .prescribe(pl.face(small.mesh, "y_max"), "uy", -1.0), backend="amg")
+    system = pl.LinearSystem(
+        small,
+        pl.Constraints().fix(pl.face(small.mesh, "y_min")).prescribe(pl.face(small.mesh, "y_max"), "uy", -1.0),
+        backend="amg",
+    )
     system.solve()
     report = system.solver_summary()
     assert report["solver_used"] == "amg" and 0 < report["solver_iterations"] < 2000

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pcslab as pl
-from tests.fem_helpers import D, E, NU, random_rotation, strut_model
+from tests.fem_helpers import NU, D, E, random_rotation, strut_model
 
 L = 40.0
 G = E / (2 * (1 + NU))
@@ -32,8 +32,9 @@ def test_tip_force(beam, shear, divisions):
     P = 2e-3
     _, sol = cantilever([0, P, 0, 0, 0, 0], beam, divisions)
     # tip deflection P L^3 / 3EI (+ P L / k G A for Timoshenko); section rotation P L^2 / 2EI
-    np.testing.assert_allclose(sol.displacements[1, 1], P * L**3 / (3 * E * I) + shear * P * L / (K_SHEAR * G * A),
-                               rtol=1e-10)
+    np.testing.assert_allclose(
+        sol.displacements[1, 1], P * L**3 / (3 * E * I) + shear * P * L / (K_SHEAR * G * A), rtol=1e-10
+    )
     np.testing.assert_allclose(sol.rotations[1, 2], P * L**2 / (2 * E * I), rtol=1e-10)
     # root reaction and bending moment balance the load
     np.testing.assert_allclose(sol.reactions[0, 1], -P, rtol=1e-10)
@@ -54,7 +55,7 @@ def test_tip_moment(beam, divisions):
 
 def test_axial_and_torsion():
     P, T = 1e-2, 3e-2
-    model, sol = cantilever([P, 0, 0, T, 0, 0])
+    _model, sol = cantilever([P, 0, 0, T, 0, 0])
     np.testing.assert_allclose(sol.displacements[1, 0], P * L / (E * A), rtol=1e-12)  # P L / E A
     np.testing.assert_allclose(sol.rotations[1, 0], T * L / (G * J), rtol=1e-12)  # T L / G J
     np.testing.assert_allclose(sol.axial_force, P, rtol=1e-12)
@@ -101,14 +102,17 @@ def test_pipe_cantilever():
     np.testing.assert_allclose(sol.displacements[1, 2], P * L**3 / (3 * E * Ip), rtol=1e-12)
 
 
-@pytest.mark.parametrize("make, match", [
-    (lambda: pl.CircularSection(-1.0), "section diameter must be positive, got -1.0 um"),
-    (lambda: pl.CircularSection(2.0, 3.0), r"inner diameter 3.0 um must lie in \[0, outer diameter 2.0 um\)"),
-    (lambda: pl.LinearElastic(-5.0), "strut modulus must be positive, got -5.0 MPa"),
-    (lambda: pl.LinearElastic(5.0, 0.5), r"poisson_ratio must lie in \(-1, 0.5\), got 0.5"),
-    (lambda: strut_model((0, 0, 0), (1, 0, 0), diameter=2.0), "strut thickness 2.0 um must be smaller"),
-    (lambda: strut_model((0, 0, 0), (L, 0, 0), beam="bernoulli"), "unknown beam theory 'bernoulli'"),
-])
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: pl.CircularSection(-1.0), "section diameter must be positive, got -1.0 um"),
+        (lambda: pl.CircularSection(2.0, 3.0), r"inner diameter 3.0 um must lie in \[0, outer diameter 2.0 um\)"),
+        (lambda: pl.LinearElastic(-5.0), "strut modulus must be positive, got -5.0 MPa"),
+        (lambda: pl.LinearElastic(5.0, 0.5), r"poisson_ratio must lie in \(-1, 0.5\), got 0.5"),
+        (lambda: strut_model((0, 0, 0), (1, 0, 0), diameter=2.0), "strut thickness 2.0 um must be smaller"),
+        (lambda: strut_model((0, 0, 0), (L, 0, 0), beam="bernoulli"), "unknown beam theory 'bernoulli'"),
+    ],
+)
 def test_bad_element_input(make, match):
     with pytest.raises(pl.InputError, match=match):
         make()

@@ -6,7 +6,7 @@ import pytest
 import pcslab as pl
 from pcslab.fem.assembly import stiffness_matrix
 from pcslab.fem.beam import global_stiffness
-from tests.fem_helpers import D, E, NU, block_rotation, random_rotation, strut_model
+from tests.fem_helpers import NU, D, E, block_rotation, random_rotation, strut_model
 
 DIRECTIONS = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), (1, 2, 3), (-2, 0.5, 1e-12)]
 
@@ -46,8 +46,16 @@ def test_batched_kernel_equals_scalar_reference(beam, direction):
     model = strut_model((1.0, 2.0, 3.0), np.add((1.0, 2.0, 3.0), end), beam=beam)
     p = model.properties
     s = pl.CircularSection(D)
-    k_loc = reference_local_stiffness(E, E / (2 * (1 + NU)), s.area_um2, s.second_moment_um4, s.polar_moment_um4,
-                                      s.shear_coefficient(NU) * s.area_um2, L, shear=beam == "timoshenko")
+    k_loc = reference_local_stiffness(
+        E,
+        E / (2 * (1 + NU)),
+        s.area_um2,
+        s.second_moment_um4,
+        s.polar_moment_um4,
+        s.shear_coefficient(NU) * s.area_um2,
+        L,
+        shear=beam == "timoshenko",
+    )
     T = np.kron(np.eye(4), p.R[0])
     np.testing.assert_allclose(global_stiffness(p)[0], T.T @ k_loc @ T, rtol=1e-12, atol=1e-12 * np.abs(k_loc).max())
     # the local frame is orthonormal and right-handed, local x along the element
@@ -82,9 +90,11 @@ def test_stiffness_is_invariant_under_a_global_rotation(rng, beam):
     lat = pl.kelvin_lattice(100.0, 1)
     Q = random_rotation(rng)
     turned = pl.custom_lattice(lat.vertices @ Q.T, lat.struts)
-    K0 = stiffness_matrix(pl.Model(pl.mesh_lattice(lat, 1), pl.CircularSection(3.0), pl.LinearElastic(E, NU),
-                                   beam=beam)).toarray()
-    K1 = stiffness_matrix(pl.Model(pl.mesh_lattice(turned, 1), pl.CircularSection(3.0), pl.LinearElastic(E, NU),
-                                   beam=beam)).toarray()
+    K0 = stiffness_matrix(
+        pl.Model(pl.mesh_lattice(lat, 1), pl.CircularSection(3.0), pl.LinearElastic(E, NU), beam=beam)
+    ).toarray()
+    K1 = stiffness_matrix(
+        pl.Model(pl.mesh_lattice(turned, 1), pl.CircularSection(3.0), pl.LinearElastic(E, NU), beam=beam)
+    ).toarray()
     B = block_rotation(Q, lat.n_vertices)
     np.testing.assert_allclose(K1, B @ K0 @ B.T, rtol=0, atol=1e-11 * np.abs(K0).max())

@@ -11,7 +11,7 @@ import pcslab as pl
 
 try:
     import openseespy.opensees as ops
-except Exception as exc:  # the wheel needs the system BLAS (libblas3); say why we skip
+except Exception as exc:  # noqa: BLE001 - the wheel needs the system BLAS (libblas3); say why we skip
     ops = None
     REASON = f"OpenSeesPy cannot be loaded here ({type(exc).__name__}: {exc})"
 else:
@@ -31,12 +31,36 @@ def opensees_solution(model, fixed_nodes, loads):
         # vecxz: the element's local z axis, as pcslab chose it (any choice works for circles)
         ops.geomTransf("Linear", e + 1, *map(float, p.R[e, 2]))
         if model.beam == "euler-bernoulli":
-            ops.element("elasticBeamColumn", e + 1, int(a) + 1, int(b) + 1, s.area_um2, m.E_MPa, m.G_MPa,
-                        s.polar_moment_um4, s.second_moment_um4, s.second_moment_um4, e + 1)
+            ops.element(
+                "elasticBeamColumn",
+                e + 1,
+                int(a) + 1,
+                int(b) + 1,
+                s.area_um2,
+                m.E_MPa,
+                m.G_MPa,
+                s.polar_moment_um4,
+                s.second_moment_um4,
+                s.second_moment_um4,
+                e + 1,
+            )
         else:
             As = s.shear_coefficient(m.nu) * s.area_um2
-            ops.element("ElasticTimoshenkoBeam", e + 1, int(a) + 1, int(b) + 1, m.E_MPa, m.G_MPa, s.area_um2,
-                        s.polar_moment_um4, s.second_moment_um4, s.second_moment_um4, As, As, e + 1)
+            ops.element(
+                "ElasticTimoshenkoBeam",
+                e + 1,
+                int(a) + 1,
+                int(b) + 1,
+                m.E_MPa,
+                m.G_MPa,
+                s.area_um2,
+                s.polar_moment_um4,
+                s.second_moment_um4,
+                s.second_moment_um4,
+                As,
+                As,
+                e + 1,
+            )
     ops.timeSeries("Linear", 1)
     ops.pattern("Plain", 1, 1)
     for i, f in enumerate(loads.reshape(-1, 6)):

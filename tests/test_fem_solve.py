@@ -37,7 +37,7 @@ def test_equilibrium_reactions_balance_loads(rng):
 
 @pytest.mark.parametrize("case", ["uniform", "fine-zone", "prescribed", "interior-held"])
 def test_condensation_is_exact(rng, case):
-    kw = dict(fine_divisions=6, fine_zone=pl.SphereZone((100, 100, 100), 90.0)) if case == "fine-zone" else {}
+    kw = {"fine_divisions": 6, "fine_zone": pl.SphereZone((100, 100, 100), 90.0)} if case == "fine-zone" else {}
     model = kelvin_model(divisions=4, **kw)
     mesh = model.mesh
     bc = pl.Constraints().fix(pl.face(mesh, "y_min"))
@@ -81,7 +81,7 @@ def test_symmetry_half_model_reproduces_full_model():
     full_lat = pl.kelvin_lattice(100.0, (2, 2, 1))
     full_mesh = pl.mesh_lattice(full_lat, 3)
     section = pl.CircularSection(3.0)
-    top = lambda mesh: pl.face(mesh, "y_max")  # noqa: E731
+    top = lambda mesh: pl.face(mesh, "y_max")
     full = pl.Model(full_mesh, section, MATERIAL)
     bc_full = pl.Constraints().fix(pl.face(full_mesh, "y_min")).prescribe(top(full_mesh), "uy", -1.0)
     sol_full = pl.solve_linear(full, bc_full)
@@ -92,8 +92,9 @@ def test_symmetry_half_model_reproduces_full_model():
     factor = symmetry_section_factor(half_mesh, [("x", 100.0)])
     assert np.sum(factor == 0.5) > 0
     half = pl.Model(half_mesh, section, MATERIAL, section_factor=factor)
-    bc_half = (pl.Constraints().fix(pl.face(half_mesh, "y_min")).prescribe(top(half_mesh), "uy", -1.0)
-               .symmetry(plane, "x"))
+    bc_half = (
+        pl.Constraints().fix(pl.face(half_mesh, "y_min")).prescribe(top(half_mesh), "uy", -1.0).symmetry(plane, "x")
+    )
     sol_half = pl.solve_linear(half, bc_half)
 
     # match nodes by coordinates
@@ -101,25 +102,33 @@ def test_symmetry_half_model_reproduces_full_model():
 
     dist, idx = cKDTree(full_mesh.nodes).query(half_mesh.nodes)
     assert dist.max() < 1e-9
-    np.testing.assert_allclose(sol_half.u.reshape(-1, 6), sol_full.u.reshape(-1, 6)[idx], rtol=0,
-                               atol=1e-10 * np.abs(sol_full.u).max())
+    np.testing.assert_allclose(
+        sol_half.u.reshape(-1, 6), sol_full.u.reshape(-1, 6)[idx], rtol=0, atol=1e-10 * np.abs(sol_full.u).max()
+    )
     # the plate force of the half is half the full one
-    np.testing.assert_allclose(sol_half.reactions[top(half_mesh), 1].sum(),
-                               0.5 * sol_full.reactions[top(full_mesh), 1].sum(), rtol=1e-10)
+    np.testing.assert_allclose(
+        sol_half.reactions[top(half_mesh), 1].sum(), 0.5 * sol_full.reactions[top(full_mesh), 1].sum(), rtol=1e-10
+    )
 
 
 def test_unsupported_model_names_all_six_modes():
     model = kelvin_model(1, 1)
-    with pytest.raises(pl.ModelError, match="6 rigid-body modes unconstrained: translation x, translation y, "
-                                            "translation z, rotation x, rotation y, rotation z"):
+    with pytest.raises(
+        pl.ModelError,
+        match="6 rigid-body modes unconstrained: translation x, translation y, "
+        "translation z, rotation x, rotation y, rotation z",
+    ):
         pl.LinearSystem(model, pl.Constraints())
 
 
 def test_roller_plane_leaves_three_modes():
     model = kelvin_model(1, 1)
     bc = pl.Constraints().fix(pl.face(model.mesh, "z_min"), "uz")
-    with pytest.raises(pl.ModelError, match="3 rigid-body modes unconstrained: translation x, translation y, "
-                                            "rotation z .*add supports or use free-floating mode"):
+    with pytest.raises(
+        pl.ModelError,
+        match="3 rigid-body modes unconstrained: translation x, translation y, "
+        "rotation z .*add supports or use free-floating mode",
+    ):
         pl.LinearSystem(model, bc)
 
 
@@ -134,8 +143,11 @@ def test_disconnected_parts_are_reported():
     v = np.vstack([cell.vertices, cell.vertices + [300.0, 0, 0]])
     s = np.vstack([cell.struts, cell.struts + 24])
     model = pl.Model(pl.mesh_lattice(pl.custom_lattice(v, s), 1), pl.CircularSection(3.0), MATERIAL)
-    with pytest.raises(pl.ModelError, match=r"2 disconnected parts \(sizes \[24, 24\]\); part 2 of 2 \(24 nodes\): "
-                                            "6 rigid-body modes"):
+    with pytest.raises(
+        pl.ModelError,
+        match=r"2 disconnected parts \(sizes \[24, 24\]\); part 2 of 2 \(24 nodes\): "
+        "6 rigid-body modes",
+    ):
         pl.LinearSystem(model, pl.Constraints().fix(np.arange(4)))
     # supporting both parts is fine
     pl.LinearSystem(model, pl.Constraints().fix(np.arange(4)).fix(np.arange(24, 28)))
@@ -143,8 +155,11 @@ def test_disconnected_parts_are_reported():
 
 def test_fully_held_model_solves_to_the_prescribed_values():
     model = kelvin_model(1, 2)
-    bc = pl.Constraints().prescribe(np.arange(model.n_nodes), "ux", 0.5).fix(np.arange(model.n_nodes),
-                                                                               ["uy", "uz", "rx", "ry", "rz"])
+    bc = (
+        pl.Constraints()
+        .prescribe(np.arange(model.n_nodes), "ux", 0.5)
+        .fix(np.arange(model.n_nodes), ["uy", "uz", "rx", "ry", "rz"])
+    )
     sol = pl.solve_linear(model, bc)
     np.testing.assert_allclose(sol.displacements[:, 0], 0.5, rtol=1e-15)
     np.testing.assert_allclose(sol.reactions, 0.0, atol=1e-12)  # rigid translation: no forces

@@ -16,8 +16,8 @@ from pcslab.studies.discs import box_cut_points, disc_specimen
 
 # 0.5 mm across and 0.3 mm thick at Ps 150 um: a box of 4 x 2 x 4 cells (64 seeds), the radius
 # 3.33 pitches (no box face at the radius)
-DISC = dict(diameter_mm=0.5, thickness_mm=0.3)
-FOAM = dict(cell="voronoi", regularity=0.6, seed=1)
+DISC = {"diameter_mm": 0.5, "thickness_mm": 0.3}
+FOAM = {"cell": "voronoi", "regularity": 0.6, "seed": 1}
 
 
 def disc_config(**keys):
@@ -84,8 +84,9 @@ def test_friction_that_cannot_converge_says_where_struts_wedge():
     spec = disc_specimen(template, 500.0, 300.0, "y", whole=True)
     delta = 0.01 * spec.height_um
     nodes, sign = spec.plate_nodes()
-    plates = PlateFriction(linear_system(spec.model, plate_supports(spec, "frictionless", delta)), nodes, 1, sign,
-                           delta)
+    plates = PlateFriction(
+        linear_system(spec.model, plate_supports(spec, "frictionless", delta)), nodes, 1, sign, delta
+    )
     assert 1 / plates.self_coupling().max() == pytest.approx(0.176, abs=0.001)
     with pytest.raises(ModelError, match=r"it wedges.*try a coefficient below 0\.18"):
         plates.solve(0.3, max_iterations=300)
@@ -93,8 +94,10 @@ def test_friction_that_cannot_converge_says_where_struts_wedge():
 
 def test_plate_friction_lies_between_frictionless_and_bonded(foam_disc):
     template, _ = foam_disc
-    E = {p: compression(template, "disc-full", p, 0.01, steps=1, friction_coefficient=mu, **DISC).E_star_Pa
-         for p, mu in (("frictionless", None), ("friction", 0.3), ("rough", None))}
+    E = {
+        p: compression(template, "disc-full", p, 0.01, steps=1, friction_coefficient=mu, **DISC).E_star_Pa
+        for p, mu in (("frictionless", None), ("friction", 0.3), ("rough", None))
+    }
     assert E["frictionless"] <= E["friction"] * (1 + 1e-9) and E["friction"] <= E["rough"] * (1 + 1e-9)
 
 
@@ -121,17 +124,52 @@ def test_a_foam_generated_over_another_box_is_refused():
 
 
 def test_a_laguerre_foam_disc(tmp_path):
-    args = ["compress", "--cell", "laguerre", "--pore-size-mean-um", "110", "--pore-size-sd-um", "25", "--seed", "2",
-            "--specimen", "disc-full", "--diameter-mm", "0.5", "--thickness-mm", "0.22", "--plate", "frictionless",
-            "--no-plot", "--out", str(tmp_path / "l")]
+    args = [
+        "compress",
+        "--cell",
+        "laguerre",
+        "--pore-size-mean-um",
+        "110",
+        "--pore-size-sd-um",
+        "25",
+        "--seed",
+        "2",
+        "--specimen",
+        "disc-full",
+        "--diameter-mm",
+        "0.5",
+        "--thickness-mm",
+        "0.22",
+        "--plate",
+        "frictionless",
+        "--no-plot",
+        "--out",
+        str(tmp_path / "l"),
+    ]
     assert main(args) == 0
     s = json.loads((tmp_path / "l" / "summary.json").read_text())
     assert s["cells"] == [6, 2, 6] and s["lattice"]["cells"] == [6, 2, 6] and s["E_star_Pa"] > 0
 
 
 def test_compress_a_foam_disc_from_the_command_line(tmp_path, capsys):
-    args = ["compress", "--cell", "voronoi", "--regularity", "0.6", "--cells", "4", "--seed", "3",
-            "--specimen", "disc-full", "--diameter-mm", "1.0", "--thickness-mm", "0.3", "--no-plot"]
+    args = [
+        "compress",
+        "--cell",
+        "voronoi",
+        "--regularity",
+        "0.6",
+        "--cells",
+        "4",
+        "--seed",
+        "3",
+        "--specimen",
+        "disc-full",
+        "--diameter-mm",
+        "1.0",
+        "--thickness-mm",
+        "0.3",
+        "--no-plot",
+    ]
     assert main([*args, "--out", str(tmp_path / "d")]) == 0
     s = json.loads((tmp_path / "d" / "summary.json").read_text())
     assert s["specimen"] == "disc-full" and s["cells"] == [8, 2, 8] and s["lattice"]["seeds"] == 256
@@ -140,12 +178,15 @@ def test_compress_a_foam_disc_from_the_command_line(tmp_path, capsys):
     assert "dangling struts and" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--specimen", "disc", "--diameter-mm", "1", "--thickness-mm", "0.3"], "use specimen 'disc-full'"),
-    (["--specimen", "eighth", "--cells", "2"], "use specimen 'full' or 'periodic'"),
-    (["--specimen", "disc-full", "--diameter-mm", "1", "--thickness-mm", "0.2"], "at least two cells thick"),
-    (["--specimen", "disc-full", "--diameter-mm", "0.3", "--thickness-mm", "0.3"], "narrower than three cells"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--specimen", "disc", "--diameter-mm", "1", "--thickness-mm", "0.3"], "use specimen 'disc-full'"),
+        (["--specimen", "eighth", "--cells", "2"], "use specimen 'full' or 'periodic'"),
+        (["--specimen", "disc-full", "--diameter-mm", "1", "--thickness-mm", "0.2"], "at least two cells thick"),
+        (["--specimen", "disc-full", "--diameter-mm", "0.3", "--thickness-mm", "0.3"], "narrower than three cells"),
+    ],
+)
 def test_foam_discs_that_cannot_be_built_are_refused_in_one_line(tmp_path, capsys, argv, message):
     assert main(["compress", "--cell", "voronoi", "--regularity", "0.6", *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()

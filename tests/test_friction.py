@@ -83,8 +83,9 @@ def small_disc():
 def disc_E(model, specimen, plate, mu=None):
     from pcslab.studies.compression import compression
 
-    return compression(model, specimen, plate, 0.05, diameter_mm=0.66, thickness_mm=0.44, friction_coefficient=mu,
-                       steps=1)
+    return compression(
+        model, specimen, plate, 0.05, diameter_mm=0.66, thickness_mm=0.44, friction_coefficient=mu, steps=1
+    )
 
 
 def test_mu_zero_is_frictionless_and_a_large_mu_is_bonded(small_disc):
@@ -103,8 +104,9 @@ def test_friction_stiffens_monotonically_between_the_limits(small_disc):
 def test_the_disc_solution_satisfies_coulombs_law(small_disc):
     from pcslab.studies.compression import compression
 
-    r = compression(small_disc, "disc", "friction", 0.05, diameter_mm=0.66, thickness_mm=0.44,
-                    friction_coefficient=0.3, steps=1)
+    r = compression(
+        small_disc, "disc", "friction", 0.05, diameter_mm=0.66, thickness_mm=0.44, friction_coefficient=0.3, steps=1
+    )
     s = r.summary()
     assert s["friction_complementarity"] <= 1e-6 and s["friction_iterations"] > 0
     # re-solved independently: the plate forces as loads on the frictionless system give the same displacements
@@ -141,7 +143,7 @@ def test_a_negative_friction_coefficient_is_refused():
 def test_newton_on_the_displacements_gives_the_flexibility_matrix_answer(small_disc, monkeypatch):
     # plates beyond DENSE_LIMIT take Newton on the displacements; the flexibility-matrix Newton is
     # the independent solver here, both to the friction tolerance (1e-6 of the plate displacement)
-    import pcslab.fem.friction as friction
+    from pcslab.fem import friction
 
     for mu in (0.1, 0.5):
         monkeypatch.setattr(friction, "DENSE_LIMIT", 6000)
@@ -156,7 +158,7 @@ def test_newton_on_the_displacements_gives_the_flexibility_matrix_answer(small_d
 
 @pytest.mark.parametrize("mu", [0.05, 0.2, 10.0])
 def test_newton_on_the_displacements_matches_beam_theory(mu, monkeypatch):
-    import pcslab.fem.friction as friction
+    from pcslab.fem import friction
 
     monkeypatch.setattr(friction, "DENSE_LIMIT", 0)
     model, bc = v_frame()
@@ -170,8 +172,8 @@ def test_newton_on_the_displacements_matches_beam_theory(mu, monkeypatch):
 
 
 def test_projected_gradients_take_over_where_newton_does_not_converge(small_disc, monkeypatch):
-    import pcslab.fem.friction as friction
     import pcslab.fem.friction_primal as primal
+    from pcslab.fem import friction
 
     dense = disc_E(small_disc, "disc", "friction", 0.3)
     monkeypatch.setattr(friction, "DENSE_LIMIT", 0)

@@ -19,8 +19,13 @@ A0, I0 = math.pi * D**2 / 4, math.pi * D**4 / 64
 
 def strut(ratio, m=40):
     lattice = pl.custom_lattice([[0, 0, 0], [L, 0, 0]], [[0, 1]])
-    return pl.Model(pl.mesh_lattice(lattice, m), pl.CircularSection(D), pl.LinearElastic(E, 0.3),
-                    beam="euler-bernoulli", node_area_ratio=ratio)
+    return pl.Model(
+        pl.mesh_lattice(lattice, m),
+        pl.CircularSection(D),
+        pl.LinearElastic(E, 0.3),
+        beam="euler-bernoulli",
+        node_area_ratio=ratio,
+    )
 
 
 def tip(model, dof):
@@ -50,8 +55,10 @@ def test_a_tapered_strut_against_beam_theory(ratio):
 
 def test_ratio_one_is_the_uniform_strut_and_the_volume_is_kept():
     uniform, graded = strut(1.0, 6), strut(3.0, 6)
-    np.testing.assert_array_equal(uniform.properties.A, pl.Model(uniform.mesh, uniform.section, uniform.material,
-                                                               beam="euler-bernoulli").properties.A)
+    np.testing.assert_array_equal(
+        uniform.properties.A,
+        pl.Model(uniform.mesh, uniform.section, uniform.material, beam="euler-bernoulli").properties.A,
+    )
     np.testing.assert_allclose((graded.properties.A * graded.properties.L).sum(), A0 * L, rtol=1e-12)
     assert graded.properties.A[0] > graded.properties.A[3]  # thicker at the node than mid-span
     np.testing.assert_allclose(graded_area_scale(graded.mesh, 3.0).mean(), 1.0, rtol=1e-12)
@@ -62,8 +69,12 @@ def test_thickened_nodes_stiffen_the_kelvin_lattice():
 
     E_star = []
     for ratio in (1.0, 2.0, 4.0):
-        model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 1), 8), pl.CircularSection(2.95),
-                         pl.LinearElastic(5.28, 0.3), node_area_ratio=ratio)
+        model = pl.Model(
+            pl.mesh_lattice(pl.kelvin_lattice(110.0, 1), 8),
+            pl.CircularSection(2.95),
+            pl.LinearElastic(5.28, 0.3),
+            node_area_ratio=ratio,
+        )
         E_star.append(periodic_properties(model).E_star_Pa)
     assert E_star[0] < E_star[1] < E_star[2]  # the same strut volume moved to the nodes, where bending is largest
 
@@ -93,5 +104,9 @@ def test_grading_follows_the_elements_of_a_reduced_mesh_and_refuses_cut_foams():
     from pcslab.geometry.voronoi import voronoi_lattice
 
     with pytest.raises(InputError, match="box cut splits struts"):
-        pl.Model(pl.mesh_lattice(voronoi_lattice(110.0, 2, 0.6, seed=1), 4), pl.CircularSection(2.95),
-                 pl.LinearElastic(5.28, 0.3), node_area_ratio=2.0)
+        pl.Model(
+            pl.mesh_lattice(voronoi_lattice(110.0, 2, 0.6, seed=1), 4),
+            pl.CircularSection(2.95),
+            pl.LinearElastic(5.28, 0.3),
+            node_area_ratio=2.0,
+        )

@@ -43,6 +43,7 @@ def matched(lat, reference, offset=0.0):
 
 # -- round trips ---------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("target", ["dir", "nodes.csv", "lattice.vtu"])
 def test_kelvin_round_trip(tmp_path, kelvin, target):
     write_lattice(kelvin, tmp_path)
@@ -75,10 +76,13 @@ def polyline_vtu(path, points, polylines, diameters=None):
     """An ASCII VTU of polyline cells (VTK type 4), which meshio cannot write."""
     conn = np.concatenate(polylines)
     offsets = np.cumsum([len(p) for p in polylines])
-    text = lambda a: " ".join(map(repr, np.asarray(a).ravel().tolist()))  # noqa: E731
-    cell_data = ("" if diameters is None else
-                 f'<CellData><DataArray type="Float64" Name="diameter_um" format="ascii">{text(diameters)}'
-                 "</DataArray></CellData>")
+    text = lambda a: " ".join(map(repr, np.asarray(a).ravel().tolist()))
+    cell_data = (
+        ""
+        if diameters is None
+        else f'<CellData><DataArray type="Float64" Name="diameter_um" format="ascii">{text(diameters)}'
+        "</DataArray></CellData>"
+    )
     path.write_text(
         '<?xml version="1.0"?><VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">'
         f'<UnstructuredGrid><Piece NumberOfPoints="{len(points)}" NumberOfCells="{len(polylines)}">'
@@ -86,7 +90,8 @@ def polyline_vtu(path, points, polylines, diameters=None):
         f'<Cells><DataArray type="Int64" Name="connectivity" format="ascii">{text(conn)}</DataArray>'
         f'<DataArray type="Int64" Name="offsets" format="ascii">{text(offsets)}</DataArray>'
         f'<DataArray type="UInt8" Name="types" format="ascii">{text(np.full(len(polylines), 4))}</DataArray></Cells>'
-        f"{cell_data}</Piece></UnstructuredGrid></VTKFile>")
+        f"{cell_data}</Piece></UnstructuredGrid></VTKFile>"
+    )
     return path
 
 
@@ -123,6 +128,7 @@ def test_pcslab_mesh_vtu_strut_interiors_collapsed(tmp_path, kelvin):
 
 
 # -- images --------------------------------------------------------------------------------------
+
 
 def test_voxelised_kelvin_recovered(kelvin, kelvin_image):
     image, lower = kelvin_image
@@ -171,12 +177,15 @@ def test_image_islands_reported_and_dropped(kelvin_image):
     assert lat.n_struts == 240 and lat.facts["dropped"]["parts_dropped"] >= 1
 
 
-@pytest.mark.parametrize("image, match", [
-    (np.arange(27).reshape(3, 3, 3), "not binary: it holds 27 distinct values"),
-    (np.zeros((4, 5, 6)), "empty: no voxel is foreground"),
-    (np.ones((4, 5, 6), bool), "foreground everywhere"),
-    (np.ones((5, 6), bool), r"must be 3-D \(z, y, x\), got shape \[5, 6\]"),
-])
+@pytest.mark.parametrize(
+    "image, match",
+    [
+        (np.arange(27).reshape(3, 3, 3), "not binary: it holds 27 distinct values"),
+        (np.zeros((4, 5, 6)), "empty: no voxel is foreground"),
+        (np.ones((4, 5, 6), bool), "foreground everywhere"),
+        (np.ones((5, 6), bool), r"must be 3-D \(z, y, x\), got shape \[5, 6\]"),
+    ],
+)
 def test_bad_images(image, match):
     with pytest.raises(InputError, match=match):
         image_lattice(image, 1.0)
@@ -199,6 +208,7 @@ def test_image_needs_voxel_size(tmp_path, kelvin_image):
 
 # -- cleaning ------------------------------------------------------------------------------------
 
+
 def test_clean_graph_counts_what_it_drops():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1e-9, 0, 0], [5, 5, 5], [9, 9, 9], [9, 9, 8], [3, 3, 3]], float)
     s = np.array([[0, 1], [1, 2], [2, 0], [1, 0], [3, 1], [5, 6], [0, 3]])
@@ -207,9 +217,15 @@ def test_clean_graph_counts_what_it_drops():
     drop = lat.facts["dropped"]
     # 3 coincides with 0; 0-3 then has zero length; 1-0 and 3-1 duplicate 0-1; 4 and 7 are used
     # by no strut; 5-6 is a part of its own
-    assert drop == {"vertices_merged_coincident": 1, "struts_dropped_zero_length": 1, "struts_merged_duplicate": 2,
-                    "vertices_dropped_isolated": 2, "parts_dropped": 1, "struts_dropped_in_other_parts": 1,
-                    "vertices_dropped_in_other_parts": 2}
+    assert drop == {
+        "vertices_merged_coincident": 1,
+        "struts_dropped_zero_length": 1,
+        "struts_merged_duplicate": 2,
+        "vertices_dropped_isolated": 2,
+        "parts_dropped": 1,
+        "struts_dropped_in_other_parts": 1,
+        "vertices_dropped_in_other_parts": 2,
+    }
     np.testing.assert_array_equal(lat.struts, [[0, 1], [1, 2], [2, 0]])
     # the merged strut's diameter: the mean of its three copies (1, 3 and 5)
     np.testing.assert_allclose(lat.strut_diameters_um, [3.0, 2.0, 3.0], rtol=1e-15)
@@ -229,7 +245,7 @@ def test_lattice_diameters_follow_their_struts(kelvin):
     d = np.arange(kelvin.n_struts, dtype=float)
     lat = kelvin.replace(strut_diameters_um=d)
     corner = pl.crop(lat, [0, 0, 0], [150, 150, 150])
-    mid = lambda x: 0.5 * (x.vertices[x.struts[:, 0]] + x.vertices[x.struts[:, 1]])  # noqa: E731
+    mid = lambda x: 0.5 * (x.vertices[x.struts[:, 0]] + x.vertices[x.struts[:, 1]])
     _, where = cKDTree(mid(kelvin)).query(mid(corner))
     np.testing.assert_array_equal(corner.strut_diameters_um, d[where])
     with pytest.raises(InputError, match="one value per strut"):
@@ -237,6 +253,7 @@ def test_lattice_diameters_follow_their_struts(kelvin):
 
 
 # -- bad tables ----------------------------------------------------------------------------------
+
 
 def write_tables(tmp_path, nodes: str, struts: str):
     (tmp_path / "nodes.csv").write_text(nodes)
@@ -248,17 +265,20 @@ NODES = "id,x_um,y_um,z_um\n0,0,0,0\n1,50,0,0\n2,0,50,0\n3,0,0,50\n"
 STRUTS = "node_a,node_b\n0,1\n0,2\n0,3\n1,2\n"
 
 
-@pytest.mark.parametrize("nodes, struts, match", [
-    ("id,x_um,y_um\n0,0,0\n", STRUTS, "lacks the column z_um"),
-    (NODES, "node_a,diameter_um\n0,3\n", "lacks the column node_b"),
-    (NODES, STRUTS + "3,3\n", "line 6: a strut joins node 3 to itself"),
-    (NODES, STRUTS + "1,7\n", "line 6: node 7 \\(node_b\\) is not in the nodes table"),
-    (NODES + "2,1,1,1\n", STRUTS, "lines 4, 6: node id 2 is given twice"),
-    (NODES.replace("50,0,0", "fifty,0,0"), STRUTS, "line 3, column x_um: 'fifty' is not a finite number"),
-    (NODES, "node_a,node_b,diameter_um\n0,1,2\n0,2,2\n1,3,-1\n", "line 4: diameter_um -1.0 must be positive"),
-    (NODES.replace("\n1,", "\n1.5,"), STRUTS, "column id: 1.5 is not a whole number"),
-    ("", STRUTS, "is empty"),
-])
+@pytest.mark.parametrize(
+    "nodes, struts, match",
+    [
+        ("id,x_um,y_um\n0,0,0\n", STRUTS, "lacks the column z_um"),
+        (NODES, "node_a,diameter_um\n0,3\n", "lacks the column node_b"),
+        (NODES, STRUTS + "3,3\n", "line 6: a strut joins node 3 to itself"),
+        (NODES, STRUTS + "1,7\n", "line 6: node 7 \\(node_b\\) is not in the nodes table"),
+        (NODES + "2,1,1,1\n", STRUTS, "lines 4, 6: node id 2 is given twice"),
+        (NODES.replace("50,0,0", "fifty,0,0"), STRUTS, "line 3, column x_um: 'fifty' is not a finite number"),
+        (NODES, "node_a,node_b,diameter_um\n0,1,2\n0,2,2\n1,3,-1\n", "line 4: diameter_um -1.0 must be positive"),
+        (NODES.replace("\n1,", "\n1.5,"), STRUTS, "column id: 1.5 is not a whole number"),
+        ("", STRUTS, "is empty"),
+    ],
+)
 def test_bad_tables(tmp_path, nodes, struts, match):
     with pytest.raises(InputError, match=match):
         read_lattice(write_tables(tmp_path, nodes, struts))
@@ -283,6 +303,7 @@ def test_vtu_line_self_loop(tmp_path):
 
 # -- configs and models --------------------------------------------------------------------------
 
+
 def test_imported_kelvin_same_modulus(tmp_path, kelvin):
     write_lattice(kelvin, tmp_path)
     imported = ScaffoldConfig(lattice_file=str(tmp_path), strut_thickness_um=3.0)
@@ -306,13 +327,16 @@ def test_config_thickness_from_diameters(tmp_path, kelvin, caplog):
     np.testing.assert_allclose(build_lattice(given).strut_diameters_um, d, rtol=1e-15)
 
 
-@pytest.mark.parametrize("extra, match", [
-    ({"cells": 3}, r"cells \(\[3, 3, 3\]\) sizes a generated lattice"),
-    ({"pore_size_um": 110.0}, "pore_size_um"),
-    ({"cell": "kelvin"}, "lattice_file .* is for cell 'imported', but the cell is 'kelvin'"),
-    ({"specimen": "eighth"}, "use specimen 'full'"),
-    ({"specimen": "periodic"}, "an imported lattice has none"),
-])
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        ({"cells": 3}, r"cells \(\[3, 3, 3\]\) sizes a generated lattice"),
+        ({"pore_size_um": 110.0}, "pore_size_um"),
+        ({"cell": "kelvin"}, "lattice_file .* is for cell 'imported', but the cell is 'kelvin'"),
+        ({"specimen": "eighth"}, "use specimen 'full'"),
+        ({"specimen": "periodic"}, "an imported lattice has none"),
+    ],
+)
 def test_config_refusals(tmp_path, kelvin, extra, match):
     write_lattice(kelvin, tmp_path)
     with pytest.raises(Exception, match=match):
@@ -337,14 +361,32 @@ def test_size_estimate_counts_the_file(tmp_path, kelvin):
 
 # -- CLI -----------------------------------------------------------------------------------------
 
+
 def test_cli_import_then_compress(tmp_path, kelvin_image, capsys):
     np.save(tmp_path / "k.npy", kelvin_image[0])
-    assert main(["import", str(tmp_path / "k.npy"), "--voxel-size-um", str(VOXEL_UM), "--out", str(tmp_path / "i")]) == 0
+    assert (
+        main(["import", str(tmp_path / "k.npy"), "--voxel-size-um", str(VOXEL_UM), "--out", str(tmp_path / "i")]) == 0
+    )
     summary = json.loads((tmp_path / "i" / "summary.json").read_text())
     assert (summary["vertices"], summary["struts"]) == (144, 240)
     assert {"strut_length_um", "strut_diameter_um", "dropped"} <= set(summary)
-    assert main(["compress", "--lattice-file", str(tmp_path / "i" / "nodes.csv"), "--strain", "0.01", "--steps", "1",
-                 "--no-plot", "--out", str(tmp_path / "c")]) == 0
+    assert (
+        main(
+            [
+                "compress",
+                "--lattice-file",
+                str(tmp_path / "i" / "nodes.csv"),
+                "--strain",
+                "0.01",
+                "--steps",
+                "1",
+                "--no-plot",
+                "--out",
+                str(tmp_path / "c"),
+            ]
+        )
+        == 0
+    )
     out = json.loads((tmp_path / "c" / "summary.json").read_text())
     assert np.isfinite(out["E_star_Pa"]) and out["E_star_Pa"] > 0
     assert out["config"]["strut_thickness_um"] == pytest.approx(summary["strut_diameter_um"]["mean"], abs=1e-6)
@@ -360,12 +402,15 @@ def test_cli_kelvin_file_same_modulus(tmp_path, kelvin, capsys):
     np.testing.assert_allclose(E[1], E[0], rtol=1e-9)  # reference: the generated Kelvin lattice
 
 
-@pytest.mark.parametrize("argv, match", [
-    (["import", "{tmp}/none.vtu"], "does not exist"),
-    (["import", "{tmp}/x.json"], "cannot tell the format"),
-    (["import", "{tmp}/g.npy", "--voxel-size-um", "1"], "is not binary"),
-    (["compress", "--lattice-file", "{tmp}/g.npy"], "is an image: import it first"),
-])
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["import", "{tmp}/none.vtu"], "does not exist"),
+        (["import", "{tmp}/x.json"], "cannot tell the format"),
+        (["import", "{tmp}/g.npy", "--voxel-size-um", "1"], "is not binary"),
+        (["compress", "--lattice-file", "{tmp}/g.npy"], "is an image: import it first"),
+    ],
+)
 def test_cli_mistakes_one_line(tmp_path, capsys, argv, match):
     import re
 

@@ -19,8 +19,15 @@ ES = 5.28
 
 # the closed forms are Euler-Bernoulli bending; Timoshenko struts add shear flexibility of order
 # (t/l)^2, which at rho 0.005 (t/l 0.078) lowers E by 1.7 % (measured), so its tolerance is 2 % there
-@pytest.mark.parametrize("beam, rho, e_rtol", [("euler-bernoulli", 0.002, 0.01), ("euler-bernoulli", 0.005, 0.01),
-                                               ("timoshenko", 0.002, 0.01), ("timoshenko", 0.005, 0.02)])
+@pytest.mark.parametrize(
+    "beam, rho, e_rtol",
+    [
+        ("euler-bernoulli", 0.002, 0.01),
+        ("euler-bernoulli", 0.005, 0.01),
+        ("timoshenko", 0.002, 0.01),
+        ("timoshenko", 0.005, 0.02),
+    ],
+)
 def test_dilute_kelvin_moduli(beam, rho, e_rtol):
     period = pl.kelvin_lattice(110.0, 1)
     t = thickness_for_relative_density(period, rho, "periodic")
@@ -34,8 +41,9 @@ def test_dilute_kelvin_moduli(beam, rho, e_rtol):
 
 def test_bulk_modulus_of_a_cubic_solid_is_c11_plus_2_c12_over_3():
     # the compliance route against the stiffness matrix's own cubic-symmetry formula
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 1), 1), pl.CircularSection(2.95),
-                     pl.LinearElastic(ES, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 1), 1), pl.CircularSection(2.95), pl.LinearElastic(ES, 0.3)
+    )
     cell = PeriodicCell(model)
     C = cell.stiffness_matrix()
     np.testing.assert_allclose(cell.elastic_constants()["K_Pa"], (C[0, 0] + 2 * C[0, 1]) / 3 * 1e6, rtol=1e-10)

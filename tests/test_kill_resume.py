@@ -47,19 +47,26 @@ def optimisation(tmp_path_factory):
 
 
 # 2 parameters per trial: set_trial_param call 5 is trial 2's first, call 6 its second
-@pytest.mark.parametrize("method, n", [
-    ("create_new_trial", 3),          # trial 2 exists, no parameters
-    ("set_trial_param", 5),           # trial 2 has one of its two parameters
-    ("set_trial_param", 6),           # trial 2 suggested, not yet evaluated
-    ("set_trial_user_attr", 4),       # trial 1's results half recorded
-    ("set_trial_state_values", 3),    # trial 2 told: complete
-    ("set_trial_state_values", 2),    # trial 1 told; trial 2 not yet asked
-])
+@pytest.mark.parametrize(
+    "method, n",
+    [
+        ("create_new_trial", 3),  # trial 2 exists, no parameters
+        ("set_trial_param", 5),  # trial 2 has one of its two parameters
+        ("set_trial_param", 6),  # trial 2 suggested, not yet evaluated
+        ("set_trial_user_attr", 4),  # trial 1's results half recorded
+        ("set_trial_state_values", 3),  # trial 2 told: complete
+        ("set_trial_state_values", 2),  # trial 1 told; trial 2 not yet asked
+    ],
+)
 def test_optimisation_killed_at_a_write_resumes_exactly(tmp_path, optimisation, method, n):
     cfg, clean = optimisation
     out = tmp_path / "cut"
-    crashed = subprocess.run([sys.executable, str(HERE / "crash_driver.py"), method, str(n), "--", "optimize",
-                              str(cfg), "--out", str(out)], capture_output=True, text=True)
+    crashed = subprocess.run(
+        [sys.executable, str(HERE / "crash_driver.py"), method, str(n), "--", "optimize", str(cfg), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert crashed.returncode == 9, crashed.stderr
     assert main(["optimize", str(cfg), "--out", str(out)]) == 0
     pd.testing.assert_frame_equal(pd.read_csv(out / "trials.csv"), clean)
@@ -89,11 +96,27 @@ def _alive(pid: int) -> bool:
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc to find the worker processes")
 def test_workers_exit_when_their_sweep_is_killed(tmp_path):
     cfg = tmp_path / "s.toml"
-    cfg.write_text('[base]\ncells = 3\ncell_count = 50\ncell_space_radius_um = 150.0\n'
-                   '[sweep]\nreplicates = 40\n[sweep.variables]\ncell_force_nn = [10.0, 20.0, 30.0]\n')
-    run = subprocess.Popen([sys.executable, "-m", "pcslab.cli.main", "sweep", str(cfg), "--workers", "2",
-                            "--no-plot", "--out", str(tmp_path / "o")], stdout=subprocess.DEVNULL,
-                           stderr=subprocess.DEVNULL, start_new_session=True)
+    cfg.write_text(
+        "[base]\ncells = 3\ncell_count = 50\ncell_space_radius_um = 150.0\n"
+        "[sweep]\nreplicates = 40\n[sweep.variables]\ncell_force_nn = [10.0, 20.0, 30.0]\n"
+    )
+    run = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pcslab.cli.main",
+            "sweep",
+            str(cfg),
+            "--workers",
+            "2",
+            "--no-plot",
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     deadline = time.time() + 60
     while time.time() < deadline and not list((tmp_path / "o").glob("rows/*")):
         time.sleep(0.2)  # the workers are up once rows arrive

@@ -11,8 +11,16 @@ from scipy.spatial import ConvexHull, cKDTree
 import pcslab as pl
 from pcslab.cli.main import main
 from pcslab.errors import InputError
-from pcslab.geometry.laguerre import (LAGUERRE_STREAM, VOLUME_RTOL, equivalent_diameters, fit_weights, laguerre_foam,
-                                      laguerre_lattice, moments, pore_size_distribution)
+from pcslab.geometry.laguerre import (
+    LAGUERRE_STREAM,
+    VOLUME_RTOL,
+    equivalent_diameters,
+    fit_weights,
+    laguerre_foam,
+    laguerre_lattice,
+    moments,
+    pore_size_distribution,
+)
 from pcslab.geometry.seeds import bcc_seeds, regular_seeds, rsa_spheres
 from pcslab.geometry.voronoi import FOAM_STREAM, foam_lattice, periodic_dual, periodic_foam, periodic_voronoi
 from pcslab.studies.compression import compression
@@ -46,6 +54,7 @@ def lognormal_foam():
 
 
 # -- the power diagram --------------------------------------------------------------------------
+
 
 def test_equal_weights_give_the_voronoi_foam():
     # the reference is the Voronoi foam of the same seeds (Delaunay, not the lifted hull): equal
@@ -121,8 +130,9 @@ def test_volume_derivatives_are_the_finite_differences():
         up, _ = periodic_dual(seeds, size, 1e-9, weights + dw).cell_measures(jacobian=False)
         down, _ = periodic_dual(seeds, size, 1e-9, weights - dw).cell_measures(jacobian=False)
         # central differences err by O(dw^2) where the cells' faces keep their topology
-        np.testing.assert_allclose((up - down) / (2 * dw[j]), J[:, j].toarray().ravel(), rtol=0,
-                                   atol=1e-5 * abs(J).max())
+        np.testing.assert_allclose(
+            (up - down) / (2 * dw[j]), J[:, j].toarray().ravel(), rtol=0, atol=1e-5 * abs(J).max()
+        )
 
 
 def test_a_seed_can_lose_its_cell():
@@ -130,7 +140,7 @@ def test_a_seed_can_lose_its_cell():
     # still a tessellation of the torus by the other cells
     seeds = regular_seeds((3, 3, 3), PS, 0.5, np.random.default_rng(3))
     weights = np.zeros(len(seeds))
-    weights[[4, 20]] = -(2 * PS) ** 2
+    weights[[4, 20]] = -((2 * PS) ** 2)
     foam = periodic_foam(seeds, 3 * PS, weights, tolerance_um=1e-12 * 3 * PS)
     assert foam.n_cells == len(seeds) - 2 and np.all(foam.faces_per_cell[[4, 20]] == 0)
     np.testing.assert_array_equal(foam.cell_volumes_um3[[4, 20]], 0.0)
@@ -141,6 +151,7 @@ def test_a_seed_can_lose_its_cell():
 
 
 # -- the target distribution --------------------------------------------------------------------
+
 
 def test_lognormal_target_is_met(lognormal_foam):
     lag = lognormal_foam
@@ -222,28 +233,41 @@ def test_seed_reproducibility():
     np.testing.assert_array_equal(d.vertices, a.vertices)
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: laguerre_foam(-110.0, 30.0), "pore_size_mean_um must be a positive number of um, got -110.0"),
-    (lambda: laguerre_foam(0.0, 30.0), "pore_size_mean_um must be a positive number of um, got 0.0"),
-    (lambda: laguerre_foam(110.0, 0.0), "pore_size_sd_um must be a positive number of um, got 0.0"),
-    (lambda: laguerre_foam(110.0, -5.0), "pore_size_sd_um must be a positive number of um, got -5.0"),
-    (lambda: laguerre_foam(110.0, 30.0, "weibull"), r"pore_size_distribution must be one of \['lognormal', 'gamma'\]"),
-    (lambda: laguerre_foam(110.0, 30.0, cells=1), r"at least 2 cells per axis, got \[1, 1, 1\]"),
-    # lognormal: E[D^3] = M^3 (1 + S^2 / M^2)^3, so a box of 3^3 pitches M holds 27 / (pi / 6 * 8.438^3) cells
-    (lambda: laguerre_foam(110.0, 300.0, cells=3),
-     rf"a box of \[3, 3, 3\] cells holds {27 / (math.pi / 6 * (1 + (300 / 110) ** 2) ** 3):.3g} of them"),
-    # a heavy tail that a hundred-odd seeds cannot sample: the message says what was achieved
-    (lambda: laguerre_foam(110.0, 110.0, cells=8, seed=1),
-     r"SD 110 um cannot be achieved: the Laguerre foam of \d+ seeds in \[8, 8, 8\] cells has equivalent pore "
-     r"diameters of mean [\d.]+ um and SD [\d.]+ um, \d+% off \(more than 10%\)"),
-    (lambda: laguerre_foam(110.0, 30.0, seed=-1), "seed must be a non-negative integer"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: laguerre_foam(-110.0, 30.0), "pore_size_mean_um must be a positive number of um, got -110.0"),
+        (lambda: laguerre_foam(0.0, 30.0), "pore_size_mean_um must be a positive number of um, got 0.0"),
+        (lambda: laguerre_foam(110.0, 0.0), "pore_size_sd_um must be a positive number of um, got 0.0"),
+        (lambda: laguerre_foam(110.0, -5.0), "pore_size_sd_um must be a positive number of um, got -5.0"),
+        (
+            lambda: laguerre_foam(110.0, 30.0, "weibull"),
+            r"pore_size_distribution must be one of \['lognormal', 'gamma'\]",
+        ),
+        (lambda: laguerre_foam(110.0, 30.0, cells=1), r"at least 2 cells per axis, got \[1, 1, 1\]"),
+        # lognormal: E[D^3] = M^3 (1 + S^2 / M^2)^3, so a box of 3^3 pitches M holds 27 / (pi / 6 * 8.438^3) cells
+        (
+            lambda: laguerre_foam(110.0, 300.0, cells=3),
+            rf"a box of \[3, 3, 3\] cells holds {27 / (math.pi / 6 * (1 + (300 / 110) ** 2) ** 3):.3g} of them",
+        ),
+        # a heavy tail that a hundred-odd seeds cannot sample: the message says what was achieved
+        (
+            lambda: laguerre_foam(110.0, 110.0, cells=8, seed=1),
+            (
+                r"SD 110 um cannot be achieved: the Laguerre foam of \d+ seeds in \[8, 8, 8\] cells has equivalent pore "
+                r"diameters of mean [\d.]+ um and SD [\d.]+ um, \d+% off \(more than 10%\)"
+            ),
+        ),
+        (lambda: laguerre_foam(110.0, 30.0, seed=-1), "seed must be a non-negative integer"),
+    ],
+)
 def test_bad_input(call, message):
     with pytest.raises(InputError, match=message):
         call()
 
 
 # -- configs, CLI and the pipeline --------------------------------------------------------------
+
 
 def test_pipeline_runs_on_a_laguerre_foam():
     model = model_of(laguerre_lattice(110.0, 30.0, cells=3, seed=2))
@@ -254,8 +278,21 @@ def test_pipeline_runs_on_a_laguerre_foam():
 
 
 def test_cli_lattice_writes_the_pore_sizes(tmp_path, capsys, saved_figures):
-    args = ["lattice", "--cell", "laguerre", "--pore-size-mean-um", "110", "--pore-size-sd-um", "30",
-            "--pore-size-distribution", "lognormal", "--cells", "3", "--seed", "5"]
+    args = [
+        "lattice",
+        "--cell",
+        "laguerre",
+        "--pore-size-mean-um",
+        "110",
+        "--pore-size-sd-um",
+        "30",
+        "--pore-size-distribution",
+        "lognormal",
+        "--cells",
+        "3",
+        "--seed",
+        "5",
+    ]
     assert main([*args, "--out", str(tmp_path / "a")]) == 0
     assert main([*args, "--no-plot", "--out", str(tmp_path / "b")]) == 0
     a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ab")
@@ -271,17 +308,27 @@ def test_cli_lattice_writes_the_pore_sizes(tmp_path, capsys, saved_figures):
 def test_cli_refuses_bad_laguerre_input(tmp_path, capsys):
     base = ["lattice", "--cell", "laguerre", "--cells", "3", "--no-plot", "--out", str(tmp_path / "x")]
     for bad, message in [
-        (["--pore-size-mean-um", "110", "--pore-size-sd-um", "-3"], "pore_size_sd_um: Input should be greater than 0 "
-                                                                   "(got -3.0)"),
-        (["--pore-size-mean-um", "0", "--pore-size-sd-um", "30"], "pore_size_mean_um: Input should be greater than 0 "
-                                                                 "(got 0.0)"),
+        (
+            ["--pore-size-mean-um", "110", "--pore-size-sd-um", "-3"],
+            ("pore_size_sd_um: Input should be greater than 0 (got -3.0)"),
+        ),
+        (
+            ["--pore-size-mean-um", "0", "--pore-size-sd-um", "30"],
+            ("pore_size_mean_um: Input should be greater than 0 (got 0.0)"),
+        ),
         (["--pore-size-mean-um", "110"], "cell 'laguerre' needs pore_size_sd_um"),
-        (["--pore-size-mean-um", "110", "--pore-size-sd-um", "30", "--pore-size-um", "90"],
-         "pore_size_um (90.0) sizes the other cells; cell 'laguerre' takes pore_size_mean_um"),
-        (["--pore-size-mean-um", "110", "--pore-size-sd-um", "30", "--regularity", "0.5"],
-         "regularity (0.5) is for cell 'voronoi', but the cell is 'laguerre'"),
-        (["--pore-size-mean-um", "110", "--pore-size-sd-um", "300"],  # as in test_bad_input
-         f"cells holds {27 / (math.pi / 6 * (1 + (300 / 110) ** 2) ** 3):.3g} of them"),
+        (
+            ["--pore-size-mean-um", "110", "--pore-size-sd-um", "30", "--pore-size-um", "90"],
+            "pore_size_um (90.0) sizes the other cells; cell 'laguerre' takes pore_size_mean_um",
+        ),
+        (
+            ["--pore-size-mean-um", "110", "--pore-size-sd-um", "30", "--regularity", "0.5"],
+            "regularity (0.5) is for cell 'voronoi', but the cell is 'laguerre'",
+        ),
+        (
+            ["--pore-size-mean-um", "110", "--pore-size-sd-um", "300"],  # as in test_bad_input
+            f"cells holds {27 / (math.pi / 6 * (1 + (300 / 110) ** 2) ** 3):.3g} of them",
+        ),
     ]:
         assert main([*base, *bad]) == 2
         err = capsys.readouterr().err

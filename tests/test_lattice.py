@@ -36,8 +36,10 @@ def test_cubic_counts(cells):
     assert (lat.n_vertices, lat.n_struts) == cubic_counts(*n)
 
 
-@pytest.mark.parametrize("make", [lambda: pl.kelvin_lattice(110.0, 4), lambda: pl.kelvin_lattice(100.0, 3, 1.6),
-                                  lambda: pl.cubic_lattice(96.0, 4)])
+@pytest.mark.parametrize(
+    "make",
+    [lambda: pl.kelvin_lattice(110.0, 4), lambda: pl.kelvin_lattice(100.0, 3, 1.6), lambda: pl.cubic_lattice(96.0, 4)],
+)
 def test_merged_lattice_has_no_duplicates(make):
     lat = make()
     tree = cKDTree(lat.vertices)
@@ -63,12 +65,15 @@ def test_lattice_box():
     np.testing.assert_allclose(lat.bounds_um, [[0, 0, 0], lat.size_um], atol=1e-9)
 
 
-@pytest.mark.parametrize("cells, match", [
-    (0, "cells must be at least 1 per axis, got 0"),
-    (2.5, "cells must be whole numbers, got 2.5"),
-    ((2, 2), r"one integer or three"),
-    ((3, -1, 3), "at least 1 per axis, got -1"),
-])
+@pytest.mark.parametrize(
+    "cells, match",
+    [
+        (0, "cells must be at least 1 per axis, got 0"),
+        (2.5, "cells must be whole numbers, got 2.5"),
+        ((2, 2), r"one integer or three"),
+        ((3, -1, 3), "at least 1 per axis, got -1"),
+    ],
+)
 def test_bad_cell_counts(cells, match):
     with pytest.raises(pl.InputError, match=match):
         pl.kelvin_lattice(150.0, cells)
@@ -102,14 +107,36 @@ def test_a_registered_unit_cell_works_everywhere(tmp_path):
     @register_unit_cell("diagonal-cube")
     def diagonal_cube(pore_size_um, aspect_ratio=1.0):
         cube = cubic_cell(pore_size_um)
-        return UnitCell("diagonal-cube", cube.vertices.copy(), np.vstack([cube.struts, [[0, 7]]]), cube.pitch.copy(),
-                        cube.pore_size_um)
+        return UnitCell(
+            "diagonal-cube",
+            cube.vertices.copy(),
+            np.vstack([cube.struts, [[0, 7]]]),
+            cube.pitch.copy(),
+            cube.pore_size_um,
+        )
 
     try:
         lat = pl.lattice("diagonal-cube", 100.0, 2)
         # a 2^3 tiling: the 54 struts of the cubic one plus one diagonal per cell
         assert lat.n_struts == pl.cubic_lattice(100.0, 2).n_struts + 8
-        assert main(["lattice", "--cell", "diagonal-cube", "--pore-size-um", "100", "--cells", "2",
-                     "--strut-thickness-um", "3", "--no-plot", "--out", str(tmp_path / "o")]) == 0
+        assert (
+            main(
+                [
+                    "lattice",
+                    "--cell",
+                    "diagonal-cube",
+                    "--pore-size-um",
+                    "100",
+                    "--cells",
+                    "2",
+                    "--strut-thickness-um",
+                    "3",
+                    "--no-plot",
+                    "--out",
+                    str(tmp_path / "o"),
+                ]
+            )
+            == 0
+        )
     finally:
         UNIT_CELLS.pop("diagonal-cube")

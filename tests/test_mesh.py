@@ -20,8 +20,9 @@ def test_uniform_subdivision(m):
     s = lat.struts[mesh.node_strut[inner]]
     a, b = lat.vertices[s[:, 0]], lat.vertices[s[:, 1]]
     p = mesh.nodes[inner]
-    np.testing.assert_allclose(np.linalg.norm(p - a, axis=1) + np.linalg.norm(b - p, axis=1),
-                               lat.strut_length_um, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.linalg.norm(p - a, axis=1) + np.linalg.norm(b - p, axis=1), lat.strut_length_um, rtol=1e-12
+    )
 
 
 def test_elements_chain_each_strut_from_end_to_end():
@@ -51,11 +52,14 @@ def test_sphere_zone():
     assert (mesh.strut_divisions == 5).sum() == 6  # the six struts at the centre vertex
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(divisions=0), "divisions must be a whole number of at least 1, got 0"),
-    (dict(divisions=2.5), "got 2.5"),
-    (dict(divisions=1, fine_divisions=0, fine_zone=pl.SphereZone((0, 0, 0), 10)), "fine_divisions must be"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"divisions": 0}, "divisions must be a whole number of at least 1, got 0"),
+        ({"divisions": 2.5}, "got 2.5"),
+        ({"divisions": 1, "fine_divisions": 0, "fine_zone": pl.SphereZone((0, 0, 0), 10)}, "fine_divisions must be"),
+    ],
+)
 def test_bad_mesh_input(kwargs, match):
     with pytest.raises(pl.InputError, match=match):
         pl.mesh_lattice(pl.cubic_lattice(100.0, 1), **kwargs)

@@ -11,7 +11,10 @@ from pcslab.studies.cells.placement import pair_loads
 def test_strut_sequences_run_from_end_to_end():
     mesh = pl.mesh_lattice(pl.kelvin_lattice(100.0, 1), 4)
     nodes, strut, frac = strut_node_sequences(mesh)
-    expected = mesh.nodes[mesh.lattice.struts[strut, 0]] * (1 - frac[:, None]) + mesh.nodes[mesh.lattice.struts[strut, 1]] * frac[:, None]
+    expected = (
+        mesh.nodes[mesh.lattice.struts[strut, 0]] * (1 - frac[:, None])
+        + mesh.nodes[mesh.lattice.struts[strut, 1]] * frac[:, None]
+    )
     np.testing.assert_allclose(mesh.nodes[nodes], expected, rtol=0, atol=1e-9)
     assert len(nodes) == mesh.n_elements + mesh.lattice.n_struts
 
@@ -53,8 +56,9 @@ def test_condensing_a_foam_with_interior_loads_is_exact():
     foam, _ = largest_part(voronoi_lattice(110.0, 2, 0.6, seed=2))  # the box cut's edge pieces dropped
     for ratio in (1.0, 2.5):
         lattice = foam if ratio == 1.0 else pl.custom_lattice(foam.vertices, foam.struts)
-        model = pl.Model(pl.mesh_lattice(lattice, 4), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3),
-                         node_area_ratio=ratio)
+        model = pl.Model(
+            pl.mesh_lattice(lattice, 4), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3), node_area_ratio=ratio
+        )
         bottom = np.flatnonzero(model.nodes[:, 1] < 1e-6)
         supports = pl.Constraints().fix(bottom)
         interior = np.flatnonzero(~model.mesh.node_is_vertex)

@@ -44,8 +44,12 @@ def test_periodic_density_needs_a_period():
 
 
 def kelvin_cell(aspect_ratio, t=2.95):
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 1, aspect_ratio=aspect_ratio), 1),
-                     pl.CircularSection(t), pl.LinearElastic(5.28, 0.3), beam="euler-bernoulli")
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 1, aspect_ratio=aspect_ratio), 1),
+        pl.CircularSection(t),
+        pl.LinearElastic(5.28, 0.3),
+        beam="euler-bernoulli",
+    )
     return PeriodicCell(model)
 
 
@@ -61,8 +65,9 @@ def test_the_full_stiffness_agrees_with_uniaxial_stress_and_is_symmetric():
             if b != a:
                 np.testing.assert_allclose(constants[f"nu_{axis}{other}"], -strain[b] / strain[a], rtol=1e-10)
     # Maxwell-Betti reciprocity of the compliance: nu_ij / E_i = nu_ji / E_j
-    np.testing.assert_allclose(constants["nu_xy"] / constants["E_x_Pa"], constants["nu_yx"] / constants["E_y_Pa"],
-                               rtol=1e-10)
+    np.testing.assert_allclose(
+        constants["nu_xy"] / constants["E_x_Pa"], constants["nu_yx"] / constants["E_y_Pa"], rtol=1e-10
+    )
 
 
 def test_aspect_ratio_one_is_cubic_and_the_closed_form():
@@ -74,8 +79,7 @@ def test_aspect_ratio_one_is_cubic_and_the_closed_form():
     np.testing.assert_allclose([c["G_yz_Pa"], c["G_xz_Pa"]], c["G_xy_Pa"], rtol=1e-9)
     # Zhu, Knott & Mills (1997), Euler-Bernoulli struts
     lattice = pl.kelvin_lattice(110.0, 1)
-    np.testing.assert_allclose(c["E_y_Pa"], kelvin_periodic_modulus_Pa(5.28, 2.95, lattice.strut_length_um),
-                               rtol=1e-10)
+    np.testing.assert_allclose(c["E_y_Pa"], kelvin_periodic_modulus_Pa(5.28, 2.95, lattice.strut_length_um), rtol=1e-10)
 
 
 def test_elongated_cells_are_stiffer_along_their_length():
@@ -91,8 +95,20 @@ def test_elongated_cells_are_stiffer_along_their_length():
 
 def test_the_equal_density_example_checks_the_spring_model_and_resumes(tmp_path):
     module = example("equal_density")
-    argv = ["--densities", "0.006", "--pore-sizes-um", "110", "--corner-cells", "4", "--cell-count", "40",
-            "--cell-lattice-um", "450", "--out", str(tmp_path)]
+    argv = [
+        "--densities",
+        "0.006",
+        "--pore-sizes-um",
+        "110",
+        "--corner-cells",
+        "4",
+        "--cell-count",
+        "40",
+        "--cell-lattice-um",
+        "450",
+        "--out",
+        str(tmp_path),
+    ]
     figures = module.main(argv)
     table = pd.read_csv(tmp_path / "equal_density.csv")
     assert sorted(table.cell) == ["cubic", "kelvin"]
@@ -105,8 +121,9 @@ def test_the_equal_density_example_checks_the_spring_model_and_resumes(tmp_path)
 
 
 def test_the_aspect_ratio_example(tmp_path):
-    figures = example("aspect_ratio").main(["--aspect-ratios", "1", "1.5", "--cell-count", "40",
-                                            "--cell-lattice-um", "450", "--out", str(tmp_path)])
+    figures = example("aspect_ratio").main(
+        ["--aspect-ratios", "1", "1.5", "--cell-count", "40", "--cell-lattice-um", "450", "--out", str(tmp_path)]
+    )
     assert figures["ar1_cubic_symmetry"] < 1e-9 and abs(figures["ar1_vs_zhu_knott_mills"]) < 1e-9
     assert figures["max_betti_asymmetry"] < 1e-9
     table = pd.read_csv(tmp_path / "aspect_ratio.csv")

@@ -14,9 +14,14 @@ from pcslab.studies.optimize.engine import open_study
 from pcslab.studies.optimize.sampling import ask, distributions, trial_sampler
 
 BASE = {"cells": 3, "cell_count": 40, "cell_space_radius_um": 150.0, "fine_divisions": 4}
-THESIS_LIKE = {"trials": 100, "replicates": 1, "seed": 3, "minimize": ["percent_area_contraction"],
-               "variables": {"strut_modulus_mpa": [1.0, 10.0], "strut_thickness_um": [1.0, 8.0]},
-               "constraints": {"porosity_percent_eq13": {"min": 98.0}}}
+THESIS_LIKE = {
+    "trials": 100,
+    "replicates": 1,
+    "seed": 3,
+    "minimize": ["percent_area_contraction"],
+    "variables": {"strut_modulus_mpa": [1.0, 10.0], "strut_thickness_um": [1.0, 8.0]},
+    "constraints": {"porosity_percent_eq13": {"min": 98.0}},
+}
 
 
 def config(**settings):
@@ -60,13 +65,15 @@ def test_resume_gives_the_same_trial_history(tmp_path):
 
 
 def test_several_objectives_give_a_pareto_front(tmp_path):
-    cfg = config(trials=12, sampler="nsga2", minimize=["percent_area_contraction"],
-                 targets={"k_ce_median_N_per_m": 0.01})
+    cfg = config(
+        trials=12, sampler="nsga2", minimize=["percent_area_contraction"], targets={"k_ce_median_N_per_m": 0.01}
+    )
     best = optimize(cfg, tmp_path)
     front = best["pareto_front"]
     assert len(front) >= 1 and (tmp_path / "pareto.png").exists()
-    values = np.array([[p["objective_percent_area_contraction"], p["objective_log10_distance_k_ce_median_N_per_m"]]
-                       for p in front])
+    values = np.array(
+        [[p["objective_percent_area_contraction"], p["objective_log10_distance_k_ce_median_N_per_m"]] for p in front]
+    )
     for i in range(len(values)):  # nobody on the front is dominated by another on it
         assert not np.any(np.all(values <= values[i], axis=1) & np.any(values < values[i], axis=1))
 
@@ -80,14 +87,17 @@ def test_a_failing_design_is_recorded(tmp_path):
     assert best["params"] is None and best["failed"] == 4
 
 
-@pytest.mark.parametrize("settings, match", [
-    ({"variables": {"pore_sise_um": [1, 2]}}, "'pore_sise_um' is not a numeric cell-matrix key"),
-    ({"variables": {"strut_modulus_mpa": [5, 1]}}, r"low < high, got \[5.0, 1.0\]"),
-    ({"sampler": "cmaes2"}, "unknown sampler 'cmaes2'"),
-    ({"minimize": [], "maximize": [], "targets": {}}, "at least one objective"),
-    ({"constraints": {"porosity_percent": {}}}, "a constraint needs min, max or both"),
-    ({"trials": 0}, "trials: Input should be greater than or equal to 1"),
-])
+@pytest.mark.parametrize(
+    "settings, match",
+    [
+        ({"variables": {"pore_sise_um": [1, 2]}}, "'pore_sise_um' is not a numeric cell-matrix key"),
+        ({"variables": {"strut_modulus_mpa": [5, 1]}}, r"low < high, got \[5.0, 1.0\]"),
+        ({"sampler": "cmaes2"}, "unknown sampler 'cmaes2'"),
+        ({"minimize": [], "maximize": [], "targets": {}}, "at least one objective"),
+        ({"constraints": {"porosity_percent": {}}}, "a constraint needs min, max or both"),
+        ({"trials": 0}, "trials: Input should be greater than or equal to 1"),
+    ],
+)
 def test_bad_optimize_config(settings, match):
     with pytest.raises(pl.InputError, match=match):
         config(**settings)
@@ -97,8 +107,10 @@ def test_cli_optimize_and_other_study_in_the_same_dir(tmp_path, capsys):
     from pcslab.cli.main import main
 
     toml = tmp_path / "o.toml"
-    toml.write_text('[base]\ncells = 3\ncell_count = 40\ncell_space_radius_um = 150.0\nfine_divisions = 4\n'
-                    '[optimize]\ntrials = 3\nreplicates = 1\n[optimize.variables]\nstrut_modulus_mpa = [1.0, 10.0]\n')
+    toml.write_text(
+        "[base]\ncells = 3\ncell_count = 40\ncell_space_radius_um = 150.0\nfine_divisions = 4\n"
+        "[optimize]\ntrials = 3\nreplicates = 1\n[optimize.variables]\nstrut_modulus_mpa = [1.0, 10.0]\n"
+    )
     assert main(["optimize", str(toml), "--out", str(tmp_path / "o")]) == 0
     best = json.loads((tmp_path / "o" / "best.json").read_text())
     assert set(best["params"]) == {"strut_modulus_mpa"} and best["trials"] == 3
@@ -115,8 +127,9 @@ def test_best_so_far_has_no_gaps_after_the_first_feasible_trial():
     best = best_so_far(values, feasible)
     # by hand: nothing before trial 2; then 4, 4 (trial 3 infeasible), 4, 2, 2
     np.testing.assert_array_equal(best, [np.nan, np.nan, 4.0, 4.0, 4.0, 2.0, 2.0])
-    np.testing.assert_array_equal(best_so_far(values, feasible, maximize=True), [np.nan, np.nan, 4.0, 4.0, 6.0, 6.0,
-                                                                                 6.0])
+    np.testing.assert_array_equal(
+        best_so_far(values, feasible, maximize=True), [np.nan, np.nan, 4.0, 4.0, 6.0, 6.0, 6.0]
+    )
 
 
 def test_history_line_is_unbroken_and_the_printed_files_exist(tmp_path, capsys, saved_figures, monkeypatch):
@@ -127,20 +140,22 @@ def test_history_line_is_unbroken_and_the_printed_files_exist(tmp_path, capsys, 
     toml = tmp_path / "o.toml"
     # porosity (Eq. 1.3) above 99.5 % needs t < 150 sqrt(0.005 / 8.19) = 3.7 um: designs of thicker struts
     # are infeasible, so trials of both kinds alternate
-    toml.write_text('[base]\ncells = 3\ncell_count = 40\ncell_space_radius_um = 150.0\nfine_divisions = 4\n'
-                    '[optimize]\ntrials = 8\nreplicates = 1\nsampler = "random"\nseed = 4\n'
-                    '[optimize.variables]\nstrut_modulus_mpa = [1.0, 10.0]\nstrut_thickness_um = [1.0, 8.0]\n'
-                    '[optimize.constraints]\nporosity_percent_eq13 = { min = 99.5 }\n')
+    toml.write_text(
+        "[base]\ncells = 3\ncell_count = 40\ncell_space_radius_um = 150.0\nfine_divisions = 4\n"
+        '[optimize]\ntrials = 8\nreplicates = 1\nsampler = "random"\nseed = 4\n'
+        "[optimize.variables]\nstrut_modulus_mpa = [1.0, 10.0]\nstrut_thickness_um = [1.0, 8.0]\n"
+        "[optimize.constraints]\nporosity_percent_eq13 = { min = 99.5 }\n"
+    )
     out = tmp_path / "o"
     assert main(["optimize", str(toml), "--out", str(out)]) == 0
     trials = pd.read_csv(out / "trials.csv")
     first = int(np.argmax(trials.feasible))
     assert trials.feasible.any() and not trials.feasible[first:].all()  # an infeasible trial after a feasible one
     history = saved_figures[0]
-    line, = [ln for ln in history.axes[0].get_lines() if ln.get_label() == "best feasible so far"]
+    (line,) = [ln for ln in history.axes[0].get_lines() if ln.get_label() == "best feasible so far"]
     y = np.asarray(line.get_ydata(), float)
     assert np.isnan(y[:first]).all() and np.isfinite(y[first:]).all()
-    folder, names = printed_files(capsys.readouterr().out)
+    _folder, names = printed_files(capsys.readouterr().out)
     assert sorted(names) == files_in(out) and "importance.png" in names
 
 

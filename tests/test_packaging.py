@@ -17,6 +17,6 @@ def test_the_installed_version_is_the_package_version():
 
 def test_the_citation_and_changelog_name_the_version():
     citation = (ROOT / "CITATION.cff").read_text()
-    assert re.search(rf"^version: {re.escape(pcslab.__version__)}$", citation, re.M)
+    assert re.search(rf"^version: {re.escape(pcslab.__version__)}$", citation, re.MULTILINE)
     assert f"## [{pcslab.__version__}]" in (ROOT / "CHANGELOG.md").read_text()
     assert (ROOT / "LICENSE").read_text().startswith("BSD 3-Clause License")

@@ -22,8 +22,24 @@ from pcslab.errors import InputError
 
 REQUIRED = os.environ.get("PCSLAB_REQUIRE_MPI") == "1"
 #: a Kelvin block (Ps 110, t 2.95, Es 5.28) whose faces carry struts with held interior nodes
-BLOCK = ["--cell", "kelvin", "--pore-size-um", "110", "--strut-thickness-um", "2.95", "--strut-modulus-mpa",
-         "5.28", "--cells", "4", "--divisions", "3", "--strain", "0.02", "--steps", "4"]
+BLOCK = [
+    "--cell",
+    "kelvin",
+    "--pore-size-um",
+    "110",
+    "--strut-thickness-um",
+    "2.95",
+    "--strut-modulus-mpa",
+    "5.28",
+    "--cells",
+    "4",
+    "--divisions",
+    "3",
+    "--strain",
+    "0.02",
+    "--steps",
+    "4",
+]
 
 
 def need(found: bool, what: str) -> None:
@@ -42,8 +58,9 @@ def block_model(cells=4, divisions=3):
     import pcslab as pl
 
     lattice = pl.kelvin_lattice(pore_size_um=110, cells=cells)
-    return pl.Model(pl.mesh_lattice(lattice, divisions=divisions), pl.CircularSection(2.95),
-                    pl.LinearElastic(E_MPa=5.28, nu=0.3))
+    return pl.Model(
+        pl.mesh_lattice(lattice, divisions=divisions), pl.CircularSection(2.95), pl.LinearElastic(E_MPa=5.28, nu=0.3)
+    )
 
 
 def test_span_is_an_orthonormal_basis_of_the_columns(rng):
@@ -143,9 +160,27 @@ def test_two_ranks_give_the_serial_answer(petsc4py, tmp_path):
     serial, parallel = tmp_path / "serial", tmp_path / "two"
     assert main(["compress", *BLOCK, "--solver", "petsc", "--out", str(serial)]) == 0
     env = {**os.environ, "PYTHONPATH": str(Path(pcslab.__file__).parents[1])}
-    run = subprocess.run([mpiexec, "-n", "2", sys.executable, "-m", "pcslab.cli.main", "compress", *BLOCK,
-                          "--solver", "petsc", "--out", str(parallel)], env=env, capture_output=True, text=True,
-                         timeout=600)
+    run = subprocess.run(
+        [
+            mpiexec,
+            "-n",
+            "2",
+            sys.executable,
+            "-m",
+            "pcslab.cli.main",
+            "compress",
+            *BLOCK,
+            "--solver",
+            "petsc",
+            "--out",
+            str(parallel),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     assert run.returncode == 0, run.stderr
     assert run.stdout.count("E* = ") == 1 and not run.stderr  # rank 0 speaks, the other is silent
     s, p = (json.loads((d / "summary.json").read_text()) for d in (serial, parallel))
@@ -165,21 +200,57 @@ def test_two_ranks_refused_output_directory_stops_both(petsc4py, tmp_path):
     out = tmp_path / "file"
     out.write_text("")
     env = {**os.environ, "PYTHONPATH": str(Path(pcslab.__file__).parents[1])}
-    run = subprocess.run([mpiexec, "-n", "2", sys.executable, "-m", "pcslab.cli.main", "compress", "--cells", "2",
-                          "--solver", "petsc", "--out", str(out)], env=env, capture_output=True, text=True,
-                         timeout=300)
+    run = subprocess.run(
+        [
+            mpiexec,
+            "-n",
+            "2",
+            sys.executable,
+            "-m",
+            "pcslab.cli.main",
+            "compress",
+            "--cells",
+            "2",
+            "--solver",
+            "petsc",
+            "--out",
+            str(out),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
     assert run.returncode == 2 and run.stderr.count("is a file, not a directory") == 1
 
 
 def test_cells_on_two_ranks(petsc4py, tmp_path):
     mpiexec = shutil.which("mpiexec")
     need(mpiexec is not None, "mpiexec")
-    tiny = ["--cells", "2", "--cell-count", "20", "--cell-space-radius-um", "100", "--fine-divisions", "2",
-            "--no-plot", "--solver", "petsc"]
+    tiny = [
+        "--cells",
+        "2",
+        "--cell-count",
+        "20",
+        "--cell-space-radius-um",
+        "100",
+        "--fine-divisions",
+        "2",
+        "--no-plot",
+        "--solver",
+        "petsc",
+    ]
     assert main(["cells", *tiny, "--out", str(tmp_path / "one")]) == 0
     env = {**os.environ, "PYTHONPATH": str(Path(pcslab.__file__).parents[1])}
-    run = subprocess.run([mpiexec, "-n", "2", sys.executable, "-m", "pcslab.cli.main", "cells", *tiny, "--out",
-                          str(tmp_path / "two")], env=env, capture_output=True, text=True, timeout=600)
+    run = subprocess.run(
+        [mpiexec, "-n", "2", sys.executable, "-m", "pcslab.cli.main", "cells", *tiny, "--out", str(tmp_path / "two")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     assert run.returncode == 0, run.stderr
     one, two = (json.loads((tmp_path / d / "summary.json").read_text()) for d in ("one", "two"))
     assert (one["mpi_ranks"], two["mpi_ranks"], two["solver_used"]) == (1, 2, "petsc")

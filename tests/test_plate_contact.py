@@ -4,15 +4,13 @@ import numpy as np
 import pytest
 
 import pcslab as pl
-from tests.fem_helpers import line_model
 from pcslab.fem.nonlinear import CorotationalProblem
 from pcslab.fem.plate_contact import PlateContact, contact_penalty
 from pcslab.studies.compression import eighth_specimen, full_specimen
 from pcslab.studies.crush import crush
+from tests.fem_helpers import line_model
 
 E, NU, D = 5.0, 0.3, 3.0  # the strut of tests.fem_helpers.line_model
-
-
 
 
 def test_bar_pulled_against_a_plane_stops_there_and_the_plane_takes_the_rest():
@@ -59,8 +57,9 @@ def test_cantilever_tip_pressed_onto_a_plane_is_a_propped_cantilever(stick):
     k = contact_penalty(m)
     plane = PlateContact(m.nodes, np.arange(1, n + 1), axis=1, plane_um=-delta, side=-1, penalty=k, stick=stick)
     F = pl.Loads().force([n], fy=-P).vector(m.n_dofs)
-    p = CorotationalProblem(m, pl.Constraints().fix([0]).fix(np.arange(n + 1), ["uz", "rx", "ry"]), F,
-                            contributions=[plane])
+    p = CorotationalProblem(
+        m, pl.Constraints().fix([0]).fix(np.arange(n + 1), ["uz", "rx", "ry"]), F, contributions=[plane]
+    )
     assert p.solve(steps=8).success
     np.testing.assert_array_equal(plane.in_contact(), [n])  # only the tip touches
     contact = plane.normal_force(p.U, p.lam)
@@ -134,8 +133,9 @@ def test_settle_revert_and_grazing_nodes():
 def readme_crushes():
     # the README's Kelvin crush: 4^3 cells, 2 elements per strut, 0.5 um imperfection (seed 0),
     # rough plate, 80 initial steps to 0.8, stabilisation 1e-3; with and without plate contact
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95),
-                     pl.LinearElastic(5.28, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
+    )
     spec = eighth_specimen(model, "y", imperfection_um=0.5, seed=0)
     on = crush(spec, "rough", 0.8, steps=80, stabilisation=1e-3)
     off = crush(spec, "rough", 0.8, steps=80, stabilisation=1e-3, plate_contact=False)
@@ -154,8 +154,9 @@ def test_kelvin_crush_keeps_every_node_behind_the_plate(readme_crushes):
     k = on.plates[0].k
     assert on.max_plate_penetration_um <= on.plate_force_uN.max() / k
     assert on.max_plate_penetration_um < 1e-3 * 2.95  # a thousandth of the strut thickness
-    assert ((spec.model.nodes[:, 1] + on.final_displacements_um[:, 1]).max()
-            <= on.plates[0].plane_at(1.0) + on.max_plate_penetration_um)
+    assert (spec.model.nodes[:, 1] + on.final_displacements_um[:, 1]).max() <= on.plates[0].plane_at(
+        1.0
+    ) + on.max_plate_penetration_um
 
 
 @pytest.mark.slow
@@ -177,8 +178,9 @@ def test_kelvin_crush_is_unchanged_until_the_first_contact(readme_crushes):
 def test_full_specimen_frictionless_plates_both_hold():
     # the full 2^3 specimen between frictionless plates to 0.6: no node passes the top plate
     # (moving) or the bottom one (fixed), and both carry contact forces
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95),
-                     pl.LinearElastic(5.28, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
+    )
     spec = full_specimen(model, "y", imperfection_um=0.5, seed=0)
     r = crush(spec, "frictionless", 0.6, steps=60, stabilisation=1e-3)
     assert r.success and r.strain[-1] == pytest.approx(0.6)

@@ -41,8 +41,11 @@ def _data_lines(ax):
 
 def test_fit_lines_lie_within_the_data():
     result = _bilinear_crush()
-    lines = [Line(result.E_star_Pa, 0.0, 0.0, 0.25, "E*"),  # as the old plot drew it: to 1000 Pa
-             Line(35.0, 7.93, 0.0, np.inf, "plateau"), Line(206.0, 0.0, 0.0, 0.087, "Harley E*")]
+    lines = [
+        Line(result.E_star_Pa, 0.0, 0.0, 0.25, "E*"),  # as the old plot drew it: to 1000 Pa
+        Line(35.0, 7.93, 0.0, np.inf, "plateau"),
+        Line(206.0, 0.0, 0.0, 0.087, "Harley E*"),
+    ]
     fig = stress_strain_figure([(result.strain, result.stress_Pa, "pcslab")], lines)
     ax = fig.axes[0]
     top = result.stress_Pa.max()  # 25.4 Pa, from the curve's definition above
@@ -56,12 +59,19 @@ def test_crush_figure_marks_buckling_and_harley(saved_figures, tmp_path):
     from pcslab.cli.compress import plot_curve
 
     result = _bilinear_crush()
-    summary = {"specimen": "eighth", "plate": "rough", "config": {"formulation": "corotational"},
-               "pore_size_um": 96.0, "cell": "cubic", "strut_thickness_um": 2.55, "strut_modulus_mpa": 5.28}
+    summary = {
+        "specimen": "eighth",
+        "plate": "rough",
+        "config": {"formulation": "corotational"},
+        "pore_size_um": 96.0,
+        "cell": "cubic",
+        "strut_thickness_um": 2.55,
+        "strut_modulus_mpa": 5.28,
+    }
     plot_curve(tmp_path / "stress_strain.png", result, summary)
     fig = saved_figures[-1]
     ax = fig.axes[0]
-    inset, = ax.child_axes
+    (inset,) = ax.child_axes
     names = [t.get_text() for t in ax.get_legend().get_texts()]
     # the buckling point of the curve above: E* and plateau lines meet at strain 0.002, 8 Pa
     assert any(n.startswith("buckling point: strain 0.002, 8 Pa") for n in names)
@@ -81,8 +91,9 @@ def test_points_beyond_the_curve_are_left_out():
     assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["linear"]
 
 
-@pytest.mark.parametrize("max_u, length, scale", [(8.6, 53.0, 1.0), (0.3, 50.0, 10.0), (0.01, 50.0, 500.0),
-                                                  (0.0, 50.0, 1.0)])
+@pytest.mark.parametrize(
+    "max_u, length, scale", [(8.6, 53.0, 1.0), (0.3, 50.0, 10.0), (0.01, 50.0, 500.0), (0.0, 50.0, 1.0)]
+)
 def test_displacement_scale(max_u, length, scale):
     from pcslab.studies.cells.picture import displacement_scale
 
@@ -114,7 +125,7 @@ def test_cell_picture_shows_cells_cell_space_supports_and_a_cut(saved_figures, t
     arrows = [c for c in cut.collections if c.get_label().startswith("cell forces")]
     assert len(arrows) == 1 and len(arrows[0].get_offsets()) > 0  # two arrows per cell in the slab
     # fixed z faces show edge-on: supported nodes at the bottom and top of the cut
-    held = [c for c in cut.collections if c.get_label() == "supported nodes"][0].get_offsets()
+    held = next(c for c in cut.collections if c.get_label() == "supported nodes").get_offsets()
     z = study.mesh.nodes[:, 2]
     np.testing.assert_allclose(sorted({round(v, 6) for v in held[:, 1]}), [z.min(), z.max()], atol=1e-6)
     assert all(UNIT_AT_END.search(t) for t in axis_labels(fig))
@@ -125,10 +136,21 @@ def test_sweep_and_optimisation_figures_label_every_axis_with_a_unit(saved_figur
     from pcslab.studies.optimize import OptimizeConfig, optimize
 
     base = {"cells": 3, "cell_count": 40, "cell_space_radius_um": 150.0, "fine_divisions": 4}
-    cfg = build_config(OptimizeConfig, {"base": base, "optimize": {
-        "trials": 5, "replicates": 1, "seed": 3, "minimize": ["percent_area_contraction"],
-        "targets": {"k_ce_median_N_per_m": 0.01}, "sampler": "random",
-        "variables": {"strut_modulus_mpa": [1.0, 10.0], "strut_thickness_um": [1.0, 8.0]}}})
+    cfg = build_config(
+        OptimizeConfig,
+        {
+            "base": base,
+            "optimize": {
+                "trials": 5,
+                "replicates": 1,
+                "seed": 3,
+                "minimize": ["percent_area_contraction"],
+                "targets": {"k_ce_median_N_per_m": 0.01},
+                "sampler": "random",
+                "variables": {"strut_modulus_mpa": [1.0, 10.0], "strut_thickness_um": [1.0, 8.0]},
+            },
+        },
+    )
     optimize(cfg, tmp_path)
     labels = [t for fig in saved_figures for t in axis_labels(fig)]
     assert len(saved_figures) >= 2 and labels
@@ -144,9 +166,11 @@ def test_figures_keep_the_backend_the_user_chose(tmp_path, chosen):
     import sys
 
     pick = 'import matplotlib; matplotlib.use("svg"); import matplotlib.pyplot\n' if chosen == "pyplot" else ""
-    code = (pick + "import matplotlib\nfrom pcslab.io.plots import plot_stress_strain\n"
-            f"plot_stress_strain({str(tmp_path / 'c.png')!r}, [([0, 1], [0, 1], 'c')])\n"
-            "print(matplotlib.get_backend())")
+    code = (
+        pick + "import matplotlib\nfrom pcslab.io.plots import plot_stress_strain\n"
+        f"plot_stress_strain({str(tmp_path / 'c.png')!r}, [([0, 1], [0, 1], 'c')])\n"
+        "print(matplotlib.get_backend())"
+    )
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     if chosen == "env":
         env["MPLBACKEND"] = "svg"
@@ -159,9 +183,11 @@ def test_figures_default_to_agg(tmp_path):
     import subprocess
     import sys
 
-    code = ("import matplotlib\nfrom pcslab.io.plots import plot_stress_strain\n"
-            f"plot_stress_strain({str(tmp_path / 'c.png')!r}, [([0, 1], [0, 1], 'c')])\n"
-            "print(matplotlib.get_backend())")
+    code = (
+        "import matplotlib\nfrom pcslab.io.plots import plot_stress_strain\n"
+        f"plot_stress_strain({str(tmp_path / 'c.png')!r}, [([0, 1], [0, 1], 'c')])\n"
+        "print(matplotlib.get_backend())"
+    )
     env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split()[-1].lower() == "agg"

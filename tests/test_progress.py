@@ -28,7 +28,27 @@ def test_commands_tell_progress_in_plain_lines_when_quiet_or_piped(tmp_path, cap
     # pytest's captured stderr is not a terminal: the same lines as -q gives on one
     assert main(["-q", "size-effect", "--sizes", "2", "3", "--out", str(tmp_path / "size")]) == 0
     assert "size effect: 4 of 4 specimens" in capsys.readouterr().err
-    assert main(["compress", "--cells", "2", "--divisions", "2", "--specimen", "eighth", "--formulation",
-                 "corotational", "--strain", "0.2", "--steps", "10", "--out", str(tmp_path / "crush")]) == 0
+    assert (
+        main(
+            [
+                "compress",
+                "--cells",
+                "2",
+                "--divisions",
+                "2",
+                "--specimen",
+                "eighth",
+                "--formulation",
+                "corotational",
+                "--strain",
+                "0.2",
+                "--steps",
+                "10",
+                "--out",
+                str(tmp_path / "crush"),
+            ]
+        )
+        == 0
+    )
     err = capsys.readouterr().err
     assert "crush: 100 % (" in err and "strain 0.2," in err

@@ -20,8 +20,21 @@ REQUIRED = os.environ.get("PCSLAB_REQUIRE_BROWSER") == "1"
 @pytest.fixture(scope="module")
 def cells_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("report") / "cells"
-    code = main(["cells", "--cells", "2", "--cell-count", "12", "--cell-space-radius-um", "100", "--seed", "3",
-                 "--out", str(out)])
+    code = main(
+        [
+            "cells",
+            "--cells",
+            "2",
+            "--cell-count",
+            "12",
+            "--cell-space-radius-um",
+            "100",
+            "--seed",
+            "3",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     return out
 
@@ -51,7 +64,7 @@ def test_report_rebuilds_the_page_from_the_folder(cells_run, capsys):
     assert main(["report", str(cells_run)]) == 0
     assert "report.html" in capsys.readouterr().out
     after = _page(cells_run)
-    strip = lambda text: re.sub(r"built \d{4}-\d\d-\d\d \d\d:\d\d", "", text)  # noqa: E731
+    strip = lambda text: re.sub(r"built \d{4}-\d\d-\d\d \d\d:\d\d", "", text)
     assert strip(after) == strip(before)
 
 
@@ -73,9 +86,23 @@ def _browser():
 
 def _render(browser, page, tmp_path):
     """The DOM after load and the console messages of headless Chromium opening ``page``."""
-    done = subprocess.run([browser, "--headless=new", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr",
-                           "--v=0", f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom", page.as_uri()],
-                          capture_output=True, text=True, timeout=120, check=False)
+    done = subprocess.run(
+        [
+            browser,
+            "--headless=new",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-logging=stderr",
+            "--v=0",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--dump-dom",
+            page.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     return done.stdout, [line for line in done.stderr.splitlines() if ":CONSOLE" in line]
 

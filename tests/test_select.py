@@ -29,13 +29,16 @@ def test_sphere_box_and_predicate():
     np.testing.assert_array_equal(pl.on_plane(pts, "x", 2.0), [2])
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda p: pl.face(p, "top"), "unknown face 'top'"),
-    (lambda p: pl.in_sphere(p, (0, 0, 0), -1.0), "sphere radius must be positive, got -1.0"),
-    (lambda p: pl.in_box(p, (1, 1, 1), (0, 0, 0)), "must not lie below"),
-    (lambda p: pl.where(p, lambda q: np.ones(2, bool)), "predicate must return"),
-    (lambda p: pl.face(np.zeros((3, 2)), "x_min"), r"points must have shape \(n, 3\)"),
-])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda p: pl.face(p, "top"), "unknown face 'top'"),
+        (lambda p: pl.in_sphere(p, (0, 0, 0), -1.0), "sphere radius must be positive, got -1.0"),
+        (lambda p: pl.in_box(p, (1, 1, 1), (0, 0, 0)), "must not lie below"),
+        (lambda p: pl.where(p, lambda q: np.ones(2, bool)), "predicate must return"),
+        (lambda p: pl.face(np.zeros((3, 2)), "x_min"), r"points must have shape \(n, 3\)"),
+    ],
+)
 def test_bad_selection_input(call, match):
     with pytest.raises(pl.InputError, match=match):
         call(np.zeros((4, 3)))

@@ -44,13 +44,32 @@ def test_auto_takes_the_iterative_solver_where_a_factorisation_would_not_fit(tmp
     assert main(["compress", "--cells", "6", "--steps", "1", "--no-plot", "--out", str(tmp_path / "o")]) == 0
     assert summary(tmp_path / "o")["solver_used"] == "amg"
     monkeypatch.setenv("PCSLAB_MEMORY_LIMIT_GB", str(0.5 * (direct + iterative) / 2**30))
-    assert main(["compress", "--cells", "6", "--steps", "1", "--solver", "direct", "--no-plot", "--out", str(tmp_path / "p")]) == 2
+    assert (
+        main(
+            [
+                "compress",
+                "--cells",
+                "6",
+                "--steps",
+                "1",
+                "--solver",
+                "direct",
+                "--no-plot",
+                "--out",
+                str(tmp_path / "p"),
+            ]
+        )
+        == 2
+    )
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--solver", "bogus"], "unknown solver 'bogus'"),
-    (["--solver", "amg", "--formulation", "corotational"], "solver 'amg' solves the symmetric systems"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--solver", "bogus"], "unknown solver 'bogus'"),
+        (["--solver", "amg", "--formulation", "corotational"], "solver 'amg' solves the symmetric systems"),
+    ],
+)
 def test_solver_mistakes(tmp_path, capsys, argv, message):
     assert main(["cells", *TINY, *argv, "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
@@ -70,7 +89,7 @@ def test_size_effect_takes_the_solver_key(tmp_path):
 
 
 def test_auto_takes_the_iterative_solver_where_it_is_predicted_faster(tmp_path, monkeypatch):
-    import pcslab.sizing as sizing
+    from pcslab import sizing
 
     monkeypatch.setattr(sizing, "DIRECT_FACTOR_S", 1e6)  # a factorisation predicted to take days
     assert main(["compress", "--cells", "2", "--steps", "2", "--no-plot", "--out", str(tmp_path / "o")]) == 0
@@ -85,8 +104,11 @@ def _system(backend, cells=3):
     import pcslab as pl
     from pcslab.studies.specimens import full_specimen, plate_supports
 
-    model = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(pore_size_um=110.0, cells=cells), divisions=2),
-                     pl.CircularSection(2.95), pl.LinearElastic(E_MPa=5.28, nu=0.3))
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(pore_size_um=110.0, cells=cells), divisions=2),
+        pl.CircularSection(2.95),
+        pl.LinearElastic(E_MPa=5.28, nu=0.3),
+    )
     spec = full_specimen(model, "y")
     return spec, pl.LinearSystem(spec.model, plate_supports(spec, "frictionless", 1.0), backend=backend)
 
@@ -101,8 +123,8 @@ def test_iterative_solver_many_load_cases_one_hierarchy():
     F[rng.choice(n, 40, replace=False), 1] = rng.normal(size=40) * 1e-3
     F[rng.choice(n, 40, replace=False), 2] = rng.normal(size=40) * 1e-6  # a much smaller case, kept as exactly
     scales = np.array([0.5, 1.0, 0.0])
-    Ua, Ra = amg.solve_many(F, prescribed_scale=scales)
-    Ud, Rd = direct.solve_many(F, prescribed_scale=scales)
+    Ua, _Ra = amg.solve_many(F, prescribed_scale=scales)
+    Ud, _Rd = direct.solve_many(F, prescribed_scale=scales)
     for j in range(3):
         np.testing.assert_allclose(Ua[:, j], Ud[:, j], rtol=0, atol=1e-6 * np.abs(Ud[:, j]).max())
     ten = amg.factor

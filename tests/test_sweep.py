@@ -18,17 +18,32 @@ BASE = {"cells": 3, "cell_count": 40, "cell_space_radius_um": 150.0, "fine_divis
 
 
 def config(variables, replicates=3, **settings):
-    return build_config(SweepConfig, {"base": BASE, "sweep": {"replicates": replicates, "seed": 5,
-                                                              "variables": variables, **settings}})
+    return build_config(
+        SweepConfig, {"base": BASE, "sweep": {"replicates": replicates, "seed": 5, "variables": variables, **settings}}
+    )
 
 
 def test_plan_has_base_variables_and_grid():
-    cfg = build_config(SweepConfig, {"base": BASE, "sweep": {"variables": {"cell_force_nn": [10, 20]},
-                                                             "grid": {"cell_count": [10, 20], "strut_modulus_mpa": [1, 2]}}})
+    cfg = build_config(
+        SweepConfig,
+        {
+            "base": BASE,
+            "sweep": {
+                "variables": {"cell_force_nn": [10, 20]},
+                "grid": {"cell_count": [10, 20], "strut_modulus_mpa": [1, 2]},
+            },
+        },
+    )
     ids = [c.case_id for c in build_cases(cfg.base, cfg.sweep)]
-    assert ids == ["base", "cell_force_nn=10", "cell_force_nn=20", "grid:cell_count=10,strut_modulus_mpa=1",
-                   "grid:cell_count=10,strut_modulus_mpa=2", "grid:cell_count=20,strut_modulus_mpa=1",
-                   "grid:cell_count=20,strut_modulus_mpa=2"]
+    assert ids == [
+        "base",
+        "cell_force_nn=10",
+        "cell_force_nn=20",
+        "grid:cell_count=10,strut_modulus_mpa=1",
+        "grid:cell_count=10,strut_modulus_mpa=2",
+        "grid:cell_count=20,strut_modulus_mpa=1",
+        "grid:cell_count=20,strut_modulus_mpa=2",
+    ]
 
 
 def test_sweep_table_and_outputs(tmp_path):
@@ -37,7 +52,14 @@ def test_sweep_table_and_outputs(tmp_path):
     assert len(results) == 9 and (results.status == "ok").all()
     assert list(results.case_id.unique()) == ["base", "cell_force_nn=10", "cell_force_nn=40"]
     assert results.seed.nunique() == 9  # independent, recorded seeds
-    for name in ("results.parquet", "results.csv", "summary.csv", "report.md", "summary.json", "sweep_cell_force_nn.png"):
+    for name in (
+        "results.parquet",
+        "results.csv",
+        "summary.csv",
+        "report.md",
+        "summary.json",
+        "sweep_cell_force_nn.png",
+    ):
         assert (tmp_path / name).exists()
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "results.parquet"), results, check_dtype=False)
     summary = pd.read_csv(tmp_path / "summary.csv")
@@ -87,12 +109,15 @@ def test_local_processes_and_dask_give_identical_results(tmp_path):
 
 def test_resume_after_kill_9_gives_the_uninterrupted_table(tmp_path):
     toml = tmp_path / "s.toml"
-    toml.write_text('[base]\ncells = 3\ncell_count = 40\ncell_space_radius_um = 150.0\nfine_divisions = 4\n'
-                    '[sweep]\nreplicates = 40\nseed = 2\n[sweep.variables]\ncell_force_nn = [10, 30]\n')
+    toml.write_text(
+        "[base]\ncells = 3\ncell_count = 40\ncell_space_radius_um = 150.0\nfine_divisions = 4\n"
+        "[sweep]\nreplicates = 40\nseed = 2\n[sweep.variables]\ncell_force_nn = [10, 30]\n"
+    )
     command = [sys.executable, "-m", "pcslab.cli.main", "sweep", str(toml), "--workers", "1", "--no-plot"]
     out = tmp_path / "killed"
-    proc = subprocess.Popen([*command, "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [*command, "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     rows = out / "rows"
     deadline = time.time() + 120
     while time.time() < deadline and (not rows.exists() or len(list(rows.glob("*.json"))) < 10):
@@ -102,20 +127,25 @@ def test_resume_after_kill_9_gives_the_uninterrupted_table(tmp_path):
     proc.wait()
     written = len(list(rows.glob("*.json")))
     assert 10 <= written < 100, written  # killed mid-sweep, well before the end
-    assert subprocess.run([*command, "--out", str(out)], capture_output=True).returncode == 0
+    assert subprocess.run([*command, "--out", str(out)], capture_output=True, check=False).returncode == 0
     resumed = pd.read_parquet(out / "results.parquet")
-    assert subprocess.run([*command, "--out", str(tmp_path / "clean")], capture_output=True).returncode == 0
+    assert (
+        subprocess.run([*command, "--out", str(tmp_path / "clean")], capture_output=True, check=False).returncode == 0
+    )
     clean = pd.read_parquet(tmp_path / "clean" / "results.parquet")
     assert len(resumed) == 120 and not resumed.duplicated(["case_id", "replicate"]).any()
     pd.testing.assert_frame_equal(resumed, clean)
 
 
-@pytest.mark.parametrize("values, match", [
-    ({"sweep": {"variables": {"pore_sise_um": [1]}}}, "'pore_sise_um' is not a cell-matrix key"),
-    ({"sweep": {"variables": {"cell_force_nn": []}}}, "needs a non-empty list"),
-    ({"sweep": {"replicates": 0}}, "replicates: Input should be greater than or equal to 1"),
-    ({"base": {"cell_count": -1}}, "base.cell_count: Input should be greater than or equal to 1"),
-])
+@pytest.mark.parametrize(
+    "values, match",
+    [
+        ({"sweep": {"variables": {"pore_sise_um": [1]}}}, "'pore_sise_um' is not a cell-matrix key"),
+        ({"sweep": {"variables": {"cell_force_nn": []}}}, "needs a non-empty list"),
+        ({"sweep": {"replicates": 0}}, "replicates: Input should be greater than or equal to 1"),
+        ({"base": {"cell_count": -1}}, "base.cell_count: Input should be greater than or equal to 1"),
+    ],
+)
 def test_bad_sweep_config(values, match):
     with pytest.raises(pl.InputError, match=match):
         build_config(SweepConfig, values)
@@ -148,7 +178,7 @@ def test_thesis_values_apply_to_the_nominal_base_only():
     assert nominal_case_differences(reduced) == {"cells": ((3, 3, 3), (7, 7, 7)), "cell_count": (60, 1000)}
     assert not is_nominal_case({**nominal, "cell_space_radius_um": 150.0})
     assert not is_nominal_case({**nominal, "supports": "free-floating"})
-    sweep_of = lambda base, **s: build_config(SweepConfig, {"base": base, "sweep": s}).model_dump()  # noqa: E731
+    sweep_of = lambda base, **s: build_config(SweepConfig, {"base": base, "sweep": s}).model_dump()
     assert thesis_applies(sweep_of({}))
     assert not thesis_applies(sweep_of(BASE))
     assert not thesis_applies(sweep_of({}, formulation="corotational"))  # the thesis' analysis is linear
@@ -160,10 +190,23 @@ def _fake_results(values=(1.0, 10.0)):
     cases = [("base", "base", None)] + [(f"strut_modulus_mpa={v}", "strut_modulus_mpa", v) for v in values]
     for index, (case_id, variable, value) in enumerate(cases):
         for rep in range(2):
-            rows.append({"case_id": case_id, "case_index": index, "variable": variable, "value": value,
-                         "replicate": rep, "status": "ok", "k_ce_median_N_per_m": 0.01 + rep,
-                         "k_ce_geomean_N_per_m": 0.02, "k_ce_mean_N_per_m": 0.03, "k_ce_abs_mean_N_per_m": 0.5 + rep,
-                         "percent_area_contraction": 0.03 + 0.01 * rep, "n_shortened": 50, "n_lengthened": 10})
+            rows.append(
+                {
+                    "case_id": case_id,
+                    "case_index": index,
+                    "variable": variable,
+                    "value": value,
+                    "replicate": rep,
+                    "status": "ok",
+                    "k_ce_median_N_per_m": 0.01 + rep,
+                    "k_ce_geomean_N_per_m": 0.02,
+                    "k_ce_mean_N_per_m": 0.03,
+                    "k_ce_abs_mean_N_per_m": 0.5 + rep,
+                    "percent_area_contraction": 0.03 + 0.01 * rep,
+                    "n_shortened": 50,
+                    "n_lengthened": 10,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -196,8 +239,10 @@ def test_sweep_command_lists_exactly_the_files_it_wrote(tmp_path, capsys, monkey
 
     monkeypatch.setenv("COLUMNS", "1000")
     toml = tmp_path / "s.toml"
-    toml.write_text('[base]\ncells = 3\ncell_count = 20\ncell_space_radius_um = 150.0\nfine_divisions = 4\n'
-                    '[sweep]\nreplicates = 1\n[sweep.variables]\ncell_force_nn = [10, 40]\n')
+    toml.write_text(
+        "[base]\ncells = 3\ncell_count = 20\ncell_space_radius_um = 150.0\nfine_divisions = 4\n"
+        "[sweep]\nreplicates = 1\n[sweep.variables]\ncell_force_nn = [10, 40]\n"
+    )
     out = tmp_path / "s"
     assert main(["sweep", str(toml), "--out", str(out), "--workers", "1", "--no-plot"]) == 0
     _, names = printed_files(capsys.readouterr().out)

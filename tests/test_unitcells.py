@@ -9,12 +9,35 @@ import pcslab as pl
 from pcslab.geometry.unitcells import KELVIN_MIN_ASPECT_RATIO, kelvin_offsets
 
 # Thesis Table 2.3 (Ps = 150 um), with its typos P7 z = 15 and P8 x = 15 read as 150.
-TABLE_2_3 = np.array([
-    (75, 0, 37.5), (37.5, 0, 75), (75, 0, 112.5), (112.5, 0, 75), (75, 37.5, 0), (0, 37.5, 75),
-    (75, 37.5, 150), (150, 37.5, 75), (37.5, 75, 0), (0, 75, 37.5), (0, 75, 112.5), (37.5, 75, 150),
-    (112.5, 75, 150), (150, 75, 112.5), (150, 75, 37.5), (112.5, 75, 0), (75, 112.5, 0), (0, 112.5, 75),
-    (75, 112.5, 150), (150, 112.5, 75), (75, 150, 37.5), (37.5, 150, 75), (75, 150, 112.5), (112.5, 150, 75),
-], dtype=float)
+TABLE_2_3 = np.array(
+    [
+        (75, 0, 37.5),
+        (37.5, 0, 75),
+        (75, 0, 112.5),
+        (112.5, 0, 75),
+        (75, 37.5, 0),
+        (0, 37.5, 75),
+        (75, 37.5, 150),
+        (150, 37.5, 75),
+        (37.5, 75, 0),
+        (0, 75, 37.5),
+        (0, 75, 112.5),
+        (37.5, 75, 150),
+        (112.5, 75, 150),
+        (150, 75, 112.5),
+        (150, 75, 37.5),
+        (112.5, 75, 0),
+        (75, 112.5, 0),
+        (0, 112.5, 75),
+        (75, 112.5, 150),
+        (150, 112.5, 75),
+        (75, 150, 37.5),
+        (37.5, 150, 75),
+        (75, 150, 112.5),
+        (112.5, 150, 75),
+    ],
+    dtype=float,
+)
 
 
 def script_vertices(PW, AR):
@@ -108,16 +131,19 @@ def test_cubic_cell():
     assert np.all(np.bincount(cell.struts.ravel()) == 3)
 
 
-@pytest.mark.parametrize("bad, match", [
-    (lambda: pl.kelvin_cell(0.0), "pore_size_um must be positive, got 0.0"),
-    (lambda: pl.kelvin_cell(-5.0), "pore_size_um must be positive, got -5.0"),
-    (lambda: pl.kelvin_cell(100.0, 0.3), r"aspect_ratio 0.3 is outside the range \(0.3536"),
-    (lambda: pl.kelvin_cell(100.0, 9.0), "aspect_ratio 9.0 is outside"),
-    (lambda: pl.kelvin_cell(float("nan")), "finite number"),
-    (lambda: pl.unit_cell("cubic", 100.0, 2.0), "only defined for the kelvin cell"),
-    (lambda: pl.unit_cell("hexagon", 100.0), "unknown cell 'hexagon'"),
-    (lambda: pl.kelvin_cell_from_strut_length(-1.0), "strut_length_um must be positive"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (lambda: pl.kelvin_cell(0.0), "pore_size_um must be positive, got 0.0"),
+        (lambda: pl.kelvin_cell(-5.0), "pore_size_um must be positive, got -5.0"),
+        (lambda: pl.kelvin_cell(100.0, 0.3), r"aspect_ratio 0.3 is outside the range \(0.3536"),
+        (lambda: pl.kelvin_cell(100.0, 9.0), "aspect_ratio 9.0 is outside"),
+        (lambda: pl.kelvin_cell(float("nan")), "finite number"),
+        (lambda: pl.unit_cell("cubic", 100.0, 2.0), "only defined for the kelvin cell"),
+        (lambda: pl.unit_cell("hexagon", 100.0), "unknown cell 'hexagon'"),
+        (lambda: pl.kelvin_cell_from_strut_length(-1.0), "strut_length_um must be positive"),
+    ],
+)
 def test_bad_unit_cell_input(bad, match):
     with pytest.raises(pl.InputError, match=match):
         bad()
@@ -125,5 +151,5 @@ def test_bad_unit_cell_input(bad, match):
 
 def test_minimum_aspect_ratio_is_the_geometric_limit():
     # just above 1/(2 sqrt 2) the cell exists; alpha_2 -> 0 at the limit
-    a1, a2, g = kelvin_offsets(100.0, KELVIN_MIN_ASPECT_RATIO * (1 + 1e-9))
+    _a1, a2, _g = kelvin_offsets(100.0, KELVIN_MIN_ASPECT_RATIO * (1 + 1e-9))
     assert 0 < a2 < 1e-6

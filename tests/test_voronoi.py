@@ -40,6 +40,7 @@ def periodic_graph(lat):
 
 # -- A = 1: the Kelvin lattice -------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("cells", [1, 2, 3, (2, 3, 2)])
 def test_bcc_seeds_give_the_kelvin_lattice(cells):
     # the reference is the Kelvin tiling itself (truncated octahedra are the BCC Voronoi cells)
@@ -65,6 +66,7 @@ def test_bcc_foam_has_the_kelvin_E_star():
 
 
 # -- irregular foams ----------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("regularity", [1e-6, 0.5, 0.7])  # 1e-6: Poisson seeds in effect
 def test_irregular_foam_obeys_plateau_and_euler(regularity):
@@ -145,22 +147,26 @@ def test_batched_addition_keeps_what_one_by_one_addition_keeps(rng):
     np.testing.assert_array_equal(candidates[_first_come(candidates, size, d)], np.array(kept))
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: voronoi_lattice(PS, 2, 1.5), r"regularity must lie in \[0, 1\].*got 1.5"),
-    (lambda: voronoi_lattice(PS, 2, -0.1), r"regularity must lie in \[0, 1\].*got -0.1"),
-    (lambda: voronoi_lattice(PS, 2, 0.0), r"regularity must lie in \(0, 1\].*got 0.0"),
-    (lambda: voronoi_lattice(PS, 3, 0.95), r"random sequential addition placed \d+ of 54 seeds 123.4 um apart"),
-    (lambda: voronoi_lattice(PS, 1, 0.5), r"needs at least 2 cells per axis, got \[1, 1, 1\]"),
-    (lambda: voronoi_lattice(PS, 2, 0.5, seed=-1), "seed must be a non-negative integer"),
-    (lambda: rsa_seeds(10, 1.0, 0.9, np.random.default_rng(0), max_tries=500), r"placed \d of 10 seeds"),
-    (lambda: periodic_voronoi(np.zeros((5, 3)), 1.0, merge_fraction=0.6), "merge_fraction must lie in"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: voronoi_lattice(PS, 2, 1.5), r"regularity must lie in \[0, 1\].*got 1.5"),
+        (lambda: voronoi_lattice(PS, 2, -0.1), r"regularity must lie in \[0, 1\].*got -0.1"),
+        (lambda: voronoi_lattice(PS, 2, 0.0), r"regularity must lie in \(0, 1\].*got 0.0"),
+        (lambda: voronoi_lattice(PS, 3, 0.95), r"random sequential addition placed \d+ of 54 seeds 123.4 um apart"),
+        (lambda: voronoi_lattice(PS, 1, 0.5), r"needs at least 2 cells per axis, got \[1, 1, 1\]"),
+        (lambda: voronoi_lattice(PS, 2, 0.5, seed=-1), "seed must be a non-negative integer"),
+        (lambda: rsa_seeds(10, 1.0, 0.9, np.random.default_rng(0), max_tries=500), r"placed \d of 10 seeds"),
+        (lambda: periodic_voronoi(np.zeros((5, 3)), 1.0, merge_fraction=0.6), "merge_fraction must lie in"),
+    ],
+)
 def test_bad_input(call, message):
     with pytest.raises(InputError, match=message):
         call()
 
 
 # -- the rest of the pipeline -------------------------------------------------------------------
+
 
 def test_pipeline_runs_on_a_foam():
     foam = model_of(voronoi_lattice(PS, 2, 0.7, seed=2))
@@ -183,22 +189,51 @@ def test_irregular_E_star_near_kelvin():
 
 
 def test_cli_compress_and_lattice(tmp_path, capsys):
-    args = ["compress", "--cell", "voronoi", "--regularity", "0.7", "--cells", "2", "--seed", "3",
-            "--specimen", "periodic", "--no-plot"]
+    args = [
+        "compress",
+        "--cell",
+        "voronoi",
+        "--regularity",
+        "0.7",
+        "--cells",
+        "2",
+        "--seed",
+        "3",
+        "--specimen",
+        "periodic",
+        "--no-plot",
+    ]
     assert main([*args, "--out", str(tmp_path / "a")]) == 0
     assert main([*args, "--out", str(tmp_path / "b")]) == 0
     a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ab")
     assert a["E_star_Pa"] == b["E_star_Pa"] and a["E_star_Pa"] > 0  # same config and seed: same numbers
     assert a["cells"] == [2, 2, 2] and a["lattice"]["seeds"] == 16 and a["lattice"]["regularity"] == 0.7
-    assert main(["lattice", "--cell", "voronoi", "--regularity", "0.5", "--cells", "2", "--no-plot",
-                 "--out", str(tmp_path / "l")]) == 0
+    assert (
+        main(
+            [
+                "lattice",
+                "--cell",
+                "voronoi",
+                "--regularity",
+                "0.5",
+                "--cells",
+                "2",
+                "--no-plot",
+                "--out",
+                str(tmp_path / "l"),
+            ]
+        )
+        == 0
+    )
     s = json.loads((tmp_path / "l" / "summary.json").read_text())
     assert s["cell"] == "voronoi" and "merged_vertices" in s and s["struts_shorter_than_thickness"] >= 0
     capsys.readouterr()
-    for bad, message in [(["--regularity", "1.2"], "regularity: Input should be less than or equal to 1 (got 1.2)"),
-                         ([], "cell 'voronoi' needs regularity"),
-                         (["--regularity", "0.5", "--aspect-ratio", "1.2"], "aspect_ratio 1.2 is for the kelvin cell"),
-                         (["--regularity", "0.5", "--specimen", "eighth"], "own mirror image")]:
+    for bad, message in [
+        (["--regularity", "1.2"], "regularity: Input should be less than or equal to 1 (got 1.2)"),
+        ([], "cell 'voronoi' needs regularity"),
+        (["--regularity", "0.5", "--aspect-ratio", "1.2"], "aspect_ratio 1.2 is for the kelvin cell"),
+        (["--regularity", "0.5", "--specimen", "eighth"], "own mirror image"),
+    ]:
         rc = main(["compress", "--cell", "voronoi", "--cells", "2", *bad, "--out", str(tmp_path / "x")])
         assert rc == 2 and message in capsys.readouterr().err
     rc = main(["compress", "--regularity", "0.5", "--out", str(tmp_path / "x")])
@@ -218,24 +253,41 @@ def test_the_cell_study_runs_on_a_foam_without_its_edge_islands():
     # period; a finite scaffold drops them, so the supports hold every part (no singular model)
     from pcslab.studies.cells import CellsConfig, CellStudy
 
-    cfg = CellsConfig(cell="voronoi", regularity=0.7, pore_size_um=150.0, strut_thickness_um=3.0, cells=5,
-                      cell_count=60, cell_space_radius_um=250.0, supports="fixed-z-faces", seed=2)
+    cfg = CellsConfig(
+        cell="voronoi",
+        regularity=0.7,
+        pore_size_um=150.0,
+        strut_thickness_um=3.0,
+        cells=5,
+        cell_count=60,
+        cell_space_radius_um=250.0,
+        supports="fixed-z-faces",
+        seed=2,
+    )
     study = CellStudy(cfg)
     summary = study.run(seeds=(2,))[0].summary
     assert study.scaffold_summary["struts_removed_islands"] > 0  # this foam (seed 2) has such pieces
     assert np.isfinite(summary["k_ce_median_N_per_m"]) and summary["k_ce_median_N_per_m"] > 0
 
 
-FOAM_BASE = {"cell": "voronoi", "regularity": 0.7, "cells": 3, "cell_count": 40, "cell_space_radius_um": 150.0,
-             "fine_divisions": 4, "seed": 3}
+FOAM_BASE = {
+    "cell": "voronoi",
+    "regularity": 0.7,
+    "cells": 3,
+    "cell_count": 40,
+    "cell_space_radius_um": 150.0,
+    "fine_divisions": 4,
+    "seed": 3,
+}
 
 
 def test_regularity_is_a_sweep_variable(tmp_path):
     from pcslab.io.config import build_config
     from pcslab.studies.sweep import SweepConfig, sweep
 
-    cfg = build_config(SweepConfig, {"base": FOAM_BASE, "sweep": {"replicates": 2, "seed": 5,
-                                                                  "variables": {"regularity": [0.4, 1.0]}}})
+    cfg = build_config(
+        SweepConfig, {"base": FOAM_BASE, "sweep": {"replicates": 2, "seed": 5, "variables": {"regularity": [0.4, 1.0]}}}
+    )
     results = sweep(cfg, tmp_path, workers=1)["results"]
     assert (results.status == "ok").all() and set(results.case_id) == {"base", "regularity=0.4", "regularity=1.0"}
     medians = results.groupby("case_id").k_ce_median_N_per_m.mean()
@@ -246,9 +298,19 @@ def test_regularity_is_a_design_variable(tmp_path):
     from pcslab.io.config import build_config
     from pcslab.studies.optimize import OptimizeConfig, optimize
 
-    cfg = build_config(OptimizeConfig, {"base": FOAM_BASE, "optimize": {
-        "trials": 3, "replicates": 1, "seed": 2, "minimize": ["percent_area_contraction"],
-        "variables": {"regularity": [0.3, 0.8]}}})
+    cfg = build_config(
+        OptimizeConfig,
+        {
+            "base": FOAM_BASE,
+            "optimize": {
+                "trials": 3,
+                "replicates": 1,
+                "seed": 2,
+                "minimize": ["percent_area_contraction"],
+                "variables": {"regularity": [0.3, 0.8]},
+            },
+        },
+    )
     best = optimize(cfg, tmp_path)
     trials = pd.read_csv(tmp_path / "trials.csv")
     assert (trials.state == "COMPLETE").all() and trials.regularity.between(0.3, 0.8).all()

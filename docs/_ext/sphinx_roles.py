@@ -11,13 +11,7 @@ from __future__ import annotations
 
 import re
 
-from griffe import (
-    AliasResolutionError,
-    BuiltinModuleError,
-    CyclicAliasError,
-    Docstring,
-    Extension,
-)
+from griffe import AliasResolutionError, BuiltinModuleError, CyclicAliasError, Docstring, Extension
 
 ROLE = re.compile(r":(?:py:)?(?:class|func|mod|meth|attr|data|obj|exc):`(?P<body>[^`]+)`")
 

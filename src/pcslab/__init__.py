@@ -18,16 +18,35 @@ import importlib
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "pcslab.geometry.unitcells": ["UnitCell", "cubic_cell", "kelvin_cell", "kelvin_cell_from_strut_length",
-                                  "unit_cell"],
-    "pcslab.geometry.lattice": ["Lattice", "crop", "cubic_lattice", "custom_lattice", "kelvin_lattice",
-                                "kelvin_lattice_from_strut_length", "lattice", "tile"],
+    "pcslab.geometry.unitcells": [
+        "UnitCell",
+        "cubic_cell",
+        "kelvin_cell",
+        "kelvin_cell_from_strut_length",
+        "unit_cell",
+    ],
+    "pcslab.geometry.lattice": [
+        "Lattice",
+        "crop",
+        "cubic_lattice",
+        "custom_lattice",
+        "kelvin_lattice",
+        "kelvin_lattice_from_strut_length",
+        "lattice",
+        "tile",
+    ],
     "pcslab.geometry.voronoi": ["voronoi_lattice"],
     "pcslab.geometry.importers": ["read_lattice", "voxelise", "write_lattice"],
     "pcslab.geometry.laguerre": ["laguerre_foam", "laguerre_lattice"],
-    "pcslab.geometry.density": ["density_summary", "periodic_relative_density", "porosity_percent",
-                                "relative_density", "relative_density_eq13", "thickness_for_porosity",
-                                "thickness_for_relative_density"],
+    "pcslab.geometry.density": [
+        "density_summary",
+        "periodic_relative_density",
+        "porosity_percent",
+        "relative_density",
+        "relative_density_eq13",
+        "thickness_for_porosity",
+        "thickness_for_relative_density",
+    ],
     "pcslab.geometry.select": ["face", "in_box", "in_sphere", "on_plane", "where"],
     "pcslab.mesh": ["BeamMesh", "BoxZone", "SphereZone", "mesh_lattice"],
     "pcslab.model.sections": ["CircularSection", "pipe_section", "solid_section"],
@@ -49,7 +68,7 @@ _EXPORTS = {
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 
-__all__ = sorted(_WHERE) + ["io", "reference"]
+__all__ = sorted(_WHERE) + ["io", "reference"]  # noqa: PLE0605 - the lazy exports, listed once in _EXPORTS
 
 
 def __getattr__(name: str):

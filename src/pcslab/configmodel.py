@@ -19,7 +19,7 @@ MAX_SHOWN = 80
 def shown(value) -> str:
     """``repr(value)``, cut to ``MAX_SHOWN`` characters."""
     text = repr(value)
-    return text if len(text) <= MAX_SHOWN else text[:MAX_SHOWN - 5] + " ...'"
+    return text if len(text) <= MAX_SHOWN else text[: MAX_SHOWN - 5] + " ...'"
 
 
 def type_mistake(annotation, value, name: str) -> str | None:

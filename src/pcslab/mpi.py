@@ -16,8 +16,10 @@ from pcslab.errors import InputError
 #: environment variables in which MPI launchers give the number of ranks
 SIZE_VARIABLES = ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "MV2_COMM_WORLD_SIZE")
 
-INSTALL_HINT = ("run `make mpi`, or install MPICH and OpenBLAS (apt-get install mpich libmpich-dev "
-                "libopenblas-dev) and then pip install -e \".[mpi]\"")
+INSTALL_HINT = (
+    "run `make mpi`, or install MPICH and OpenBLAS (apt-get install mpich libmpich-dev "
+    'libopenblas-dev) and then pip install -e ".[mpi]"'
+)
 
 
 def launched_size() -> int:
@@ -37,8 +39,9 @@ def comm():
     try:
         from mpi4py import MPI
     except ImportError as e:
-        raise InputError(f"started by mpiexec with {launched_size()} ranks, but mpi4py cannot be imported ({e}); "
-                         f"{INSTALL_HINT}") from None
+        raise InputError(
+            f"started by mpiexec with {launched_size()} ranks, but mpi4py cannot be imported ({e}); {INSTALL_HINT}"
+        ) from None
     return MPI.COMM_WORLD
 
 

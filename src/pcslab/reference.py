@@ -11,14 +11,34 @@ import math
 #: pore size um -> (E* Pa, plateau modulus Pa, buckling stress Pa, buckling strain, relative density),
 #: each as (mean, sd).
 HARLEY_2007A = {
-    96: {"E_star_Pa": (206, 36), "plateau_modulus_Pa": (98, 15), "buckling_stress_Pa": (18, 4),
-         "buckling_strain": (0.079, 0.017), "relative_density": (0.0058, 0.0003)},
-    110: {"E_star_Pa": (176, 41), "plateau_modulus_Pa": (83, 11), "buckling_stress_Pa": (14, 8),
-          "buckling_strain": (0.076, 0.031), "relative_density": (0.0059, 0.0003)},
-    121: {"E_star_Pa": (221, 47), "plateau_modulus_Pa": (93, 11), "buckling_stress_Pa": (31, 5),
-          "buckling_strain": (0.151, 0.055), "relative_density": (0.0061, 0.0003)},
-    151: {"E_star_Pa": (229, 22), "plateau_modulus_Pa": (94, 18), "buckling_stress_Pa": (22, 4),
-          "buckling_strain": (0.107, 0.022), "relative_density": (0.0062, 0.0005)},
+    96: {
+        "E_star_Pa": (206, 36),
+        "plateau_modulus_Pa": (98, 15),
+        "buckling_stress_Pa": (18, 4),
+        "buckling_strain": (0.079, 0.017),
+        "relative_density": (0.0058, 0.0003),
+    },
+    110: {
+        "E_star_Pa": (176, 41),
+        "plateau_modulus_Pa": (83, 11),
+        "buckling_stress_Pa": (14, 8),
+        "buckling_strain": (0.076, 0.031),
+        "relative_density": (0.0059, 0.0003),
+    },
+    121: {
+        "E_star_Pa": (221, 47),
+        "plateau_modulus_Pa": (93, 11),
+        "buckling_stress_Pa": (31, 5),
+        "buckling_strain": (0.151, 0.055),
+        "relative_density": (0.0061, 0.0003),
+    },
+    151: {
+        "E_star_Pa": (229, 22),
+        "plateau_modulus_Pa": (94, 18),
+        "buckling_stress_Pa": (22, 4),
+        "buckling_strain": (0.107, 0.022),
+        "relative_density": (0.0062, 0.0005),
+    },
 }
 
 #: Hydrated strut modulus (Harley et al. 2007a; thesis section 1.2.2): 5.28 +/- 0.25 MPa.
@@ -49,10 +69,20 @@ def foam_buckling_stress_Pa(relative_density: float, strut_modulus_mpa: float, s
 THESIS_TABLE_3_1 = {96: {"beam": 170.53, "pipe": 170.89}, 110: {"beam": 177.05, "pipe": 177.43}}
 #: Table 3.2: neo-Hookean Kelvin corner models.
 THESIS_TABLE_3_2 = {
-    96: {"E_star_Pa": 170.74, "plateau_modulus_Pa": 70.44, "buckling_stress_Pa": 13.0, "buckling_strain": 0.08,
-         "plateau_r2": 0.9997},
-    110: {"E_star_Pa": 179.07, "plateau_modulus_Pa": 72.73, "buckling_stress_Pa": 17.5, "buckling_strain": 0.1,
-          "plateau_r2": 0.9985},
+    96: {
+        "E_star_Pa": 170.74,
+        "plateau_modulus_Pa": 70.44,
+        "buckling_stress_Pa": 13.0,
+        "buckling_strain": 0.08,
+        "plateau_r2": 0.9997,
+    },
+    110: {
+        "E_star_Pa": 179.07,
+        "plateau_modulus_Pa": 72.73,
+        "buckling_stress_Pa": 17.5,
+        "buckling_strain": 0.1,
+        "plateau_r2": 0.9985,
+    },
 }
 #: Table 3.3: E*, sigma_el* (Pa) from Eq. 1.1/1.2 with Table 1.2 constants, as printed.
 THESIS_TABLE_3_3 = {
@@ -60,22 +90,41 @@ THESIS_TABLE_3_3 = {
     110: {"Harley 2007a": (227.9, 35.15), "Kanungo 2010": (207.12, 38.14)},
 }
 #: Table 3.4: cubic lattices, linear E* (Pa): beam, pipe, analytic (Eq. 2.6-2.9).
-THESIS_TABLE_3_4 = {96: {"beam": 8412.534, "pipe": 8426.296, "analytic": 8424.97},
-                    110: {"beam": 8572.38, "pipe": 8579.83, "analytic": 8591.60}}
+THESIS_TABLE_3_4 = {
+    96: {"beam": 8412.534, "pipe": 8426.296, "analytic": 8424.97},
+    110: {"beam": 8572.38, "pipe": 8579.83, "analytic": 8591.60},
+}
 #: Table 3.5: cubic Ps = 96 um, neo-Hookean.
-THESIS_TABLE_3_5 = {"E_star_Pa": 7700.46, "plateau_modulus_Pa": 275.95, "buckling_stress_Pa": 6.26,
-                    "buckling_strain": 0.0016}
+THESIS_TABLE_3_5 = {
+    "E_star_Pa": 7700.46,
+    "plateau_modulus_Pa": 275.95,
+    "buckling_stress_Pa": 6.26,
+    "buckling_strain": 0.0016,
+}
 #: Table 2.4: the compression cases (Ps um -> t um), Es = 5.28 MPa, nu = 0.3.
 THESIS_COMPRESSION_CASES = {96: 2.55, 110: 2.95}
 #: Table 2.6: the nominal cell-matrix case, as examples/nominal.toml reads it (one cell space at
 #: the scaffold centre, random cells, faces normal to z fixed as in Fig. 2.11; linear analysis).
 #: Table 3.6 and Table 3.7 vary it one key at a time: their numbers describe this case only.
 THESIS_NOMINAL_CASE = {
-    "cell": "kelvin", "pore_size_um": 150.0, "strut_length_um": None, "strut_thickness_um": 3.0,
-    "aspect_ratio": 1.0, "cells": (7, 7, 7), "strut_modulus_mpa": 5.0, "poisson_ratio": 0.3,
-    "cell_count": 1000, "cell_force_nn": 25.0, "cell_space_radius_um": 400.0, "cell_space_center_um": None,
-    "cell_spaces": None, "max_separation_um": 100.0, "supports": "fixed-z-faces", "pairs_csv": None,
-    "formulation": "linear", "material": "linear-elastic",
+    "cell": "kelvin",
+    "pore_size_um": 150.0,
+    "strut_length_um": None,
+    "strut_thickness_um": 3.0,
+    "aspect_ratio": 1.0,
+    "cells": (7, 7, 7),
+    "strut_modulus_mpa": 5.0,
+    "poisson_ratio": 0.3,
+    "cell_count": 1000,
+    "cell_force_nn": 25.0,
+    "cell_space_radius_um": 400.0,
+    "cell_space_center_um": None,
+    "cell_spaces": None,
+    "max_separation_um": 100.0,
+    "supports": "fixed-z-faces",
+    "pairs_csv": None,
+    "formulation": "linear",
+    "material": "linear-elastic",
 }
 
 
@@ -117,14 +166,17 @@ THESIS_TABLE_3_6 = {
 }
 #: Table 3.7: optimisation candidates (t um, Es MPa, %AC, porosity %, mean k_ce N/m).
 THESIS_TABLE_3_7 = [
-    ("nominal", 3.0, 5.0, 0.04, 99.7, 5.02), ("No. 1", 3.766, 9.736, 0.00893, 99.48, 970.4),
-    ("No. 2", 3.702, 9.761, 0.0092, 99.50, 2592), ("No. 3", 3.094, 9.73, 0.0153, 99.65, 381),
+    ("nominal", 3.0, 5.0, 0.04, 99.7, 5.02),
+    ("No. 1", 3.766, 9.736, 0.00893, 99.48, 970.4),
+    ("No. 2", 3.702, 9.761, 0.0092, 99.50, 2592),
+    ("No. 3", 3.094, 9.73, 0.0153, 99.65, 381),
     ("No. 4", 3.074, 9.73, 0.0156, 99.66, 395),
 ]
 
 
-def cubic_spring_modulus_Pa(strut_modulus_mpa: float, strut_thickness_um: float, pore_size_um: float,
-                            cells: tuple[int, int, int], axis: int = 1) -> float:
+def cubic_spring_modulus_Pa(
+    strut_modulus_mpa: float, strut_thickness_um: float, pore_size_um: float, cells: tuple[int, int, int], axis: int = 1
+) -> float:
     """Thesis Eq. 2.6-2.9: vertical struts as springs, E* = k_T L / A.
 
     ``k_s = Es A_s / Sl`` per strut (Eq. 2.6); ``N_con = n_axis`` struts in series per line and

@@ -7,12 +7,11 @@ Defaults are the thesis' nominal case (Table 2.6): Kelvin cells, Ps = 150 um, t 
 
 from __future__ import annotations
 
-from typing import Literal, Optional
+from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from pcslab.configmodel import ConfigModel
-
 from pcslab.errors import InputError
 
 Triple = tuple[float, float, float]
@@ -25,58 +24,98 @@ INNER_DIAMETER_DEFAULT_UM = 1e-4  # thesis: 0.1 nm, a "pipe" that is a solid str
 class ScaffoldConfig(ConfigModel):
     """Geometry, mesh and material of a scaffold model."""
 
-
-    cell: str = Field("kelvin", description="unit cell: kelvin, cubic, or any registered with "
-                      "pcslab.geometry.unitcells.register_unit_cell; voronoi, a periodic Voronoi foam of "
-                      "Kelvin-sized cells (with regularity); laguerre, a periodic Laguerre foam of a pore-size "
-                      "distribution; imported (with lattice_file)")
+    cell: str = Field(
+        "kelvin",
+        description="unit cell: kelvin, cubic, or any registered with "
+        "pcslab.geometry.unitcells.register_unit_cell; voronoi, a periodic Voronoi foam of "
+        "Kelvin-sized cells (with regularity); laguerre, a periodic Laguerre foam of a pore-size "
+        "distribution; imported (with lattice_file)",
+    )
     pore_size_um: float = Field(PORE_SIZE_DEFAULT_UM, gt=0, le=1e6, description="pore size Ps (cell width), um")
-    strut_length_um: Optional[float] = Field(None, gt=0, le=1e6,
-                                             description="Kelvin cell sized by strut length instead, um")
-    strut_thickness_um: float = Field(STRUT_THICKNESS_DEFAULT_UM, gt=0, le=1e6, description="strut diameter t, um "
-                                      "(or relative_density_target instead)")
-    relative_density_target: Optional[float] = Field(
-        None, gt=0, lt=1, description="sets the strut diameter instead of strut_thickness_um: the one that gives "
+    strut_length_um: float | None = Field(
+        None, gt=0, le=1e6, description="Kelvin cell sized by strut length instead, um"
+    )
+    strut_thickness_um: float = Field(
+        STRUT_THICKNESS_DEFAULT_UM,
+        gt=0,
+        le=1e6,
+        description="strut diameter t, um (or relative_density_target instead)",
+    )
+    relative_density_target: float | None = Field(
+        None,
+        gt=0,
+        lt=1,
+        description="sets the strut diameter instead of strut_thickness_um: the one that gives "
         "this relative density rho*/rho_s on the lattice as built (a foam's own struts), by "
-        "relative_density_definition; the summary reports it")
-    relative_density_definition: Optional[Literal["periodic", "exact", "eq13"]] = Field(
-        None, description="with relative_density_target: periodic (strut volume per period of the infinite "
+        "relative_density_definition; the summary reports it",
+    )
+    relative_density_definition: Literal["periodic", "exact", "eq13"] | None = Field(
+        None,
+        description="with relative_density_target: periodic (strut volume per period of the infinite "
         "lattice; the default, and exact's for an imported lattice), exact (strut volume over the lattice's own "
-        "box) or eq13 (thesis Eq. 1.3, 8.19 (t/Ps)^2; Kelvin cells only)")
+        "box) or eq13 (thesis Eq. 1.3, 8.19 (t/Ps)^2; Kelvin cells only)",
+    )
     aspect_ratio: float = Field(1.0, gt=0, description="Kelvin width / height W/H")
-    node_area_ratio: float = Field(1.0, gt=0, le=100, description="graded struts: section area at the nodes over "
-                                   "mid-span, parabolic between, at the uniform strut's volume (1: uniform; needs "
-                                   "divisions >= 2)")
+    node_area_ratio: float = Field(
+        1.0,
+        gt=0,
+        le=100,
+        description="graded struts: section area at the nodes over "
+        "mid-span, parabolic between, at the uniform strut's volume (1: uniform; needs "
+        "divisions >= 2)",
+    )
     cells: tuple[int, int, int] = Field((7, 7, 7), description="cells per axis: one integer or three")
     divisions: int = Field(1, ge=1, description="elements per strut")
-    fine_divisions: Optional[int] = Field(None, ge=1, description="elements per strut inside the fine zone")
+    fine_divisions: int | None = Field(None, ge=1, description="elements per strut inside the fine zone")
     fine_zone: Literal["none", "box", "sphere"] = Field("none", description="refinement zone")
-    fine_zone_center_um: Optional[Triple] = Field(None, description="sphere centre, um (default: scaffold centre)")
-    fine_zone_radius_um: Optional[float] = Field(None, gt=0, description="sphere radius, um")
-    fine_zone_lower_um: Optional[Triple] = Field(None, description="box lower corner, um (default: 100 um in)")
-    fine_zone_upper_um: Optional[Triple] = Field(None, description="box upper corner, um (default: 100 um in)")
+    fine_zone_center_um: Triple | None = Field(None, description="sphere centre, um (default: scaffold centre)")
+    fine_zone_radius_um: float | None = Field(None, gt=0, description="sphere radius, um")
+    fine_zone_lower_um: Triple | None = Field(None, description="box lower corner, um (default: 100 um in)")
+    fine_zone_upper_um: Triple | None = Field(None, description="box upper corner, um (default: 100 um in)")
     strut_modulus_mpa: float = Field(5.0, gt=0, le=1e7, description="strut Young's modulus Es, MPa")
     poisson_ratio: float = Field(0.3, gt=-1.0, lt=0.5, description="strut Poisson's ratio")
     section: Literal["solid", "pipe"] = Field("solid", description="strut section")
-    inner_diameter_um: float = Field(INNER_DIAMETER_DEFAULT_UM, ge=0, description="pipe inner diameter, um (thesis: 0.1 nm)")
+    inner_diameter_um: float = Field(
+        INNER_DIAMETER_DEFAULT_UM, ge=0, description="pipe inner diameter, um (thesis: 0.1 nm)"
+    )
     beam: Literal["timoshenko", "euler-bernoulli"] = Field("timoshenko", description="beam theory")
     seed: int = Field(0, ge=0, description="random seed (and the voronoi foam's, from a stream of its own)")
-    regularity: Optional[float] = Field(None, gt=0, le=1, description="cell voronoi: regularity A of Zhu, Hobdell & "
-                                        "Windle (2000), the minimum seed distance over the BCC one, in (0, 1]; near 0 "
-                                        "Poisson seeds, 1 BCC seeds (the Kelvin lattice); random addition jams above "
-                                        "about 0.83")
-    merge_fraction: Optional[float] = Field(None, ge=0, lt=0.5, description="cell voronoi: struts shorter than this "
-                                            "fraction of the mean are collapsed into one vertex [default: 0.01]")
-    pore_size_mean_um: Optional[float] = Field(None, gt=0, le=1e6, description="cell laguerre: target mean equivalent "
-                                               "pore diameter (of the sphere of a cell's volume), um; the box holds "
-                                               "cells^3 Kelvin-sized cubes of this edge")
-    pore_size_sd_um: Optional[float] = Field(None, gt=0, le=1e6, description="cell laguerre: target SD of the "
-                                             "equivalent pore diameter, um")
-    pore_size_distribution: Optional[Literal["lognormal", "gamma"]] = Field(
-        None, description="cell laguerre: distribution of the equivalent pore diameters [default: lognormal]")
-    lattice_file: Optional[str] = Field(None, description="cell imported: a strut graph written by pcslab import "
-                                        "(its directory, or its nodes CSV with the struts CSV beside it) or a VTU/VTK "
-                                        "of lines and polylines; makes the cell 'imported' when no cell is given")
+    regularity: float | None = Field(
+        None,
+        gt=0,
+        le=1,
+        description="cell voronoi: regularity A of Zhu, Hobdell & "
+        "Windle (2000), the minimum seed distance over the BCC one, in (0, 1]; near 0 "
+        "Poisson seeds, 1 BCC seeds (the Kelvin lattice); random addition jams above "
+        "about 0.83",
+    )
+    merge_fraction: float | None = Field(
+        None,
+        ge=0,
+        lt=0.5,
+        description="cell voronoi: struts shorter than this "
+        "fraction of the mean are collapsed into one vertex [default: 0.01]",
+    )
+    pore_size_mean_um: float | None = Field(
+        None,
+        gt=0,
+        le=1e6,
+        description="cell laguerre: target mean equivalent "
+        "pore diameter (of the sphere of a cell's volume), um; the box holds "
+        "cells^3 Kelvin-sized cubes of this edge",
+    )
+    pore_size_sd_um: float | None = Field(
+        None, gt=0, le=1e6, description="cell laguerre: target SD of the equivalent pore diameter, um"
+    )
+    pore_size_distribution: Literal["lognormal", "gamma"] | None = Field(
+        None, description="cell laguerre: distribution of the equivalent pore diameters [default: lognormal]"
+    )
+    lattice_file: str | None = Field(
+        None,
+        description="cell imported: a strut graph written by pcslab import "
+        "(its directory, or its nodes CSV with the struts CSV beside it) or a VTU/VTK "
+        "of lines and polylines; makes the cell 'imported' when no cell is given",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -131,16 +170,23 @@ class ScaffoldConfig(ConfigModel):
                 chosen.check(self)
         own = set(chosen.keys) if chosen is not None else set()
         for name, generator in LATTICE_GENERATORS.items():
-            stray = [f"{k} ({getattr(self, k)})" for k in generator.keys
-                     if k not in own and getattr(self, k) is not None]
+            stray = [
+                f"{k} ({getattr(self, k)})" for k in generator.keys if k not in own and getattr(self, k) is not None
+            ]
             if stray:
-                raise ValueError(f"{', '.join(stray)} {'is' if len(stray) == 1 else 'are'} for cell {name!r}, "
-                                 f"but the cell is {self.cell!r}")
+                raise ValueError(
+                    f"{', '.join(stray)} {'is' if len(stray) == 1 else 'are'} for cell {name!r}, "
+                    f"but the cell is {self.cell!r}"
+                )
         if self.strut_length_um is not None and self.pore_size_um != PORE_SIZE_DEFAULT_UM:
-            raise ValueError(f"give pore_size_um ({self.pore_size_um}) or strut_length_um ({self.strut_length_um}), "
-                             "not both: each sizes the cell")
-        zone_keys = {"sphere": ("fine_zone_center_um", "fine_zone_radius_um"),
-                     "box": ("fine_zone_lower_um", "fine_zone_upper_um")}
+            raise ValueError(
+                f"give pore_size_um ({self.pore_size_um}) or strut_length_um ({self.strut_length_um}), "
+                "not both: each sizes the cell"
+            )
+        zone_keys = {
+            "sphere": ("fine_zone_center_um", "fine_zone_radius_um"),
+            "box": ("fine_zone_lower_um", "fine_zone_upper_um"),
+        }
         for kind, keys in zone_keys.items():
             given = [k for k in keys if getattr(self, k) is not None]
             if given and self.fine_zone != kind:
@@ -151,8 +197,10 @@ class ScaffoldConfig(ConfigModel):
         # with relative_density_target the thickness is resolved on the lattice (build_section checks it)
         outer = self.strut_thickness_um if self.relative_density_target is None else float("inf")
         if self.section == "pipe" and not 0 < self.inner_diameter_um < outer:
-            raise ValueError(f"a pipe section needs 0 < inner_diameter_um < strut_thickness_um, got "
-                             f"{self.inner_diameter_um} and {self.strut_thickness_um}")
+            raise ValueError(
+                f"a pipe section needs 0 < inner_diameter_um < strut_thickness_um, got "
+                f"{self.inner_diameter_um} and {self.strut_thickness_um}"
+            )
         if self.section == "solid" and self.inner_diameter_um != INNER_DIAMETER_DEFAULT_UM:
             raise ValueError(f"inner_diameter_um {self.inner_diameter_um} is for section 'pipe'; the section is solid")
         return self
@@ -163,18 +211,23 @@ class ScaffoldConfig(ConfigModel):
         if lower is not None and upper is not None:
             bad = [a for a, lo, hi in zip("xyz", lower, upper) if not lo < hi]
             if bad:
-                raise ValueError(f"fine_zone_lower_um {list(lower)} must lie below fine_zone_upper_um {list(upper)} "
-                                 f"on every axis (not on {', '.join(bad)})")
+                raise ValueError(
+                    f"fine_zone_lower_um {list(lower)} must lie below fine_zone_upper_um {list(upper)} "
+                    f"on every axis (not on {', '.join(bad)})"
+                )
         return self
 
 
 class SolverKey(ConfigModel):
     """The linear solver, by name (every command that solves has it)."""
 
-    solver: str = Field("auto", description="linear solver: auto (a factorisation, or the iterative solver where "
-                        "that is predicted faster or alone fits in memory), direct (the best factorisation here), "
-                        "pardiso, cholmod, splu, amg (iterative: CG with smoothed-aggregation multigrid) or petsc "
-                        "(CG with PETSc's GAMG, distributed over the ranks of mpiexec)")
+    solver: str = Field(
+        "auto",
+        description="linear solver: auto (a factorisation, or the iterative solver where "
+        "that is predicted faster or alone fits in memory), direct (the best factorisation here), "
+        "pardiso, cholmod, splu, amg (iterative: CG with smoothed-aggregation multigrid) or petsc "
+        "(CG with PETSc's GAMG, distributed over the ranks of mpiexec)",
+    )
 
     @field_validator("solver")
     @classmethod
@@ -190,18 +243,24 @@ class AnalysisKeys(SolverKey):
     """The analysis: the same keys, with one meaning, in every study."""
 
     formulation: Literal["linear", "corotational"] = Field(
-        "linear", description="linear (small displacements, the thesis) or corotational (large displacements)")
+        "linear", description="linear (small displacements, the thesis) or corotational (large displacements)"
+    )
     material: Literal["linear-elastic", "neo-hookean"] = Field(
-        "linear-elastic", description="strut material law (neo-hookean: thesis Eq. 2.1-2.3, needs corotational)")
+        "linear-elastic", description="strut material law (neo-hookean: thesis Eq. 2.1-2.3, needs corotational)"
+    )
 
     @model_validator(mode="after")
     def _material_needs_large_displacements(self):
         if self.material == "neo-hookean" and self.formulation != "corotational":
-            raise ValueError("material 'neo-hookean' needs formulation 'corotational' (a linear analysis has no "
-                             "finite strain for the law to act on)")
+            raise ValueError(
+                "material 'neo-hookean' needs formulation 'corotational' (a linear analysis has no "
+                "finite strain for the law to act on)"
+            )
         if self.solver in ("amg", "petsc") and self.formulation != "linear":
-            raise ValueError(f"solver {self.solver!r} solves the symmetric systems of a linear analysis; large "
-                             "displacements factorise their tangents directly (solver auto)")
+            raise ValueError(
+                f"solver {self.solver!r} solves the symmetric systems of a linear analysis; large "
+                "displacements factorise their tangents directly (solver auto)"
+            )
         return self
 
 
@@ -255,8 +314,10 @@ def fine_zone(cfg: ScaffoldConfig, lattice, auto_zone=None):
 
     if cfg.fine_zone == "auto":
         if auto_zone is None:
-            raise InputError("fine_zone 'auto' is the zone a cell study derives from its cell spaces; give "
-                             "'box', 'sphere' or 'none' here")
+            raise InputError(
+                "fine_zone 'auto' is the zone a cell study derives from its cell spaces; give "
+                "'box', 'sphere' or 'none' here"
+            )
         return auto_zone
     size = lattice.size_um
     if cfg.fine_zone == "sphere":
@@ -314,5 +375,6 @@ def build_model(cfg: ScaffoldConfig, mesh=None):
     from pcslab.model.model import Model
 
     mesh = build_mesh(cfg) if mesh is None else mesh
-    return Model(mesh, build_section(cfg, mesh.lattice), build_material(cfg), beam=cfg.beam,
-                 node_area_ratio=cfg.node_area_ratio)
+    return Model(
+        mesh, build_section(cfg, mesh.lattice), build_material(cfg), beam=cfg.beam, node_area_ratio=cfg.node_area_ratio
+    )

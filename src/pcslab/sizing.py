@@ -65,7 +65,7 @@ BASE_BYTES = 200e6
 DOFS_PER_NODE = 6
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _count_polynomial(cell: str, aspect_ratio: float) -> np.ndarray:
     """Coefficients ``(a, b, c, d)`` of vertices and of struts in ``a xyz + b (xy+yz+zx) + c (x+y+z) + d``."""
     from pcslab.geometry.lattice import lattice
@@ -90,7 +90,7 @@ def lattice_counts(cell: str, cells, aspect_ratio: float = 1.0) -> tuple[int, in
     x, y, z = as_cell_counts(cells)
     terms = np.array([x * y * z, x * y + y * z + z * x, x + y + z, 1], float)
     v, s = terms @ _count_polynomial(cell, float(aspect_ratio))
-    return int(round(v)), int(round(s))
+    return round(v), round(s)
 
 
 @dataclass(frozen=True)
@@ -110,13 +110,25 @@ class SizeEstimate:
 
     def describe(self) -> str:
         solve = f", {self.solved_dofs:,} unknowns solved" if self.solved_dofs else ""
-        return (f"{self.what}: about {self.nodes:,} nodes, {self.elements:,} elements{solve}, "
-                f"peak memory about {gib_text(self.peak_bytes)}")
+        return (
+            f"{self.what}: about {self.nodes:,} nodes, {self.elements:,} elements{solve}, "
+            f"peak memory about {gib_text(self.peak_bytes)}"
+        )
 
 
-def estimate(cell: str, cells, divisions: int, aspect_ratio: float = 1.0, fine_divisions: int | None = None,
-             solve: str | None = None, extra_solved_nodes: int = 0, what: str = "the model",
-             solver: str = "direct", load_cases: int = 1, counts: tuple | None = None) -> SizeEstimate:
+def estimate(
+    cell: str,
+    cells,
+    divisions: int,
+    aspect_ratio: float = 1.0,
+    fine_divisions: int | None = None,
+    solve: str | None = None,
+    extra_solved_nodes: int = 0,
+    what: str = "the model",
+    solver: str = "direct",
+    load_cases: int = 1,
+    counts: tuple | None = None,
+) -> SizeEstimate:
     """Estimate a model of ``cells`` of ``cell``, every strut in ``max(divisions, fine_divisions)``
     elements (an upper bound where a fine zone covers part of it).
 
@@ -138,10 +150,15 @@ def estimate(cell: str, cells, divisions: int, aspect_ratio: float = 1.0, fine_d
             peak += (1 + AMG_MATRICES) * ASSEMBLY_BYTES_PER_ELEMENT * assembled
             seconds = (AMG_SETUP_S_PER_DOF + load_cases * AMG_SOLVE_S_PER_DOF) * solved
         else:
-            peak += (ASSEMBLY_BYTES_PER_ELEMENT * assembled + FILL_CONSTANT.get(cell, 200.0) * vertex_dofs ** (4 / 3)
-                     + CHAIN_BYTES_PER_DOF * max(0, solved - vertex_dofs))
-            seconds = (DIRECT_FACTOR_S * (solved / 1e5) ** DIRECT_FACTOR_EXPONENT
-                       + load_cases * DIRECT_SOLVE_S_PER_DOF * solved)
+            peak += (
+                ASSEMBLY_BYTES_PER_ELEMENT * assembled
+                + FILL_CONSTANT.get(cell, 200.0) * vertex_dofs ** (4 / 3)
+                + CHAIN_BYTES_PER_DOF * max(0, solved - vertex_dofs)
+            )
+            seconds = (
+                DIRECT_FACTOR_S * (solved / 1e5) ** DIRECT_FACTOR_EXPONENT
+                + load_cases * DIRECT_SOLVE_S_PER_DOF * solved
+            )
     return SizeEstimate(what, v, s, nodes, elements, solved, float(peak), solver, float(seconds))
 
 
@@ -150,8 +167,9 @@ def require_fits(est: SizeEstimate, hint: str = "") -> SizeEstimate:
     free = available_memory_bytes()
     if est.peak_bytes > free:
         advice = hint or "fewer cells per axis or fewer divisions per strut"
-        raise InputError(f"{est.describe()}, but only {gib_text(free)} is available; refused before building. "
-                         f"Try {advice}")
+        raise InputError(
+            f"{est.describe()}, but only {gib_text(free)} is available; refused before building. Try {advice}"
+        )
     return est
 
 
@@ -171,8 +189,15 @@ def linear_solver_choice(direct: SizeEstimate, iterative: SizeEstimate, free: fl
     return "direct", f"auto: direct, since {d}, {i}"
 
 
-def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int = 0, cells=None,
-                        what: str = "the model", hint: str = "", load_cases: int = 1) -> SizeEstimate:
+def require_config_fits(
+    cfg,
+    solve: str | None = None,
+    extra_solved_nodes: int = 0,
+    cells=None,
+    what: str = "the model",
+    hint: str = "",
+    load_cases: int = 1,
+) -> SizeEstimate:
     """:func:`require_fits` for a scaffold config (``cells`` overrides its cells per axis).
 
     A linear solve with ``solver = "auto"`` is given the iterative solver where a factorisation
@@ -180,8 +205,16 @@ def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int =
     the estimate's ``solver`` and ``solver_reason`` say which and why (also logged at INFO)."""
     from pcslab.geometry.lattice import LATTICE_GENERATORS
 
-    args = (cfg.cell, cfg.cells if cells is None else cells, cfg.divisions, cfg.aspect_ratio,
-            getattr(cfg, "fine_divisions", None), solve, extra_solved_nodes, what)
+    args = (
+        cfg.cell,
+        cfg.cells if cells is None else cells,
+        cfg.divisions,
+        cfg.aspect_ratio,
+        getattr(cfg, "fine_divisions", None),
+        solve,
+        extra_solved_nodes,
+        what,
+    )
     generator = LATTICE_GENERATORS.get(cfg.cell)
     counts = generator.file_counts(cfg) if generator is not None and generator.file_counts is not None else None
     chosen = getattr(cfg, "solver", "auto")
@@ -189,15 +222,20 @@ def require_config_fits(cfg, solve: str | None = None, extra_solved_nodes: int =
         reason = f"{chosen}: named" if solve == "linear" else ""
         return require_fits(replace(estimate(*args, load_cases=load_cases, counts=counts), solver_reason=reason), hint)
     if chosen in ITERATIVE:
-        return require_fits(replace(estimate(*args, solver=chosen, load_cases=load_cases, counts=counts),
-                                    solver_reason=f"{chosen}: named"), hint)
+        return require_fits(
+            replace(
+                estimate(*args, solver=chosen, load_cases=load_cases, counts=counts), solver_reason=f"{chosen}: named"
+            ),
+            hint,
+        )
     direct = estimate(*args, load_cases=load_cases, counts=counts)
     iterative = estimate(*args, solver="amg", load_cases=load_cases, counts=counts)
     free = available_memory_bytes()
     name, reason = linear_solver_choice(direct, iterative, free)
     log.info("%s: %s", what, reason)
     if min(direct.peak_bytes, iterative.peak_bytes) > free:  # neither fits: say what the leaner one needs
-        return require_fits(replace(iterative, solver_reason=reason),
-                            "a smaller model, a machine with more memory, or --solver petsc on MPI ranks "
-                            "across machines")
+        return require_fits(
+            replace(iterative, solver_reason=reason),
+            "a smaller model, a machine with more memory, or --solver petsc on MPI ranks across machines",
+        )
     return require_fits(replace(iterative if name == "amg" else direct, solver_reason=reason), hint)

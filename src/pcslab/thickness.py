@@ -37,18 +37,26 @@ def check_density_keys(cfg, default_thickness_um: float) -> None:
     target, definition = cfg.relative_density_target, cfg.relative_density_definition
     if target is None:
         if definition is not None:
-            raise ValueError(f"relative_density_definition ({definition!r}) says how relative_density_target is "
-                             "met; give relative_density_target too, or leave it out")
+            raise ValueError(
+                f"relative_density_definition ({definition!r}) says how relative_density_target is "
+                "met; give relative_density_target too, or leave it out"
+            )
         return
     if cfg.strut_thickness_um != default_thickness_um:
-        raise ValueError(f"give strut_thickness_um ({cfg.strut_thickness_um}) or relative_density_target "
-                         f"({target}), not both: each sets the strut thickness")
+        raise ValueError(
+            f"give strut_thickness_um ({cfg.strut_thickness_um}) or relative_density_target "
+            f"({target}), not both: each sets the strut thickness"
+        )
     if definition == "eq13" and cfg.cell not in EQ13_CELLS:
-        raise ValueError(f"relative_density_definition 'eq13' is the thesis' Eq. 1.3 for Kelvin cells "
-                         f"(Harley et al. 2007a); it does not apply to cell {cfg.cell!r}: use 'periodic' or 'exact'")
+        raise ValueError(
+            f"relative_density_definition 'eq13' is the thesis' Eq. 1.3 for Kelvin cells "
+            f"(Harley et al. 2007a); it does not apply to cell {cfg.cell!r}: use 'periodic' or 'exact'"
+        )
     if definition == "periodic" and cfg.cell == "imported":
-        raise ValueError("relative_density_definition 'periodic' needs a lattice with a period; an imported "
-                         "lattice has none: use 'exact'")
+        raise ValueError(
+            "relative_density_definition 'periodic' needs a lattice with a period; an imported "
+            "lattice has none: use 'exact'"
+        )
 
 
 def default_definition(lattice) -> str:
@@ -69,8 +77,11 @@ def resolve(cfg, lattice):
         t = thickness_for_relative_density(lattice, target, definition)
     except InputError as e:
         raise InputError(f"relative_density_target {target} ({definition}): {e}") from None
-    facts = {"strut_thickness_um": t, "relative_density_target": float(target),
-             "relative_density_definition": definition}
+    facts = {
+        "strut_thickness_um": t,
+        "relative_density_target": float(target),
+        "relative_density_definition": definition,
+    }
     return lattice.replace(facts={**lattice.facts, **facts})
 
 
@@ -95,5 +106,8 @@ def thickness_summary(cfg, lattice=None) -> dict:
     if getattr(cfg, "relative_density_target", None) is None:
         return {"strut_thickness_um": t}
     resolved = lattice.facts if "relative_density_definition" in lattice.facts else resolve(cfg, lattice).facts
-    return {"strut_thickness_um": t, "relative_density_target": float(cfg.relative_density_target),
-            "relative_density_definition": resolved["relative_density_definition"]}
+    return {
+        "strut_thickness_um": t,
+        "relative_density_target": float(cfg.relative_density_target),
+        "relative_density_definition": resolved["relative_density_definition"],
+    }

@@ -79,8 +79,11 @@ def run(args: argparse.Namespace) -> int:
     if "buckled_struts" in summary:
         console.print(f"buckled struts: {summary['buckled_struts']}")
     if not summary["valid"]:
-        hint = ("use --formulation corotational, fewer or weaker cells, or stiffer struts"
-                if summary["formulation"] == "linear" else "use fewer or weaker cells, or stiffer struts")
+        hint = (
+            "use --formulation corotational, fewer or weaker cells, or stiffer struts"
+            if summary["formulation"] == "linear"
+            else "use fewer or weaker cells, or stiffer struts"
+        )
         console.print(f"[bold red]INVALID RESULT[/]: {summary['invalid_reason']}; {hint}")
         return EXIT_INVALID
     return 0

@@ -31,16 +31,18 @@ def require_compression_fits(cfg):
 
     if cfg.specimen in ("disc", "disc-full"):
         eighth = cfg.specimen == "disc-full" and cfg.cell not in LATTICE_GENERATORS  # a foam has no 1/8 model
-        hint = "a smaller disc, fewer divisions, --solver amg" + (", or --specimen disc (the 1/8 model)"
-                                                                   if eighth else "")
-        return require_config_fits(cfg, solve=cfg.formulation, cells=disc_equivalent_cells(cfg),
-                                   what=f"the {cfg.specimen} specimen", hint=hint)
-    hint = "fewer cells per axis, fewer divisions" + (", or --specimen eighth (1/8 of the unknowns)"
-                                                      if cfg.specimen == "full" else "")
+        hint = "a smaller disc, fewer divisions, --solver amg" + (
+            ", or --specimen disc (the 1/8 model)" if eighth else ""
+        )
+        return require_config_fits(
+            cfg, solve=cfg.formulation, cells=disc_equivalent_cells(cfg), what=f"the {cfg.specimen} specimen", hint=hint
+        )
+    hint = "fewer cells per axis, fewer divisions" + (
+        ", or --specimen eighth (1/8 of the unknowns)" if cfg.specimen == "full" else ""
+    )
     require_config_fits(cfg, what="the lattice", hint=hint)
     solved = tuple(max(1, n // 2) for n in cfg.cells) if cfg.specimen == "eighth" else cfg.cells
-    size = require_config_fits(cfg, solve=cfg.formulation, cells=solved, what=f"the {cfg.specimen} specimen",
-                               hint=hint)
+    size = require_config_fits(cfg, solve=cfg.formulation, cells=solved, what=f"the {cfg.specimen} specimen", hint=hint)
     return size
 
 
@@ -67,8 +69,14 @@ def disc_box_cells(cfg) -> tuple:
     from pcslab.scaffold import config_pitch
     from pcslab.studies.discs import disc_cell_counts
 
-    return disc_cell_counts(config_pitch(cfg), AXES[cfg.axis], 1000 * cfg.diameter_mm, 1000 * cfg.thickness_mm,
-                            whole=cfg.specimen == "disc-full", foam=cfg.cell in LATTICE_GENERATORS)
+    return disc_cell_counts(
+        config_pitch(cfg),
+        AXES[cfg.axis],
+        1000 * cfg.diameter_mm,
+        1000 * cfg.thickness_mm,
+        whole=cfg.specimen == "disc-full",
+        foam=cfg.cell in LATTICE_GENERATORS,
+    )
 
 
 def disc_template(cfg):
@@ -96,9 +104,13 @@ def compression_validity(cfg, result, lattice) -> dict:
     v["displacement_over_strut_length"] = float(np.abs(sol.displacements).max()) / lattice.strut_length_um
     if v["linear_valid"]:
         return {**v, "valid": True}
-    return {**v, "valid": False, "invalid_reason": f"strut elements deform by {v['element_motion_over_length']:.3g} "
-            f"of their length (more than {ELEMENT_MOTION_LIMIT:g}) in a linear analysis; use formulation "
-            "'corotational' or a smaller strain"}
+    return {
+        **v,
+        "valid": False,
+        "invalid_reason": f"strut elements deform by {v['element_motion_over_length']:.3g} "
+        f"of their length (more than {ELEMENT_MOTION_LIMIT:g}) in a linear analysis; use formulation "
+        "'corotational' or a smaller strain",
+    }
 
 
 def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") -> dict:
@@ -125,8 +137,9 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
 
     if cfg.formulation == "corotational":  # large strain: minutes; the strain reached, and the time left
         with shown("crush", total=cfg.strain) as update:
-            result = compression(model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, progress=update,
-                                 **cfg.options())
+            result = compression(
+                model, cfg.specimen, cfg.plate, cfg.strain, snapshot_dir=out, progress=update, **cfg.options()
+            )
     else:  # one solve (a disc's: minutes); what it is doing, on a terminal
         with shown("compress", total=1, unit="solves", transient=True) as update:
             update(0, note=f"{cfg.specimen} specimen, {cfg.plate} plates: building and solving")
@@ -137,27 +150,45 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
     # the density of what was simulated: the infinite lattice for the periodic specimen and for a
     # disc (its material; the cut box's own envelope is not the disc's)
     rho = dens["relative_density_periodic"] if cfg.specimen == "periodic" or disc else dens["relative_density"]
-    summary = {**result.summary(), "relative_density": rho,
-               "relative_density_eq13": dens["relative_density_eq13"], "porosity_percent": porosity_percent(rho),
-               "cells": (result.specimen_facts or {}).get("disc_cells_in_box") if disc else lat.facts.get("cells", list(lat.cells)),
-               "cell": lat.cell, "pore_size_um": lat.pore_size_um,
-               **thickness, "strut_modulus_mpa": cfg.strut_modulus_mpa,
-               "section": cfg.section, "beam": cfg.beam, "config": cfg.model_dump()}
+    summary = {
+        **result.summary(),
+        "relative_density": rho,
+        "relative_density_eq13": dens["relative_density_eq13"],
+        "porosity_percent": porosity_percent(rho),
+        "cells": (result.specimen_facts or {}).get("disc_cells_in_box")
+        if disc
+        else lat.facts.get("cells", list(lat.cells)),
+        "cell": lat.cell,
+        "pore_size_um": lat.pore_size_um,
+        **thickness,
+        "strut_modulus_mpa": cfg.strut_modulus_mpa,
+        "section": cfg.section,
+        "beam": cfg.beam,
+        "config": cfg.model_dump(),
+    }
     if lat.facts:  # what the lattice's generator reports (a foam's seeds, merged vertices, ...)
         summary["lattice"] = lat.facts
     summary.update(compression_validity(cfg, result, lat))
     if solver_reason:
         summary["solver_reason"] = solver_reason
     write_table(result.curve_table(), out / "curve.csv")
-    comparison = pd.DataFrame(modulus_comparison(result.E_star_Pa, lat.pore_size_um, cfg.strut_modulus_mpa,
-                                                 dens["relative_density_eq13"], rho))
+    comparison = pd.DataFrame(
+        modulus_comparison(
+            result.E_star_Pa, lat.pore_size_um, cfg.strut_modulus_mpa, dens["relative_density_eq13"], rho
+        )
+    )
     write_table(comparison, out / "comparison.csv")
     files = [*table_paths(out / "curve.csv"), *table_paths(out / "comparison.csv")]
     if result.solution is not None:
         sol = result.solution
-        files.append(write_vtu(out / "deformed.vtu", result.model.mesh, displacements=sol.displacements,
-                               cell_data={"axial_force_uN": sol.axial_force,
-                                          "max_fibre_stress_MPa": sol.max_fibre_stress}))
+        files.append(
+            write_vtu(
+                out / "deformed.vtu",
+                result.model.mesh,
+                displacements=sol.displacements,
+                cell_data={"axial_force_uN": sol.axial_force, "max_fibre_stress_MPa": sol.max_fibre_stress},
+            )
+        )
     if result.snapshots:
         files += [Path(p) for p in result.snapshots] + [out / "compression.pvd"]
     if plot:
@@ -185,9 +216,17 @@ def plot_curve(path: Path, result, summary: dict) -> Path:
     lm = result.landmarks or {}
     if np.isfinite(lm.get("plateau_modulus_Pa", np.nan)):
         start = lm["buckling_strain"] if np.isfinite(lm["buckling_strain"]) else 0.0
-        lines.append(Line(lm["plateau_modulus_Pa"], lm["plateau_intercept_Pa"], start, np.inf,
-                          f"plateau {lm['plateau_modulus_Pa']:.4g} Pa (R2 {lm['plateau_r2']:.4f}, fitted over "
-                          f"{lm['plateau_range'][0]:.2g}-{lm['plateau_range'][1]:.2g})", "C2"))
+        lines.append(
+            Line(
+                lm["plateau_modulus_Pa"],
+                lm["plateau_intercept_Pa"],
+                start,
+                np.inf,
+                f"plateau {lm['plateau_modulus_Pa']:.4g} Pa (R2 {lm['plateau_r2']:.4f}, fitted over "
+                f"{lm['plateau_range'][0]:.2g}-{lm['plateau_range'][1]:.2g})",
+                "C2",
+            )
+        )
     if np.isfinite(lm.get("buckling_strain", np.nan)):
         eps, sigma = lm["buckling_strain"], lm["buckling_stress_Pa"]
         points.append(Point(eps, sigma, f"buckling point: strain {eps:.3g}, {sigma:.3g} Pa", color="C3", marker="D"))
@@ -199,12 +238,23 @@ def plot_curve(path: Path, result, summary: dict) -> Path:
         (E, E_sd), (P, P_sd) = h["E_star_Pa"], h["plateau_modulus_Pa"]
         (sigma, sigma_sd), (eps, eps_sd) = h["buckling_stress_Pa"], h["buckling_strain"]
         source = f"Harley 2007a experiment, Ps = {ps} um"
-        lines += [Line(E, 0.0, 0.0, sigma / E, f"{source}: E* {E} +- {E_sd} Pa", "0.35", ":"),
-                  Line(P, sigma - P * eps, eps, np.inf, f"{source}: plateau {P} +- {P_sd} Pa, from its buckling "
-                       "point", "0.35", "-.")]
+        lines += [
+            Line(E, 0.0, 0.0, sigma / E, f"{source}: E* {E} +- {E_sd} Pa", "0.35", ":"),
+            Line(
+                P,
+                sigma - P * eps,
+                eps,
+                np.inf,
+                f"{source}: plateau {P} +- {P_sd} Pa, from its buckling point",
+                "0.35",
+                "-.",
+            ),
+        ]
         points.append(Point(eps, sigma, f"{source}: buckling point (mean +- sd)", eps_sd, sigma_sd, "0.35", "s"))
-    title = (f"{s['cell']} Ps = {s['pore_size_um']:.4g} um, t = {s['strut_thickness_um']:.4g} um, "
-             f"Es = {s['strut_modulus_mpa']} MPa")
+    title = (
+        f"{s['cell']} Ps = {s['pore_size_um']:.4g} um, t = {s['strut_thickness_um']:.4g} um, "
+        f"Es = {s['strut_modulus_mpa']} MPa"
+    )
     return plot_stress_strain(path, [curve], lines, points, zoom_strain=zoom, title=title)
 
 
@@ -231,22 +281,28 @@ def run(args: argparse.Namespace) -> int:
     console = Console()
     console.print(table)
     if "plateau_modulus_Pa" in s:  # large strain
-        console.print(f"E* = {s['E_star_Pa']:.5g} Pa; plateau {s['plateau_modulus_Pa']:.4g} Pa (R2 {s['plateau_r2']:.4f}); "
-                      f"buckling at strain {s['buckling_strain']:.3g}, {s['buckling_stress_Pa']:.4g} Pa; strain reached "
-                      f"{s['max_strain_reached']:.3g} ({s['message']}); stabilisation work "
-                      f"{100 * (s['stabilisation_energy_ratio'] or 0):.2g} % of the plate's; "
-                      f"{s['plate_contact_nodes']} nodes in contact with the plates at the end, the deepest "
-                      f"{s['max_plate_penetration_um']:.2g} um beyond its plane")
+        console.print(
+            f"E* = {s['E_star_Pa']:.5g} Pa; plateau {s['plateau_modulus_Pa']:.4g} Pa (R2 {s['plateau_r2']:.4f}); "
+            f"buckling at strain {s['buckling_strain']:.3g}, {s['buckling_stress_Pa']:.4g} Pa; strain reached "
+            f"{s['max_strain_reached']:.3g} ({s['message']}); stabilisation work "
+            f"{100 * (s['stabilisation_energy_ratio'] or 0):.2g} % of the plate's; "
+            f"{s['plate_contact_nodes']} nodes in contact with the plates at the end, the deepest "
+            f"{s['max_plate_penetration_um']:.2g} um beyond its plane"
+        )
     else:
         console.print(f"E* = {s['E_star_Pa']:.5g} Pa, Poisson's ratio {s['poisson_ratio']:.3f}")
     if "diameter_mm" in s:
-        console.print(f"disc {s['diameter_mm']:.4g} mm across, {s['thickness_mm']:.4g} mm thick (asked "
-                      f"{s['thickness_requested_mm']:.4g}: whole cells), {s['struts']:,} struts; the cut removed "
-                      f"{s['struts_removed_dangling']} dangling struts and {s['struts_removed_islands']} in islands")
+        console.print(
+            f"disc {s['diameter_mm']:.4g} mm across, {s['thickness_mm']:.4g} mm thick (asked "
+            f"{s['thickness_requested_mm']:.4g}: whole cells), {s['struts']:,} struts; the cut removed "
+            f"{s['struts_removed_dangling']} dangling struts and {s['struts_removed_islands']} in islands"
+        )
     if "friction_iterations" in s:
-        console.print(f"Coulomb friction (mu {cfg.friction_coefficient:g}): {100 * s['friction_stick_fraction']:.3g} % "
-                      f"of the plate nodes stick; {s['friction_iterations']} iterations, stick/slip error "
-                      f"{s['friction_complementarity']:.1e} of the plate displacement")
+        console.print(
+            f"Coulomb friction (mu {cfg.friction_coefficient:g}): {100 * s['friction_stick_fraction']:.3g} % "
+            f"of the plate nodes stick; {s['friction_iterations']} iterations, stick/slip error "
+            f"{s['friction_complementarity']:.1e} of the plate displacement"
+        )
     console.print(results_line(out, res["files"]))
     if not s["valid"]:
         console.print(f"[bold red]INVALID RESULT[/]: {s['invalid_reason']}")

@@ -21,13 +21,17 @@ def check_execution(args, workers_mean_batch: bool = False) -> None:
         if workers < 1:
             raise InputError(f"--workers must be at least 1, got {workers}")
         if workers > WORKERS_PER_CORE * cores:
-            raise InputError(f"--workers {workers} is more than {WORKERS_PER_CORE} per core on this {cores}-core "
-                             "machine; use a Dask cluster (--scheduler) for more")
+            raise InputError(
+                f"--workers {workers} is more than {WORKERS_PER_CORE} per core on this {cores}-core "
+                "machine; use a Dask cluster (--scheduler) for more"
+            )
     for flag in ("scheduler", "storage"):
         value = getattr(args, flag, None)
         if value is not None and not value.strip():
             raise InputError(f"--{flag} is empty; give an address or leave the flag out")
     scheduler = getattr(args, "scheduler", None)
     if scheduler and workers is not None and not workers_mean_batch:
-        raise InputError("--workers sets local processes; with --scheduler the cluster's workers run the "
-                         "simulations: give one of the two")
+        raise InputError(
+            "--workers sets local processes; with --scheduler the cluster's workers run the "
+            "simulations: give one of the two"
+        )

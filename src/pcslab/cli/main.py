@@ -12,7 +12,17 @@ import sys
 from pcslab import __version__
 
 #: subcommand -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``
-COMMANDS = {"lattice": "pcslab.cli.lattice", "compress": "pcslab.cli.compress", "size-effect": "pcslab.cli.size_effect", "cells": "pcslab.cli.cells", "sweep": "pcslab.cli.sweep", "optimize": "pcslab.cli.optimize", "demo": "pcslab.cli.demo", "import": "pcslab.cli.importer", "report": "pcslab.cli.report"}
+COMMANDS = {
+    "lattice": "pcslab.cli.lattice",
+    "compress": "pcslab.cli.compress",
+    "size-effect": "pcslab.cli.size_effect",
+    "cells": "pcslab.cli.cells",
+    "sweep": "pcslab.cli.sweep",
+    "optimize": "pcslab.cli.optimize",
+    "demo": "pcslab.cli.demo",
+    "import": "pcslab.cli.importer",
+    "report": "pcslab.cli.report",
+}
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -25,14 +35,21 @@ class OneLineParser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="pcslab", description="In silico mechanobiology of porous collagen scaffolds.")
     parser.add_argument("--version", action="version", version=f"pcslab {__version__}")
-    parser.add_argument("-v", "--verbose", action="store_true", help="log solver details (steps, iterations, "
-                        "solver choices)")
-    parser.add_argument("-q", "--quiet", action="store_true", help="progress as plain lines, no bars (as when the "
-                        "output is not a terminal)")
+    parser.add_argument(
+        "-v", "--verbose", action="store_true", help="log solver details (steps, iterations, solver choices)"
+    )
+    parser.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="progress as plain lines, no bars (as when the output is not a terminal)",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, module_name in COMMANDS.items():
         module = importlib.import_module(module_name)
-        p = sub.add_parser(name, help=module.HELP.replace("%", "%%"), description=module.HELP)  # argparse %-formats help
+        p = sub.add_parser(
+            name, help=module.HELP.replace("%", "%%"), description=module.HELP
+        )  # argparse %-formats help
         module.add_arguments(p)
         p.set_defaults(_run=module.run, _parser=p)
     return parser
@@ -42,7 +59,7 @@ def _cut_long_words(message: str, longest: int = 100) -> str:
     """A message whose echoed values are cut (a 100 kB value would make a 100 kB line)."""
     import re
 
-    return re.sub(r"\S{%d,}" % longest, lambda m: m.group()[:longest - 25] + " ... " + m.group()[-20:], message)
+    return re.sub(rf"\S{{{longest},}}", lambda m: m.group()[: longest - 25] + " ... " + m.group()[-20:], message)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -75,12 +92,16 @@ def main(argv: list[str] | None = None) -> int:
                 return _follow(args)
         return _run_in_out(args)
     except KeyboardInterrupt:
-        say(f"pcslab {args.command}: interrupted; results written so far are kept (run the same command to "
-            "resume a sweep or an optimisation)")
+        say(
+            f"pcslab {args.command}: interrupted; results written so far are kept (run the same command to "
+            "resume a sweep or an optimisation)"
+        )
         return 130
     except MemoryError:
-        say(f"pcslab {args.command}: error: out of memory; try a smaller model (fewer cells or divisions) or a "
-            "symmetric specimen")
+        say(
+            f"pcslab {args.command}: error: out of memory; try a smaller model (fewer cells or divisions) or a "
+            "symmetric specimen"
+        )
         return 2
     except (InputError, ModelError) as e:
         say(f"pcslab {args.command}: error: {_cut_long_words(str(e))}")

@@ -19,10 +19,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--storage", help="optuna storage URL (PostgreSQL, MySQL) instead of DIR/study.db")
     parser.add_argument("--workers", type=int, default=1, help="designs evaluated at once (local processes) [1]")
     parser.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786")
-    parser.add_argument("--dashboard", action="store_true", help="serve optuna-dashboard for the study on "
-                        "127.0.0.1 while it runs, and print its address")
-    parser.add_argument("--dashboard-port", type=int, default=8080, help="the dashboard's port (another free one "
-                        "if taken) [8080]")
+    parser.add_argument(
+        "--dashboard",
+        action="store_true",
+        help="serve optuna-dashboard for the study on 127.0.0.1 while it runs, and print its address",
+    )
+    parser.add_argument(
+        "--dashboard-port", type=int, default=8080, help="the dashboard's port (another free one if taken) [8080]"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -50,20 +54,25 @@ def run(args: argparse.Namespace) -> int:
             address = stack.enter_context(dashboard(storage_url(out, args.storage), args.dashboard_port))
             console.print(f"dashboard: {address} (served while the optimisation runs)")
         with shown("optimize", total=cfg.optimize.trials, unit="trials") as update:
-            best = optimize(cfg, out, storage=args.storage, workers=args.workers, scheduler=args.scheduler,
-                            progress=update)
+            best = optimize(
+                cfg, out, storage=args.storage, workers=args.workers, scheduler=args.scheduler, progress=update
+            )
     if best.get("params"):
         params = ", ".join(f"{k} = {v:.4g}" for k, v in best["params"].items())
         if best.get("derived"):
             params += " (derived: " + ", ".join(f"{k} = {v:.4g}" for k, v in best["derived"].items()) + ")"
-        console.print(f"best feasible design (trial {best['trial']}): {params}; "
-                      f"%AC = {best.get('percent_area_contraction', float('nan')):.4g}, "
-                      f"porosity (Eq. 1.3) = {best.get('porosity_percent_eq13', float('nan')):.3f} %, "
-                      f"k_ce median = {best.get('k_ce_median_N_per_m', float('nan')):.4g} N/m")
+        console.print(
+            f"best feasible design (trial {best['trial']}): {params}; "
+            f"%AC = {best.get('percent_area_contraction', float('nan')):.4g}, "
+            f"porosity (Eq. 1.3) = {best.get('porosity_percent_eq13', float('nan')):.3f} %, "
+            f"k_ce median = {best.get('k_ce_median_N_per_m', float('nan')):.4g} N/m"
+        )
     else:
         console.print("no feasible design found")
-    console.print(f"{best['trials']} trials ({best['feasible_trials']} feasible, {best['failed']} failed) in "
-                  f"{best['elapsed_s']:.1f} s")
+    console.print(
+        f"{best['trials']} trials ({best['feasible_trials']} feasible, {best['failed']} failed) in "
+        f"{best['elapsed_s']:.1f} s"
+    )
     database = [] if args.storage else [out / "study.db"]  # an explicit storage lives elsewhere
     console.print(results_line(out, database + best["files"]))
     if best["failed"] == best["trials"]:

@@ -36,14 +36,15 @@ def run(args: argparse.Namespace) -> int:
 
     small = [n for n in args.sizes if n < 2]
     if small:
-        raise InputError(f"--sizes {small[0]} is too small: a specimen of fewer than 2 cells per side leaves a "
-                         "rigid-body mode free under frictionless plates; give 2 or more")
+        raise InputError(
+            f"--sizes {small[0]} is too small: a specimen of fewer than 2 cells per side leaves a "
+            "rigid-body mode free under frictionless plates; give 2 or more"
+        )
     twice = sorted({n for n in args.sizes if args.sizes.count(n) > 1})
     if twice:
         raise InputError(f"--sizes lists {twice[0]} more than once")
     biggest = max(args.sizes)
-    require_config_fits(cfg, solve="linear", cells=biggest, what=f"the {biggest}-cell specimen",
-                        hint="smaller --sizes")
+    require_config_fits(cfg, solve="linear", cells=biggest, what=f"the {biggest}-cell specimen", hint="smaller --sizes")
     out = Path(args.out)
     from pcslab.io.progress import progress as shown
 
@@ -56,8 +57,12 @@ def run(args: argparse.Namespace) -> int:
     thickness = thickness_summary(cfg, build_lattice(cfg.model_copy(update={"cells": (1, 1, 1)})))
     title = f"{cfg.cell} Ps = {cfg.pore_size_um:.4g} um, t = {thickness['strut_thickness_um']:.4g} um"
     files.append(plot_size_effect(out / "size_effect.png", frame, periodic, title=title))
-    summary = {"periodic_E_star_Pa": periodic, **thickness, "rows": frame.to_dict(orient="records"),
-               "config": cfg.model_dump()}
+    summary = {
+        "periodic_E_star_Pa": periodic,
+        **thickness,
+        "rows": frame.to_dict(orient="records"),
+        "config": cfg.model_dump(),
+    }
     files.append(write_json(out / "summary.json", summary))
     console = Console()
     console.print(frame.to_string(index=False))

@@ -54,17 +54,37 @@ def run(args: argparse.Namespace) -> int:
             rate = (done - d0) / (now - t0) if now > t0 and done > d0 else 0.0
             update(done, total, note=f"{rate:.2f} sim/s" if rate else "")
 
-        res = sweep(cfg, out, workers=args.workers, scheduler=args.scheduler, retry_failed=args.retry_failed,
-                    progress=progress, plots=not args.no_plot)
-    console.print(res["summary"][["case_id", "simulations", "failed", "k_ce_median_N_per_m", "k_ce_abs_mean_N_per_m",
-                                  "percent_area_contraction_mean"]].to_string(index=False))
-    console.print(f"{res['simulations']} simulations ({res['ran']} run now, {res['resumed_from']} resumed, "
-                  f"{res['failed']} failed) in {res['total_s']:.1f} s")
+        res = sweep(
+            cfg,
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            retry_failed=args.retry_failed,
+            progress=progress,
+            plots=not args.no_plot,
+        )
+    console.print(
+        res["summary"][
+            [
+                "case_id",
+                "simulations",
+                "failed",
+                "k_ce_median_N_per_m",
+                "k_ce_abs_mean_N_per_m",
+                "percent_area_contraction_mean",
+            ]
+        ].to_string(index=False)
+    )
+    console.print(
+        f"{res['simulations']} simulations ({res['ran']} run now, {res['resumed_from']} resumed, "
+        f"{res['failed']} failed) in {res['total_s']:.1f} s"
+    )
     console.print(results_line(out, res["files"]))
     usable = res["simulations"] - res["failed"] - res["invalid"]
     if res["invalid"]:
-        console.print(f"{res['invalid']} simulations finished with a physically invalid result (column valid, "
-                      "invalid_reason)")
+        console.print(
+            f"{res['invalid']} simulations finished with a physically invalid result (column valid, invalid_reason)"
+        )
     if usable == 0:
         reason = f"; the first error: {res['first_error']}" if res["first_error"] else ""
         console.print(f"[bold red]NO USABLE RESULT[/]: every simulation failed or is invalid{reason}")

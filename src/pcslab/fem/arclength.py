@@ -33,9 +33,19 @@ class ArcStep:
     increment: np.ndarray | None
 
 
-def follow_arc_length(eqs, state: State, arc_length: float, max_steps: int = 200, lam_max: float = 1.0,
-                      max_iterations: int = 20, tolerance: float = 1e-8, min_arc: float | None = None,
-                      max_arc: float | None = None, on_step=None, dissipated: float = 0.0) -> History:
+def follow_arc_length(
+    eqs,
+    state: State,
+    arc_length: float,
+    max_steps: int = 200,
+    lam_max: float = 1.0,
+    max_iterations: int = 20,
+    tolerance: float = 1e-8,
+    min_arc: float | None = None,
+    max_arc: float | None = None,
+    on_step=None,
+    dissipated: float = 0.0,
+) -> History:
     """Arc-length steps from ``state`` of length ``arc_length`` (halved on failure, grown after
     fast convergence, within ``min_arc`` and ``max_arc``). Stops after the step that passes
     ``lam_max`` (the state is then brought back onto ``lam_max`` by a Newton step if it
@@ -49,7 +59,7 @@ def follow_arc_length(eqs, state: State, arc_length: float, max_steps: int = 200
     for _ in range(max_steps):
         try:
             step = arc_step(eqs, state, arc, direction, max_iterations, tolerance)
-        except Exception as e:  # a singular tangent: a shorter arc
+        except Exception as e:  # noqa: BLE001 - a singular tangent: a shorter arc
             log.debug("arc-length step failed: %s", e)
             step = ArcStep(False, state, 0, [], None)
             eqs.linear_solver.reset()
@@ -132,8 +142,12 @@ def arc_step(eqs, state: State, arc: float, direction, max_iterations: int, tole
         f_int, K, _ = eqs.internal(U1, R1, lam1)
         r = f_int[free] - lam1 * F_f
         if scale is None:  # the load scale, or the reactions and stiffness forces of the prescribed motion
-            scale = max(load_scale if np.any(F_f) else 0.0, float(np.abs(f_int[fixed]).max()) if len(fixed) else 0.0,
-                        float(np.abs(K[free][:, fixed] @ (dlam * u_p)).max()) if len(fixed) else 0.0, 1e-300)
+            scale = max(
+                load_scale if np.any(F_f) else 0.0,
+                float(np.abs(f_int[fixed]).max()) if len(fixed) else 0.0,
+                float(np.abs(K[free][:, fixed] @ (dlam * u_p)).max()) if len(fixed) else 0.0,
+                1e-300,
+            )
         res = float(np.abs(r).max() / scale)
         residuals.append(res)
         if not np.isfinite(res):

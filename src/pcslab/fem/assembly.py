@@ -18,7 +18,6 @@ import scipy.sparse as sp
 from pcslab.fem.beam import global_stiffness
 from pcslab.fem.dofs import element_dofs
 
-
 #: elements whose matrices are computed at once (their temporaries stay small)
 BATCH = 32_768
 

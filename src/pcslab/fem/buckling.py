@@ -15,12 +15,11 @@ import numpy as np
 import scipy.sparse as sp
 
 from pcslab.errors import ModelError
-from pcslab.fem.assembly import stiffness_matrix
+from pcslab.fem.assembly import SparsityPattern, stiffness_matrix
 from pcslab.fem.constraints import Constraints
 from pcslab.fem.corotational import CorotationalElements, geometric_stiffness, kinematics, transformation
 from pcslab.fem.dofs import element_dofs
 from pcslab.fem.linear import LinearSystem
-from pcslab.fem.assembly import SparsityPattern
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ class ChainFactor:
     couplings: np.ndarray
 
     @classmethod
-    def from_elements(cls, k: np.ndarray) -> "ChainFactor":
+    def from_elements(cls, k: np.ndarray) -> ChainFactor:
         """Factor the interior of chains of local element stiffnesses ``k (g, m, 12, 12)``."""
         A, B, C = k[:, :, :6, :6], k[:, :, :6, 6:], k[:, :, 6:, 6:]
         D = C[:, :-1] + A[:, 1:]  # (g, m-1, 6, 6)
@@ -46,7 +46,7 @@ class ChainFactor:
             pivots_inv[:, p] = 0.5 * (inv + inv.transpose(0, 2, 1))
         return cls(pivots_inv, couplings)
 
-    def take(self, labels: np.ndarray) -> "ChainFactor":
+    def take(self, labels: np.ndarray) -> ChainFactor:
         """The factors of chains ``labels`` (one per row, repeats allowed)."""
         return ChainFactor(self.pivots_inv[labels], self.couplings[labels])
 

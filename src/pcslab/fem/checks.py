@@ -104,9 +104,12 @@ def check_supports(nodes: np.ndarray, elements: np.ndarray, constrained_dofs: np
             names = ", ".join(describe_mode(m) for m in free)
             where = "" if n_parts == 1 else f"part {part + 1} of {n_parts} ({sizes[part]} nodes): "
             about = np.array2string(point, precision=4, separator=", ")
-            problems.append(f"{where}{len(free)} rigid-body mode{'s' if len(free) > 1 else ''} "
-                            f"unconstrained: {names} (rotations about {about} um)")
+            problems.append(
+                f"{where}{len(free)} rigid-body mode{'s' if len(free) > 1 else ''} "
+                f"unconstrained: {names} (rotations about {about} um)"
+            )
     if problems:
         head = "" if n_parts == 1 else f"the mesh has {n_parts} disconnected parts (sizes {sizes.tolist()}); "
-        raise ModelError("model is singular: " + head + "; ".join(problems)
-                         + "; add supports or use free-floating mode")
+        raise ModelError(
+            "model is singular: " + head + "; ".join(problems) + "; add supports or use free-floating mode"
+        )

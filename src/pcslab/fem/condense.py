@@ -101,9 +101,22 @@ class StrutCondensation:
             struts = np.flatnonzero(condensed & (m == mm))
             e0 = first_elem[struts]  # the first element and the strut's totals stand for its elements
             along = e0[:, None] + np.arange(mm)[None, :]  # (graded struts' elements differ along them)
-            key = np.column_stack([p.E[e0], p.G[e0], p.A[e0], p.Iy[e0], p.Iz[e0], p.J[e0], p.Asy[e0],
-                                   p.Asz[e0], p.L[e0], p.A[along].sum(axis=1), p.Iy[along].sum(axis=1),
-                                   (p.A[along] * np.arange(mm)).sum(axis=1)])
+            key = np.column_stack(
+                [
+                    p.E[e0],
+                    p.G[e0],
+                    p.A[e0],
+                    p.Iy[e0],
+                    p.Iz[e0],
+                    p.J[e0],
+                    p.Asy[e0],
+                    p.Asz[e0],
+                    p.L[e0],
+                    p.A[along].sum(axis=1),
+                    p.Iy[along].sum(axis=1),
+                    (p.A[along] * np.arange(mm)).sum(axis=1),
+                ]
+            )
             scale = np.abs(key).max(axis=0)
             _, rep, label = np.unique(np.round(key / scale, 12), axis=0, return_index=True, return_inverse=True)
             rep_elems = (e0[rep][:, None] + np.arange(mm)[None, :]).reshape(-1)
@@ -113,13 +126,18 @@ class StrutCondensation:
             R, _ = element_frames(lat.vertices[ends[:, 0]], lat.vertices[ends[:, 1]])
             label = label.reshape(-1)
             own = np.ones(len(ends), dtype=bool) if rows is None else rows[ends].any(axis=1)
-            parts.append((self.new_index[ends[own]], lambda idx, S=S, label=label[own], R=R[own]:
-                          to_global(S[label[idx]], R[idx])))
+            parts.append(
+                (
+                    self.new_index[ends[own]],
+                    lambda idx, S=S, label=label[own], R=R[own]: to_global(S[label[idx]], R[idx]),
+                )
+            )
             inner_nodes = mesh.strut_inner_start[struts][:, None] + np.arange(mm - 1)[None, :]
             flat = inner_nodes.reshape(-1)
             span = slice(flat[0], flat[-1] + 1) if np.array_equal(flat, np.arange(flat[0], flat[-1] + 1)) else None
-            self.groups.append(dict(ends=ends, R=R, label=label, X=X, interior=interior, inner=inner_nodes,
-                                    span=span))
+            self.groups.append(
+                {"ends": ends, "R": R, "label": label, "X": X, "interior": interior, "inner": inner_nodes, "span": span}
+            )
 
         self.K = assemble_blocks(len(self.retained), parts)
         self.n_condensed_struts = int(condensed.sum())
@@ -199,9 +217,20 @@ class NoCondensation:
 def _take(p: ElementProperties, idx: np.ndarray, local: bool = False) -> ElementProperties:
     """Rows ``idx`` of element properties (with identity frames if ``local``)."""
     R = np.broadcast_to(np.eye(3), (len(idx), 3, 3)) if local else p.R[idx]
-    return ElementProperties(E=p.E[idx], G=p.G[idx], A=p.A[idx], Iy=p.Iy[idx], Iz=p.Iz[idx], J=p.J[idx],
-                             Asy=p.Asy[idx], Asz=p.Asz[idx], L=p.L[idx], R=R, c=p.c[idx],
-                             shear_deformable=p.shear_deformable)
+    return ElementProperties(
+        E=p.E[idx],
+        G=p.G[idx],
+        A=p.A[idx],
+        Iy=p.Iy[idx],
+        Iz=p.Iz[idx],
+        J=p.J[idx],
+        Asy=p.Asy[idx],
+        Asz=p.Asz[idx],
+        L=p.L[idx],
+        R=R,
+        c=p.c[idx],
+        shear_deformable=p.shear_deformable,
+    )
 
 
 def reduction(model, constrained_dofs: np.ndarray, condense: bool = True, rows: np.ndarray | None = None):
@@ -209,4 +238,3 @@ def reduction(model, constrained_dofs: np.ndarray, condense: bool = True, rows: 
     rows of ``K`` are wanted, None for all)."""
     make = StrutCondensation if condense else NoCondensation
     return make(model, constrained_dofs, rows)
-

@@ -24,21 +24,21 @@ class Constraints:
     dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     values: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def _add(self, dofs: np.ndarray, value) -> "Constraints":
+    def _add(self, dofs: np.ndarray, value) -> Constraints:
         vals = np.broadcast_to(np.asarray(value, dtype=float), dofs.shape)
         if not np.all(np.isfinite(vals)):
             raise InputError("prescribed displacements must be finite")
         return Constraints(np.concatenate([self.dofs, dofs]), np.concatenate([self.values, vals]))
 
-    def fix(self, nodes, dofs="all") -> "Constraints":
+    def fix(self, nodes, dofs="all") -> Constraints:
         """Hold ``dofs`` (names, ``"all"``, ``"translations"``, ``"rotations"``) at zero."""
         return self._add(node_dofs(nodes, dofs), 0.0)
 
-    def prescribe(self, nodes, dofs, value) -> "Constraints":
+    def prescribe(self, nodes, dofs, value) -> Constraints:
         """Impose ``value`` (um or rad) on ``dofs`` of ``nodes``."""
         return self._add(node_dofs(nodes, dofs), value)
 
-    def symmetry(self, nodes, axis: str) -> "Constraints":
+    def symmetry(self, nodes, axis: str) -> Constraints:
         """Symmetry about the plane normal to ``axis``: e.g. on x = 0, ux = ry = rz = 0."""
         if axis not in SYMMETRY_DOFS:
             raise InputError(f"symmetry axis must be one of {tuple(SYMMETRY_DOFS)}, got {axis!r}")
@@ -60,12 +60,12 @@ class Loads:
     dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     values: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def add(self, nodes, dofs, value) -> "Loads":
+    def add(self, nodes, dofs, value) -> Loads:
         d = node_dofs(nodes, dofs)
         v = np.broadcast_to(np.asarray(value, dtype=float), d.shape)
         return Loads(np.concatenate([self.dofs, d]), np.concatenate([self.values, v]))
 
-    def force(self, nodes, fx=0.0, fy=0.0, fz=0.0, mx=0.0, my=0.0, mz=0.0) -> "Loads":
+    def force(self, nodes, fx=0.0, fy=0.0, fz=0.0, mx=0.0, my=0.0, mz=0.0) -> Loads:
         """The same force and moment on every node of ``nodes``."""
         nodes = np.atleast_1d(np.asarray(nodes, dtype=np.int64))
         vals = np.tile([fx, fy, fz, mx, my, mz], len(nodes))

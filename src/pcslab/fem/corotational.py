@@ -46,10 +46,11 @@ class CorotationalElements:
     K_l: np.ndarray
 
     @classmethod
-    def from_properties(cls, elements: np.ndarray, p: ElementProperties) -> "CorotationalElements":
+    def from_properties(cls, elements: np.ndarray, p: ElementProperties) -> CorotationalElements:
         k = local_stiffness(p)
-        return cls(elements=elements, R0=np.transpose(p.R, (0, 2, 1)), l0=p.L.copy(),
-                   K_l=k[:, LOCAL_DOFS][:, :, LOCAL_DOFS])
+        return cls(
+            elements=elements, R0=np.transpose(p.R, (0, 2, 1)), l0=p.L.copy(), K_l=k[:, LOCAL_DOFS][:, :, LOCAL_DOFS]
+        )
 
 
 def _cross(a, b):
@@ -72,8 +73,16 @@ def kinematics(x1, x2, Rg1, Rg2, l0):
     theta1 = log_so3(RrT @ Rg1)
     theta2 = log_so3(RrT @ Rg2)
     u_bar = l - l0
-    return {"l": l, "Rr": Rr, "q": q, "q1": q1, "q2": q2, "theta1": theta1, "theta2": theta2,
-            "d_l": np.concatenate([u_bar[..., None], theta1, theta2], axis=-1)}
+    return {
+        "l": l,
+        "Rr": Rr,
+        "q": q,
+        "q1": q1,
+        "q2": q2,
+        "theta1": theta1,
+        "theta2": theta2,
+        "d_l": np.concatenate([u_bar[..., None], theta1, theta2], axis=-1),
+    }
 
 
 def transformation(kin) -> np.ndarray:
@@ -162,8 +171,15 @@ def element_state(ref: CorotationalElements, X: np.ndarray, U: np.ndarray, Rn: n
 CHUNK = 2048
 
 
-def forces_and_tangents(ref: CorotationalElements, X: np.ndarray, U: np.ndarray, Rn: np.ndarray,
-                        tangent: bool = True, local_law=None, bending_part: bool = False):
+def forces_and_tangents(
+    ref: CorotationalElements,
+    X: np.ndarray,
+    U: np.ndarray,
+    Rn: np.ndarray,
+    tangent: bool = True,
+    local_law=None,
+    bending_part: bool = False,
+):
     """Global element forces ``(e, 12)`` and tangents ``(e, 12, 12)`` (or None), and ``d_l``,
     computed in batches of ``CHUNK`` elements (see :func:`element_forces_and_tangents`)."""
     e = len(ref.l0)
@@ -178,8 +194,15 @@ def forces_and_tangents(ref: CorotationalElements, X: np.ndarray, U: np.ndarray,
     return tuple(None if part[0] is None else np.concatenate(part) for part in zip(*parts))
 
 
-def element_forces_and_tangents(ref: CorotationalElements, X: np.ndarray, U: np.ndarray, Rn: np.ndarray,
-                                tangent: bool = True, local_law=None, bending_part: bool = False):
+def element_forces_and_tangents(
+    ref: CorotationalElements,
+    X: np.ndarray,
+    U: np.ndarray,
+    Rn: np.ndarray,
+    tangent: bool = True,
+    local_law=None,
+    bending_part: bool = False,
+):
     """Global element forces ``(e, 12)`` and tangents ``(e, 12, 12)`` (or None), and ``d_l``.
 
     ``bending_part``: also return, as a fourth item, the bending part of the material tangent,
@@ -283,7 +306,7 @@ def geometric_stiffness(kin, f_l: np.ndarray) -> np.ndarray:
     g23 = s[:, 1, None] * GT[:, 1] + s[:, 2, None] * GT[:, 2]  # (e, 12), both scale as 1/l
     dGs -= np.einsum("ei,ej->eij", g23, dl) / l[:, None, None]
     # the frame's rotation carries the vectors v along: -Q G^T, Q = [S(v_1); ...; S(v_4)]
-    Q = np.concatenate([skew(v[:, 3 * k:3 * k + 3]) for k in range(4)], axis=1)  # (e, 12, 3)
+    Q = np.concatenate([skew(v[:, 3 * k : 3 * k + 3]) for k in range(4)], axis=1)  # (e, 12, 3)
     # P^T D T^-1 P with D, T^-1 block diagonal: per node, (D_i T_i^-1) times node i's rows of P
     th, mb = np.stack([th1, th2], axis=1), mbar.reshape(e, 2, 3)
     DT = d_inverse_transpose(th.reshape(-1, 3), mb.reshape(-1, 3)).reshape(e, 2, 3, 3) @ Ti_nodes
@@ -294,9 +317,9 @@ def geometric_stiffness(kin, f_l: np.ndarray) -> np.ndarray:
     A[:, 1, 1] = A[:, 2, 2] = 1.0
     NA = (N / l)[:, None, None] * A
     for a, b, sign in ((0, 0, 1), (0, 2, -1), (2, 0, -1), (2, 2, 1)):
-        K_loc[:, 3 * a:3 * a + 3, 3 * b:3 * b + 3] += sign * NA
+        K_loc[:, 3 * a : 3 * a + 3, 3 * b : 3 * b + 3] += sign * NA
     # back to global: E K_loc E^T with E = diag(R_r x 4)
     E12 = np.zeros((e, 12, 12))
     for k in range(4):
-        E12[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = Rr
+        E12[:, 3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = Rr
     return E12 @ K_loc @ np.transpose(E12, (0, 2, 1))

@@ -116,12 +116,22 @@ class DistributedSystem(LinearSystem):
         t2 = time.perf_counter()
         nodes = model.nodes[self.reduction.retained]
         mine = nodes[self._local[::DOFS_PER_NODE] // DOFS_PER_NODE] - nodes.mean(axis=0)
-        self.factor = GamgCG(self.A, coordinates=mine if near_null == "coordinates" else None,
-                             modes=rigid_body_modes(mine, np.zeros(3)) if near_null == "modes" else None)
+        self.factor = GamgCG(
+            self.A,
+            coordinates=mine if near_null == "coordinates" else None,
+            modes=rigid_body_modes(mine, np.zeros(3)) if near_null == "modes" else None,
+        )
         t3 = time.perf_counter()
         self.timings.update(check_s=t1 - t0, assembly_s=t2 - t1, factor_s=t3 - t2)
-        log.debug("distributed linear system: %d free dofs of %d on %d ranks, rank %d rows %d..%d",
-                  len(self._free_r), model.n_dofs, world.getSize(), world.getRank(), lo, hi)
+        log.debug(
+            "distributed linear system: %d free dofs of %d on %d ranks, rank %d rows %d..%d",
+            len(self._free_r),
+            model.n_dofs,
+            world.getSize(),
+            world.getRank(),
+            lo,
+            hi,
+        )
 
     def _gather(self, local: np.ndarray) -> np.ndarray:
         """This rank's rows ``(n_local, k)`` -> every rank's, ``(n, k)`` in the global numbering."""
@@ -133,8 +143,9 @@ class DistributedSystem(LinearSystem):
         k = local.shape[1]
         rows = np.empty((int(self._counts.sum()), k))
         counts = self._counts * k
-        mpi.Allgatherv(np.ascontiguousarray(local), [rows, counts, np.concatenate([[0], np.cumsum(counts)[:-1]]),
-                                                    MPI.DOUBLE])
+        mpi.Allgatherv(
+            np.ascontiguousarray(local), [rows, counts, np.concatenate([[0], np.cumsum(counts)[:-1]]), MPI.DOUBLE]
+        )
         return rows
 
     def solve_many(self, loads, prescribed_scale=1.0) -> tuple[np.ndarray, np.ndarray]:

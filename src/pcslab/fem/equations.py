@@ -13,7 +13,7 @@ viscous stabilisation of a step (:mod:`pcslab.fem.viscous`) the second; plate co
 
 from __future__ import annotations
 
-from typing import Optional, Protocol
+from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
@@ -49,8 +49,9 @@ class CorotationalBeams:
     def forces(self, U, Rn, tangent=True, bending_part=False):
         """Forces ``(n_dofs,)``, tangent (or None) and local deformations; with ``bending_part``
         the third item is the assembled bending part of the material tangent instead."""
-        out = forces_and_tangents(self.ref, self.X, U, Rn, tangent=tangent, local_law=self.local_law,
-                                  bending_part=bending_part)
+        out = forces_and_tangents(
+            self.ref, self.X, U, Rn, tangent=tangent, local_law=self.local_law, bending_part=bending_part
+        )
         f = np.bincount(self.edofs.ravel(), weights=out[0].ravel(), minlength=self.n_dofs)
         K = self.pattern.matrix(out[1]) if tangent else None
         return f, K, (self.pattern.matrix(out[3]) if bending_part else out[2])
@@ -68,7 +69,7 @@ class Equations:
     nodal loads are ``lam F``. Holds the factoriser of the tangents (its analysis kept per
     sparsity pattern)."""
 
-    def __init__(self, model, constraints: Constraints, loads: Optional[np.ndarray] = None, contributions=()):
+    def __init__(self, model, constraints: Constraints, loads: np.ndarray | None = None, contributions=()):
         self.model = model
         self.beams = CorotationalBeams(model)
         self.contributions = tuple(contributions)
@@ -105,7 +106,7 @@ class Equations:
 
     def settle(self, U, Rn, lam) -> bool:
         """Update the active sets at a converged state; True if any changed (iterate on)."""
-        return any([term.settle(U, Rn, lam) for term in self.contributions if hasattr(term, "settle")])
+        return any(term.settle(U, Rn, lam) for term in self.contributions if hasattr(term, "settle"))
 
     def commit(self, state):
         """``state`` is converged and accepted: the contributions record it."""

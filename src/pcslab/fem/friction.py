@@ -67,10 +67,14 @@ class FrictionSolution:
     cg_iterations: int = 0  # conjugate-gradient iterations of the displacement Newton method
 
     def summary(self) -> dict:
-        return {"friction_method": self.method, "friction_iterations": self.iterations,
-                "friction_radius_updates": self.radius_updates, "friction_complementarity": self.complementarity,
-                "friction_cg_iterations": self.cg_iterations,
-                "friction_stick_fraction": float(self.stick.mean()) if len(self.stick) else 1.0}
+        return {
+            "friction_method": self.method,
+            "friction_iterations": self.iterations,
+            "friction_radius_updates": self.radius_updates,
+            "friction_complementarity": self.complementarity,
+            "friction_cg_iterations": self.cg_iterations,
+            "friction_stick_fraction": float(self.stick.mean()) if len(self.stick) else 1.0,
+        }
 
 
 def complementarity(q, w, g, scale) -> tuple[float, np.ndarray]:
@@ -154,7 +158,7 @@ class PlateFriction:
         self._primal_start = None
 
     @property
-    def respond(self) -> "_Flexibility":
+    def respond(self) -> _Flexibility:
         if self._respond is None:
             self._respond = _Flexibility(self.system, self.tdofs, self.free, self.ndofs, self.sign)
         return self._respond
@@ -178,8 +182,9 @@ class PlateFriction:
                 from pcslab.fem.friction_newton import coulomb_newton
 
                 force = tolerance * self.scale / max(float(np.mean(np.diag(respond.F))), 1e-300)
-                x, iterations, start = coulomb_newton(respond.F, respond.G, self.w0.ravel(), self.N0, mu,
-                                                      respond.cols, force)
+                x, iterations, start = coulomb_newton(
+                    respond.F, respond.G, self.w0.ravel(), self.N0, mu, respond.cols, force
+                )
             elif self._primal_start is not None:  # on from the displacement Newton's best iterate
                 start = self._primal_start.ravel()[respond.cols]
             if x is not None:
@@ -197,8 +202,9 @@ class PlateFriction:
                     q0[respond.cols] = start
                     q0 = q0.reshape(-1, 2)
                 try:
-                    q, g, its, updates = solve_dual(respond, self.w0, self.N0, self.sign, mu, self.free, self.scale,
-                                                    tolerance, max_iterations, q0)
+                    q, g, its, updates = solve_dual(
+                        respond, self.w0, self.N0, self.sign, mu, self.free, self.scale, tolerance, max_iterations, q0
+                    )
                 except ModelError as e:
                     raise ModelError(f"{e}{self.wedges(mu)}") from None
                 iterations += its
@@ -229,28 +235,41 @@ class PlateFriction:
         k = int((mu * c > 1.0).sum())
         if not k:
             return ""
-        return (f"; at {k} plate node{'s' if k > 1 else ''} a strut stands on the plate at a slant that a push along "
-                f"it presses harder onto the plate (mu x dN/dq up to {mu * c.max():.2g}, above 1: it wedges, and "
-                f"Coulomb's law need not have one solution): try a coefficient below {1 / c.max():.2g}, or plate "
-                "'rough' (the bonded limit)")
+        return (
+            f"; at {k} plate node{'s' if k > 1 else ''} a strut stands on the plate at a slant that a push along "
+            f"it presses harder onto the plate (mu x dN/dq up to {mu * c.max():.2g}, above 1: it wedges, and "
+            f"Coulomb's law need not have one solution): try a coefficient below {1 / c.max():.2g}, or plate "
+            "'rough' (the bonded limit)"
+        )
 
     def solve_displacement_newton(self, mu: float, tolerance: float = TOLERANCE) -> FrictionSolution | None:
         """:func:`~pcslab.fem.friction_primal.coulomb_primal`, or None (its best iterate kept as
         the projected gradients' start) where it does not converge."""
         from pcslab.fem.friction_primal import coulomb_primal
 
-        u, q, g, newton, updates, cg, worst = coulomb_primal(self.system, self.tdofs.reshape(-1, 2), self.ndofs,
-                                                             self.sign, mu, self.U0, self.scale, tolerance)
+        u, q, g, newton, updates, cg, worst = coulomb_primal(
+            self.system, self.tdofs.reshape(-1, 2), self.ndofs, self.sign, mu, self.U0, self.scale, tolerance
+        )
         if worst > tolerance:
             self._primal_start = q
             return None
         U, R = self.system.complete(u)
         w, normal = U[self.tdofs].reshape(-1, 2), self.sign * R[self.ndofs]
         error, stick = complementarity(q, w, g, self.scale)
-        return FrictionSolution(U, R, q, normal, stick, newton, updates, error, "active-set Newton on the displacements",
-                                cg_iterations=cg)
+        return FrictionSolution(
+            U, R, q, normal, stick, newton, updates, error, "active-set Newton on the displacements", cg_iterations=cg
+        )
 
-def coulomb_plates(system, nodes, axis: int, normal_sign, mu: float, displacement_um: float,
-                   tolerance: float = TOLERANCE, max_iterations: int = MAX_ITERATIONS) -> FrictionSolution:
+
+def coulomb_plates(
+    system,
+    nodes,
+    axis: int,
+    normal_sign,
+    mu: float,
+    displacement_um: float,
+    tolerance: float = TOLERANCE,
+    max_iterations: int = MAX_ITERATIONS,
+) -> FrictionSolution:
     """:class:`PlateFriction` ``(system, nodes, axis, normal_sign, displacement_um).solve(mu)``."""
     return PlateFriction(system, nodes, axis, normal_sign, displacement_um).solve(mu, tolerance, max_iterations)

@@ -46,7 +46,7 @@ def _step_to_rim(q, p, g, inside) -> float:
     if not on.any():
         return np.inf
     qp, qq = (q[on] * p[on]).sum(axis=1), (q[on] * q[on]).sum(axis=1)
-    root = np.sqrt(np.maximum(qp ** 2 - pp[on] * (qq - g[on] ** 2), 0.0))
+    root = np.sqrt(np.maximum(qp**2 - pp[on] * (qq - g[on] ** 2), 0.0))
     return float(((qp + root) / pp[on]).min())
 
 
@@ -70,9 +70,11 @@ def solve_dual(respond, w0, N0, sign, mu, free, scale, tolerance, max_iterations
         if error <= tolerance and radii_settled:
             return q, g, iterations, updates
         if iterations >= max_iterations or (error <= tolerance and updates >= MAX_RADIUS_UPDATES):
-            raise ModelError(f"Coulomb friction did not converge: after {iterations} iterations and {updates} "
-                             f"updates of the normal forces the stick/slip error is {error:.2e} of the plate "
-                             f"displacement (tolerance {tolerance:g}); try a smaller friction coefficient")
+            raise ModelError(
+                f"Coulomb friction did not converge: after {iterations} iterations and {updates} "
+                f"updates of the normal forces the stick/slip error is {error:.2e} of the plate "
+                f"displacement (tolerance {tolerance:g}); try a smaller friction coefficient"
+            )
         iterations += 1
         if error <= tolerance:  # Coulomb: the radii from the normal forces reached, and on from there
             g, updates, p = g_now, updates + 1, None

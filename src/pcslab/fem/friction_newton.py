@@ -65,7 +65,7 @@ def coulomb_newton(F, G, w0, N0, mu, cols, tolerance_force):
     r, state = residual(x)
     best, best_norm, since_best = x, float(np.linalg.norm(r)), 0
     for it in range(1, MAX_NEWTON + 1):
-        q, w, N, g, z, zn, slip, zhat = state
+        _q, _w, N, g, _z, zn, slip, zhat = state
         # Jacobian rows, (m, 2, n): stick c F; slip E - (g/|z|)(I - zz^T)(E - c F) - zhat mu dN+/dx
         A = (E - c * Fz).reshape(m, 2, n)
         P = (g / np.maximum(zn, 1e-300))[:, None, None] * (np.eye(2) - zhat[:, :, None] * zhat[:, None, :])

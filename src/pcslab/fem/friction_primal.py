@@ -67,8 +67,18 @@ def _gather(x, positions):
     return np.where(positions >= 0, x[np.maximum(positions, 0)], 0.0)
 
 
-def coulomb_primal(system, tdofs, ndofs, sign, mu: float, U0, scale: float, tolerance: float,
-                   max_newton: int | None = None, max_radius_updates: int = MAX_RADIUS_UPDATES):
+def coulomb_primal(
+    system,
+    tdofs,
+    ndofs,
+    sign,
+    mu: float,
+    U0,
+    scale: float,
+    tolerance: float,
+    max_newton: int | None = None,
+    max_radius_updates: int = MAX_RADIUS_UPDATES,
+):
     """Coulomb's law on plate nodes by active-set Newton on ``system``'s free unknowns (module doc).
 
     ``tdofs (m, 2)`` the nodes' in-plane dofs, ``ndofs (m,)`` their prescribed normal dofs,
@@ -119,9 +129,16 @@ def _coulomb_from(tresca, mu, tolerance, max_newton, max_radius_updates, bonded)
         g_next = mu * np.maximum(tresca.normal(), 0.0)
         radii = float(np.max(np.abs(g_next - g), initial=0.0)) / max(float(g_next.max(initial=0.0)), 1e-300)
         worst = max(error, radii)
-        log.info("friction radii update %d (from the %s plates): %d Newton iterations so far (%d CG), "
-                 "stick/slip %.2e, radii %.2e", update, "bonded" if bonded else "frictionless", newton, cg, error,
-                 radii)
+        log.info(
+            "friction radii update %d (from the %s plates): %d Newton iterations so far (%d CG), "
+            "stick/slip %.2e, radii %.2e",
+            update,
+            "bonded" if bonded else "frictionless",
+            newton,
+            cg,
+            error,
+            radii,
+        )
         if best is None or worst < best[-1]:
             best, best_update = (tresca.u.copy(), tresca.q.copy(), g.copy(), newton, update, cg, worst), update
         if worst <= tolerance or newton >= max_newton or update - best_update >= STAGNATION:
@@ -141,7 +158,7 @@ class _Anderson:
     def __call__(self, g: np.ndarray, g_next: np.ndarray) -> np.ndarray:
         self.g.append(g.copy())
         self.f.append(g_next - g)
-        self.g, self.f = self.g[-self.depth - 1:], self.f[-self.depth - 1:]
+        self.g, self.f = self.g[-self.depth - 1 :], self.f[-self.depth - 1 :]
         if len(self.f) == 1:
             return g_next
         dF = np.column_stack([b - a for a, b in zip(self.f[:-1], self.f[1:])])
@@ -208,8 +225,14 @@ class _Tresca:
             zr[stuck] = 0.0
             return zr
 
-        result = pcg(_NewtonMatrix(self.K, positions, H, stuck), rhs, masked, CG_TOLERANCE, CG_MAX_ITERATIONS,
-                     np.where(stuck, 0.0, self.u))
+        result = pcg(
+            _NewtonMatrix(self.K, positions, H, stuck),
+            rhs,
+            masked,
+            CG_TOLERANCE,
+            CG_MAX_ITERATIONS,
+            np.where(stuck, 0.0, self.u),
+        )
         w = _gather(result.x, positions)
         # the forces: a sticking node's is its constraint's reaction, a slipping one's the law's
         # own (the residual carries CG's error, ~1e-10 of the plates' whole load, which is a
@@ -225,8 +248,15 @@ class _Tresca:
             error = np.inf
         # the slip forces' excess over their disc (H w, zero at the fixed point), over the radii
         excess = float(np.max(np.linalg.norm(self.q, axis=1) - g, initial=0.0)) / max(float(g.max(initial=0)), 1e-300)
-        log.debug("friction Newton: %d stick, %d slip, %d CG iterations, step %.3g, stick/slip %.2e, excess %.2e",
-                  int(stick.sum()), int(slip.sum()), result.iterations, alpha, error, excess)
+        log.debug(
+            "friction Newton: %d stick, %d slip, %d CG iterations, step %.3g, stick/slip %.2e, excess %.2e",
+            int(stick.sum()),
+            int(slip.sum()),
+            result.iterations,
+            alpha,
+            error,
+            excess,
+        )
         return max(error, excess), result.iterations
 
     def _step_length(self, step, g) -> float:

@@ -76,8 +76,13 @@ class LinearSystem:
         self.factor = factorize(self.K_ff, backend, near_null=self._near_null(backend))
         t3 = time.perf_counter()
         self.timings.update(assembly_s=t2 - t1, factor_s=t3 - t2)
-        log.debug("linear system: %d free dofs of %d, %d nonzeros, %s", len(self._free_r), model.n_dofs,
-                  self.K_ff.nnz, self.factor.name)
+        log.debug(
+            "linear system: %d free dofs of %d, %d nonzeros, %s",
+            len(self._free_r),
+            model.n_dofs,
+            self.K_ff.nnz,
+            self.factor.name,
+        )
 
     def _near_null(self, backend: str):
         """The rigid-body modes of the retained nodes on the free dofs, with the node layout,
@@ -152,7 +157,7 @@ class LinearSystem:
         """``-K_fp u_p``: the free unknowns' right-hand side of the prescribed displacements."""
         return -(self.K_fp @ (prescribed_scale * self.fixed_values))
 
-    def reaction_map(self, dofs, prescribed_scale: float = 1.0) -> tuple["sp.csr_matrix", np.ndarray]:
+    def reaction_map(self, dofs, prescribed_scale: float = 1.0) -> tuple[sp.csr_matrix, np.ndarray]:
         """The reactions of constrained ``dofs`` as ``rows @ u_f + offset`` (no loads on them):
         ``rows`` of ``K_pf``, ``offset = K_pp u_p``."""
         position = np.full(self.n_reduced, -1)
@@ -167,8 +172,7 @@ class LinearSystem:
         """Displacements and reactions ``(n_dofs,)`` of the free unknowns ``u_f`` (no loads
         but those on the free unknowns that ``u_f`` balances)."""
         F = np.zeros((self.model.n_dofs, 1))
-        U, R = self._completed(u_f[:, None], prescribed_scale * self.fixed_values[:, None], F,
-                               self.reduction.loads(F))
+        U, R = self._completed(u_f[:, None], prescribed_scale * self.fixed_values[:, None], F, self.reduction.loads(F))
         return U[:, 0], R[:, 0]
 
     def preconditioner(self):
@@ -196,12 +200,12 @@ class LinearSystem:
         W = np.empty((len(shown), len(load)))
         N = np.empty((len(react), len(load)))
         for start in range(0, len(load), chunk):
-            cols = load[start:start + chunk]
+            cols = load[start : start + chunk]
             rhs = np.zeros((len(self._free_r), len(cols)))
             rhs[cols, np.arange(len(cols))] = 1.0
             u_f = self.factor.solve(rhs).reshape(len(self._free_r), len(cols))
-            W[:, start:start + len(cols)] = u_f[shown]
-            N[:, start:start + len(cols)] = K_pf @ u_f
+            W[:, start : start + len(cols)] = u_f[shown]
+            N[:, start : start + len(cols)] = K_pf @ u_f
         return W, N
 
     def solve(self, loads=None, prescribed_scale: float = 1.0) -> Solution:

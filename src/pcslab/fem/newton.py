@@ -57,8 +57,9 @@ def stagnating(residuals: list) -> bool:
     return len(residuals) >= 2 * w and min(residuals[-w:]) > 0.5 * min(residuals[:-w])
 
 
-def newton(eqs, state: State, lam_target: float, max_iterations: int = 25, tolerance: float = 1e-8,
-           stabilisation: float = 0.0) -> NewtonResult:
+def newton(
+    eqs, state: State, lam_target: float, max_iterations: int = 25, tolerance: float = 1e-8, stabilisation: float = 0.0
+) -> NewtonResult:
     """Equilibrium of ``eqs`` at ``lam_target`` from ``state``.
 
     With ``stabilisation = beta > 0`` the residual carries the viscous forces of
@@ -101,11 +102,15 @@ def newton(eqs, state: State, lam_target: float, max_iterations: int = 25, toler
             K_ff = add_same_pattern(K_ff, viscous.tangent())
         rhs = -r[free] - (K_f[:, fixed] @ du_p if it == 1 else 0.0)
         if scale is None:
-            scale = max(np.abs(f_ext).max(), np.abs(r[fixed]).max() if len(fixed) else 0.0,
-                        np.abs(K_f[:, fixed] @ du_p).max() if len(fixed) else 0.0, 1e-300)
+            scale = max(
+                np.abs(f_ext).max(),
+                np.abs(r[fixed]).max() if len(fixed) else 0.0,
+                np.abs(K_f[:, fixed] @ du_p).max() if len(fixed) else 0.0,
+                1e-300,
+            )
         try:
             step_f = eqs.linear_solver.factor(K_ff)(rhs)
-        except Exception as e:  # singular tangent
+        except Exception as e:  # noqa: BLE001 - singular tangent
             log.debug("tangent factorisation failed: %s", e)
             return NewtonResult(lam_target, it, residuals, False, state)
         du = np.zeros(eqs.n_dofs)

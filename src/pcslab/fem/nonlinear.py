@@ -84,8 +84,9 @@ class CorotationalProblem:
         self.state, self.dissipated = state, dissipated
 
     # -- the drivers ------------------------------------------------------------------------------
-    def newton(self, lam_target: float, max_iterations: int = 25, tolerance: float = 1e-8,
-               stabilisation: float = 0.0) -> NewtonResult:
+    def newton(
+        self, lam_target: float, max_iterations: int = 25, tolerance: float = 1e-8, stabilisation: float = 0.0
+    ) -> NewtonResult:
         """Equilibrium at ``lam_target`` from the current state (:func:`~pcslab.fem.newton.newton`);
         the state moves only on success."""
         report = newton(self.equations, self.state, lam_target, max_iterations, tolerance, stabilisation)
@@ -93,29 +94,71 @@ class CorotationalProblem:
             self._advance(report.state, report, self.dissipated + report.dissipated)
         return report
 
-    def solve(self, steps: int = 10, min_step: float = 1e-6, max_step: float | None = None, callback=None,
-              max_iterations: int = 25, tolerance: float = 1e-8, stabilisation: float = 0.0,
-              lam_end: float = 1.0, first_step: float | None = None) -> History:
+    def solve(
+        self,
+        steps: int = 10,
+        min_step: float = 1e-6,
+        max_step: float | None = None,
+        callback=None,
+        max_iterations: int = 25,
+        tolerance: float = 1e-8,
+        stabilisation: float = 0.0,
+        lam_end: float = 1.0,
+        first_step: float | None = None,
+    ) -> History:
         """To ``lam_end`` in adaptive steps (:func:`~pcslab.fem.paths.step_load_factor`);
         ``callback(problem, report)`` after each converged step. Its viscous work is
         ``result.dissipated_energy``."""
+
         def on_step(state, report, dissipated):
             self._advance(state, report, dissipated)
             if callback:
                 callback(self, report)
 
-        history = step_load_factor(self.equations, self.state, steps, min_step, max_step, on_step, max_iterations,
-                                   tolerance, stabilisation, lam_end, first_step, self.dissipated)
+        history = step_load_factor(
+            self.equations,
+            self.state,
+            steps,
+            min_step,
+            max_step,
+            on_step,
+            max_iterations,
+            tolerance,
+            stabilisation,
+            lam_end,
+            first_step,
+            self.dissipated,
+        )
         return history
 
-    def solve_arc_length(self, arc_length: float, max_steps: int = 200, lam_max: float = 1.0, max_iterations: int = 20,
-                         tolerance: float = 1e-8, min_arc: float | None = None, max_arc: float | None = None,
-                         callback=None) -> History:
+    def solve_arc_length(
+        self,
+        arc_length: float,
+        max_steps: int = 200,
+        lam_max: float = 1.0,
+        max_iterations: int = 20,
+        tolerance: float = 1e-8,
+        min_arc: float | None = None,
+        max_arc: float | None = None,
+        callback=None,
+    ) -> History:
         """Crisfield's arc-length method (:func:`~pcslab.fem.arclength.follow_arc_length`)."""
+
         def on_step(state, report, dissipated):
             self._advance(state, report, dissipated)
             if callback:
                 callback(self, report)
 
-        return follow_arc_length(self.equations, self.state, arc_length, max_steps, lam_max, max_iterations,
-                                 tolerance, min_arc, max_arc, on_step, self.dissipated)
+        return follow_arc_length(
+            self.equations,
+            self.state,
+            arc_length,
+            max_steps,
+            lam_max,
+            max_iterations,
+            tolerance,
+            min_arc,
+            max_arc,
+            on_step,
+            self.dissipated,
+        )

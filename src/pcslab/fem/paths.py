@@ -37,19 +37,36 @@ class History:
     def last(self) -> State | None:
         return self.states[-1] if self.states else None
 
-    def followed_by(self, later: "History") -> "History":
+    def followed_by(self, later: History) -> History:
         """This run and a later one from where it ended, as one."""
         message = f"{later.message} ({len(self.steps) + len(later.steps)} steps in all)"
-        return History(success=later.success, message=message, load_factors=self.load_factors + later.load_factors,
-                       steps=self.steps + later.steps, states=self.states + later.states,
-                       newton_iterations=self.newton_iterations + later.newton_iterations,
-                       elapsed_s=self.elapsed_s + later.elapsed_s, dissipated_energy=later.dissipated_energy,
-                       stabilised_steps=self.stabilised_steps + later.stabilised_steps)
+        return History(
+            success=later.success,
+            message=message,
+            load_factors=self.load_factors + later.load_factors,
+            steps=self.steps + later.steps,
+            states=self.states + later.states,
+            newton_iterations=self.newton_iterations + later.newton_iterations,
+            elapsed_s=self.elapsed_s + later.elapsed_s,
+            dissipated_energy=later.dissipated_energy,
+            stabilised_steps=self.stabilised_steps + later.stabilised_steps,
+        )
 
 
-def step_load_factor(eqs, state: State, steps: int = 10, min_step: float = 1e-6, max_step: float | None = None,
-                     on_step=None, max_iterations: int = 25, tolerance: float = 1e-8, stabilisation: float = 0.0,
-                     lam_end: float = 1.0, first_step: float | None = None, dissipated: float = 0.0) -> History:
+def step_load_factor(
+    eqs,
+    state: State,
+    steps: int = 10,
+    min_step: float = 1e-6,
+    max_step: float | None = None,
+    on_step=None,
+    max_iterations: int = 25,
+    tolerance: float = 1e-8,
+    stabilisation: float = 0.0,
+    lam_end: float = 1.0,
+    first_step: float | None = None,
+    dissipated: float = 0.0,
+) -> History:
     """From ``state`` to ``lam_end`` in adaptive load-factor steps (the first ``1 / steps`` or
     ``first_step``; halved on failure, grown by 1.5 after fast convergence, at most ``max_step``).
 
@@ -86,14 +103,17 @@ def step_load_factor(eqs, state: State, steps: int = 10, min_step: float = 1e-6,
         if not report.success:
             eqs.linear_solver.reset()  # a fresh analysis (scaling, matching) for the retry
             if step < min_step:
-                result.message = (f"no convergence beyond load factor {state.lam:.6g}: the step fell below "
-                                  f"{min_step:g} (last residuals {['%.2e' % r for r in report.residuals[-3:]]})")
+                result.message = (
+                    f"no convergence beyond load factor {state.lam:.6g}: the step fell below "
+                    f"{min_step:g} (last residuals {[f'{r:.2e}' for r in report.residuals[-3:]]})"
+                )
                 result.elapsed_s = time.perf_counter() - t0
                 result.dissipated_energy = dissipated
                 return result
     result.success = True
-    result.message = (f"converged to load factor {lam_end:.6g} in {len(result.steps)} steps, "
-                      f"{result.newton_iterations} iterations")
+    result.message = (
+        f"converged to load factor {lam_end:.6g} in {len(result.steps)} steps, {result.newton_iterations} iterations"
+    )
     result.elapsed_s = time.perf_counter() - t0
     result.dissipated_energy = dissipated
     return result

@@ -79,8 +79,17 @@ class PlateContact:
     stick : hold nodes in contact in-plane (rough plate) or not (frictionless)
     """
 
-    def __init__(self, X: np.ndarray, nodes, axis: int, plane_um: float, travel_um: float = 0.0, side: int = 1,
-                 penalty: float = 1.0, stick: bool = False):
+    def __init__(
+        self,
+        X: np.ndarray,
+        nodes,
+        axis: int,
+        plane_um: float,
+        travel_um: float = 0.0,
+        side: int = 1,
+        penalty: float = 1.0,
+        stick: bool = False,
+    ):
         if side not in (1, -1):
             raise InputError(f"side must be +1 (nodes below the plate) or -1 (above it), got {side}")
         if not penalty > 0:

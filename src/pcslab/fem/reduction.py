@@ -12,7 +12,7 @@ struts (:class:`pcslab.mesh.reduction.Reduction`, large displacements). Both rea
 
 from __future__ import annotations
 
-from typing import Optional, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -24,6 +24,6 @@ class DofReduction(Protocol):
     def loads(self, F: np.ndarray) -> np.ndarray:
         """A load vector (or ``(n_dofs, k)`` matrix) on the full model -> on the reduced system."""
 
-    def expand(self, U_r: np.ndarray, F: Optional[np.ndarray] = None) -> np.ndarray:
+    def expand(self, U_r: np.ndarray, F: np.ndarray | None = None) -> np.ndarray:
         """The reduced system's solution -> displacements of every node of the full model
         (``F``, the full loads, where the interior response depends on them)."""

@@ -74,5 +74,8 @@ class Solution:
 
     def summary(self) -> dict:
         d = np.linalg.norm(self.displacements, axis=1)
-        return {"max_displacement_um": float(d.max()), "strain_energy_pJ": self.strain_energy,
-                "max_fibre_stress_MPa": float(self.max_fibre_stress.max())}
+        return {
+            "max_displacement_um": float(d.max()),
+            "strain_energy_pJ": self.strain_energy,
+            "max_fibre_stress_MPa": float(self.max_fibre_stress.max()),
+        }

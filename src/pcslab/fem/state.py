@@ -36,16 +36,16 @@ class State:
         self.Rn.setflags(write=False)
 
     @classmethod
-    def initial(cls, n_nodes: int) -> "State":
+    def initial(cls, n_nodes: int) -> State:
         """The undeformed state at load factor 0."""
         return cls(np.zeros((n_nodes, 3)), np.broadcast_to(np.eye(3), (n_nodes, 3, 3)).copy(), 0.0)
 
-    def moved(self, du: np.ndarray) -> "State":
+    def moved(self, du: np.ndarray) -> State:
         """This state moved by the dof increment ``du`` ``(n_dofs,)``: translations added, spins
         composed onto the rotations; the load factor unchanged."""
         return State(*move(self.U, self.Rn, du), self.lam)
 
-    def at(self, lam: float) -> "State":
+    def at(self, lam: float) -> State:
         """The same displacements at load factor ``lam``."""
         return replace(self, lam=float(lam))
 

@@ -21,8 +21,16 @@ import scipy.sparse as sp
 class ViscousStabilisation:
     """``beta``'s viscous forces of the step from ``lam0`` to ``lam`` on the free dofs."""
 
-    def __init__(self, K_b: sp.csr_matrix, beta: float, lam: float, dlam: float, free: np.ndarray,
-                 fixed: np.ndarray, du_prescribed: np.ndarray):
+    def __init__(
+        self,
+        K_b: sp.csr_matrix,
+        beta: float,
+        lam: float,
+        dlam: float,
+        free: np.ndarray,
+        fixed: np.ndarray,
+        du_prescribed: np.ndarray,
+    ):
         self.C = (beta * abs(lam) / abs(dlam)) * K_b
         self.free, self.fixed, self.du_p = free, fixed, du_prescribed
         self.C_ff = self.C[free][:, free]

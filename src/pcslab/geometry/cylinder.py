@@ -38,8 +38,11 @@ class CylinderCut:
     struts_in_islands: int
 
     def summary(self) -> dict:
-        return {"struts_cut_outside": self.struts_outside, "struts_removed_dangling": self.struts_dangling,
-                "struts_removed_islands": self.struts_in_islands}
+        return {
+            "struts_cut_outside": self.struts_outside,
+            "struts_removed_dangling": self.struts_dangling,
+            "struts_removed_islands": self.struts_in_islands,
+        }
 
 
 def _effective_degree(vertices: np.ndarray, struts: np.ndarray, planes, tol: float, held=None) -> np.ndarray:
@@ -64,8 +67,9 @@ def _largest_component(n_vertices: int, struts: np.ndarray) -> np.ndarray:
     return strut_label == np.argmax(np.bincount(strut_label))
 
 
-def cut_cylinder(lat: Lattice, centre, axis: int, radius_um: float, symmetry_planes=(),
-                 held=None) -> tuple[Lattice, CylinderCut]:
+def cut_cylinder(
+    lat: Lattice, centre, axis: int, radius_um: float, symmetry_planes=(), held=None
+) -> tuple[Lattice, CylinderCut]:
     """The struts of ``lat`` within ``radius_um`` of the line through ``centre`` along ``axis``,
     without dangling struts or islands, renumbered; and what was removed.
 

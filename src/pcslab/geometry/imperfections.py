@@ -26,8 +26,10 @@ def imperfect_lattice(lattice, amplitude_um: float, seed: int = 0):
     v += d
     shortest = float(lattice.strut_lengths_um.min())
     if amplitude_um > 0.25 * shortest:
-        raise InputError(f"imperfection_um {amplitude_um} is more than a quarter of the shortest strut, "
-                         f"{shortest:.4g} um: give at most {0.25 * shortest:.3g} um{_foam_hint(lattice, amplitude_um)}")
+        raise InputError(
+            f"imperfection_um {amplitude_um} is more than a quarter of the shortest strut, "
+            f"{shortest:.4g} um: give at most {0.25 * shortest:.3g} um{_foam_hint(lattice, amplitude_um)}"
+        )
     return lattice.replace(vertices=v, struts=lattice.struts.copy())
 
 
@@ -43,5 +45,7 @@ def _foam_hint(lattice, amplitude_um: float) -> str:
     needed = float(np.ceil(100 * 4 * amplitude_um / mean) / 100)
     if needed >= 0.5:  # merge_fraction lies in [0, 0.5)
         return ""
-    return (f", or merge_fraction {needed:g} or more (the foam's shortest struts are about merge_fraction, now "
-            f"{facts['merge_fraction']:g}, of its mean strut, {mean:.3g} um)")
+    return (
+        f", or merge_fraction {needed:g} or more (the foam's shortest struts are about merge_fraction, now "
+        f"{facts['merge_fraction']:g}, of its mean strut, {mean:.3g} um)"
+    )

@@ -48,8 +48,16 @@ from pcslab.errors import InputError
 from pcslab.geometry.lattice import MERGE_TOLERANCE, Lattice, LatticeGenerator, as_cell_counts, register_lattice
 from pcslab.geometry.seeds import rsa_spheres
 from pcslab.geometry.unitcells import kelvin_cell
-from pcslab.geometry.voronoi import (MERGE_FRACTION, PeriodicDual, PeriodicFoam, foam_counts, foam_lattice, foam_rng,
-                                     periodic_dual, periodic_foam)
+from pcslab.geometry.voronoi import (
+    MERGE_FRACTION,
+    PeriodicDual,
+    PeriodicFoam,
+    foam_counts,
+    foam_lattice,
+    foam_rng,
+    periodic_dual,
+    periodic_foam,
+)
 
 DISTRIBUTIONS = ("lognormal", "gamma")
 #: an int seed draws a Laguerre foam from the stream ``[seed, LAGUERRE_STREAM]`` (Voronoi foams: 15)
@@ -123,8 +131,15 @@ def _solve_laplacian(J, b: np.ndarray) -> np.ndarray:
     return x
 
 
-def fit_weights(seeds, size_um, target_volumes_um3, weights_um2=None, tolerance_um: float | None = None,
-                rtol: float = VOLUME_RTOL, max_iterations: int = MAX_NEWTON_ITERATIONS) -> WeightFit:
+def fit_weights(
+    seeds,
+    size_um,
+    target_volumes_um3,
+    weights_um2=None,
+    tolerance_um: float | None = None,
+    rtol: float = VOLUME_RTOL,
+    max_iterations: int = MAX_NEWTON_ITERATIONS,
+) -> WeightFit:
     """Weights giving the power cells of ``seeds`` ``(C, 3)`` um in the periodic box ``size_um`` the
     volumes ``target_volumes_um3`` ``(C,)`` (summing to the box's), by damped Newton iterations from
     ``weights_um2`` (default 0, the Voronoi cells; every cell must be non-empty there).
@@ -162,8 +177,14 @@ def fit_weights(seeds, size_um, target_volumes_um3, weights_um2=None, tolerance_
         else:
             break  # no step reduces the error: stop with the best weights so far
         w, dual, volumes, jacobian = w + alpha * step, trial, trial_volumes, trial_jacobian
-    return WeightFit(weights_um2=w, volumes_um3=volumes, iterations=iteration, errors=tuple(errors),
-                     converged=errors[-1] <= rtol, dual=dual)
+    return WeightFit(
+        weights_um2=w,
+        volumes_um3=volumes,
+        iterations=iteration,
+        errors=tuple(errors),
+        converged=errors[-1] <= rtol,
+        dual=dual,
+    )
 
 
 def equivalent_diameters(volumes_um3) -> np.ndarray:
@@ -214,17 +235,31 @@ class LaguerreFoam:
         """The target and achieved pore-size moments, the histogram and the fit, for a lattice's facts."""
         achieved = moments(self.pore_diameters_um)
         skewness = float(self.distribution.stats(moments="s"))
-        return {"pore_size_distribution": self.kind, "pore_size_mean_um": self.mean_um,
-                "pore_size_sd_um": self.sd_um, "pore_size_skewness": skewness,
-                "pore_diameter_mean_um": achieved["mean_um"], "pore_diameter_sd_um": achieved["sd_um"],
-                "pore_diameter_skewness": achieved["skewness"], "pore_diameter_histogram": self.histogram(),
-                "empty_cells": len(self.foam.seeds) - self.foam.n_cells, "weight_iterations": self.fit.iterations,
-                "cell_volume_error_max": self.fit.errors[-1], "exclusion": self.exclusion}
+        return {
+            "pore_size_distribution": self.kind,
+            "pore_size_mean_um": self.mean_um,
+            "pore_size_sd_um": self.sd_um,
+            "pore_size_skewness": skewness,
+            "pore_diameter_mean_um": achieved["mean_um"],
+            "pore_diameter_sd_um": achieved["sd_um"],
+            "pore_diameter_skewness": achieved["skewness"],
+            "pore_diameter_histogram": self.histogram(),
+            "empty_cells": len(self.foam.seeds) - self.foam.n_cells,
+            "weight_iterations": self.fit.iterations,
+            "cell_volume_error_max": self.fit.errors[-1],
+            "exclusion": self.exclusion,
+        }
 
 
-def laguerre_foam(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 30.0, distribution: str = "lognormal",
-                  cells=3, seed=0, merge_fraction: float = MERGE_FRACTION,
-                  exclusion: float = EXCLUSION) -> LaguerreFoam:
+def laguerre_foam(
+    pore_size_mean_um: float = 110.0,
+    pore_size_sd_um: float = 30.0,
+    distribution: str = "lognormal",
+    cells=3,
+    seed=0,
+    merge_fraction: float = MERGE_FRACTION,
+    exclusion: float = EXCLUSION,
+) -> LaguerreFoam:
     """A periodic Laguerre foam of ``cells`` (one int or three) Kelvin-sized cells per axis whose
     equivalent pore diameters follow ``distribution`` (``"lognormal"`` or ``"gamma"``) of mean
     ``pore_size_mean_um`` and SD ``pore_size_sd_um`` (method: module docstring; ``seed`` an int or
@@ -242,10 +277,12 @@ def laguerre_foam(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 30.
     seeds_in_box = volume / (math.pi / 6.0 * float(dist.moment(3)))
     what = f"{distribution} pore sizes of mean {mean:.4g} um and SD {sd:.4g} um"
     if seeds_in_box < 2:
-        raise InputError(f"{what} have a mean cell volume of {volume / seeds_in_box:.4g} um^3: a box of "
-                         f"{list(counts)} cells holds {seeds_in_box:.3g} of them; give more cells per axis or a "
-                         "smaller SD")
-    n = int(round(seeds_in_box))
+        raise InputError(
+            f"{what} have a mean cell volume of {volume / seeds_in_box:.4g} um^3: a box of "
+            f"{list(counts)} cells holds {seeds_in_box:.3g} of them; give more cells per axis or a "
+            "smaller SD"
+        )
+    n = round(seeds_in_box)
     rng = foam_rng(seed, LAGUERRE_STREAM)
     diameters = target_diameters(dist, n, volume, rng, SMALLEST_PORE_FRACTION * mean)
     radii = 0.5 * diameters
@@ -253,28 +290,52 @@ def laguerre_foam(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 30.
     tol = MERGE_TOLERANCE * pitch
     fit = fit_weights(seeds, size, math.pi / 6.0 * diameters**3, (exclusion * radii) ** 2, tolerance_um=tol)
     foam = periodic_foam(seeds, size, fit.weights_um2, merge_fraction, tolerance_um=tol, dual=fit.dual)
-    result = LaguerreFoam(foam=foam, kind=distribution, mean_um=mean, sd_um=sd, target_diameters_um=diameters,
-                          fit=fit, exclusion=float(exclusion))
+    result = LaguerreFoam(
+        foam=foam,
+        kind=distribution,
+        mean_um=mean,
+        sd_um=sd,
+        target_diameters_um=diameters,
+        fit=fit,
+        exclusion=float(exclusion),
+    )
     achieved = moments(result.pore_diameters_um)
-    line = (f"the Laguerre foam of {n} seeds in {list(counts)} cells has equivalent pore diameters of mean "
-            f"{achieved['mean_um']:.4g} um and SD {achieved['sd_um']:.4g} um")
+    line = (
+        f"the Laguerre foam of {n} seeds in {list(counts)} cells has equivalent pore diameters of mean "
+        f"{achieved['mean_um']:.4g} um and SD {achieved['sd_um']:.4g} um"
+    )
     if not fit.converged:
-        raise InputError(f"{what}: the cell volumes stayed {fit.errors[-1]:.2g} (relative) off their targets after "
-                         f"{fit.iterations} Newton iterations; {line}")
+        raise InputError(
+            f"{what}: the cell volumes stayed {fit.errors[-1]:.2g} (relative) off their targets after "
+            f"{fit.iterations} Newton iterations; {line}"
+        )
     off = max(abs(achieved["mean_um"] - mean) / mean, abs(achieved["sd_um"] - sd) / sd)
     if off > MOMENT_RTOL:
-        raise InputError(f"{what} cannot be achieved: {line}, {off:.0%} off (more than {MOMENT_RTOL:.0%}); give "
-                         "more cells per axis or a smaller SD")
+        raise InputError(
+            f"{what} cannot be achieved: {line}, {off:.0%} off (more than {MOMENT_RTOL:.0%}); give "
+            "more cells per axis or a smaller SD"
+        )
     return result
 
 
-def laguerre_lattice(pore_size_mean_um: float = 110.0, pore_size_sd_um: float = 30.0, distribution: str = "lognormal",
-                     cells=3, seed=0, merge_fraction: float = MERGE_FRACTION, exclusion: float = EXCLUSION) -> Lattice:
+def laguerre_lattice(
+    pore_size_mean_um: float = 110.0,
+    pore_size_sd_um: float = 30.0,
+    distribution: str = "lognormal",
+    cells=3,
+    seed=0,
+    merge_fraction: float = MERGE_FRACTION,
+    exclusion: float = EXCLUSION,
+) -> Lattice:
     """The lattice of :func:`laguerre_foam` (its box cut, its period the box), its nominal pore size
     the target mean; ``facts`` give the target and achieved pore-size moments and histogram."""
     lag = laguerre_foam(pore_size_mean_um, pore_size_sd_um, distribution, cells, seed, merge_fraction, exclusion)
-    facts = {"seeds": len(lag.foam.seeds), "cells": list(as_cell_counts(cells)), "merge_fraction": merge_fraction,
-             **lag.facts()}
+    facts = {
+        "seeds": len(lag.foam.seeds),
+        "cells": list(as_cell_counts(cells)),
+        "merge_fraction": merge_fraction,
+        **lag.facts(),
+    }
     return foam_lattice(lag.foam, "laguerre", lag.mean_um, facts, seed)
 
 
@@ -283,17 +344,33 @@ def _check_config(cfg) -> None:
 
     check_foam_config(cfg, "laguerre", "pore_size_mean_um")
     if cfg.pore_size_um != type(cfg).model_fields["pore_size_um"].default:
-        raise ValueError(f"pore_size_um ({cfg.pore_size_um}) sizes the other cells; cell 'laguerre' takes "
-                         "pore_size_mean_um and pore_size_sd_um")
+        raise ValueError(
+            f"pore_size_um ({cfg.pore_size_um}) sizes the other cells; cell 'laguerre' takes "
+            "pore_size_mean_um and pore_size_sd_um"
+        )
 
 
 def _from_config(cfg) -> Lattice:
     fraction = MERGE_FRACTION if cfg.merge_fraction is None else cfg.merge_fraction
-    return laguerre_lattice(cfg.pore_size_mean_um, cfg.pore_size_sd_um, cfg.pore_size_distribution or "lognormal",
-                            cfg.cells, seed=cfg.seed, merge_fraction=fraction)
+    return laguerre_lattice(
+        cfg.pore_size_mean_um,
+        cfg.pore_size_sd_um,
+        cfg.pore_size_distribution or "lognormal",
+        cfg.cells,
+        seed=cfg.seed,
+        merge_fraction=fraction,
+    )
 
 
-register_lattice("laguerre", LatticeGenerator(
-    build=_from_config, pitch=lambda pore_size_um, aspect_ratio=1.0: kelvin_cell(pore_size_um).pitch,
-    counts=foam_counts, keys=("pore_size_mean_um", "pore_size_sd_um", "pore_size_distribution", "merge_fraction"),
-    required=("pore_size_mean_um", "pore_size_sd_um"), check=_check_config, size_key="pore_size_mean_um"))
+register_lattice(
+    "laguerre",
+    LatticeGenerator(
+        build=_from_config,
+        pitch=lambda pore_size_um, aspect_ratio=1.0: kelvin_cell(pore_size_um).pitch,
+        counts=foam_counts,
+        keys=("pore_size_mean_um", "pore_size_sd_um", "pore_size_distribution", "merge_fraction"),
+        required=("pore_size_mean_um", "pore_size_sd_um"),
+        check=_check_config,
+        size_key="pore_size_mean_um",
+    ),
+)

@@ -9,9 +9,9 @@ selections and periodic homogenisation read it, not the generator.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Callable, Optional
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -19,13 +19,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from pcslab.errors import InputError
-from pcslab.geometry.unitcells import (
-    UnitCell,
-    cubic_cell,
-    kelvin_cell,
-    kelvin_cell_from_strut_length,
-    unit_cell,
-)
+from pcslab.geometry.unitcells import UnitCell, cubic_cell, kelvin_cell, kelvin_cell_from_strut_length, unit_cell
 
 #: Vertices closer than this fraction of the lattice's length scale are one vertex.
 MERGE_TOLERANCE = 1e-6
@@ -47,19 +41,20 @@ class Lattice:
     vertices: np.ndarray
     struts: np.ndarray
     box_um: np.ndarray
-    period_um: Optional[np.ndarray] = None
+    period_um: np.ndarray | None = None
     cell: str = "custom"
     pore_size_um: float = 1.0
     aspect_ratio: float = 1.0
     cells: tuple[int, int, int] = field(default=(1, 1, 1))
     facts: dict = field(default_factory=dict)
-    strut_diameters_um: Optional[np.ndarray] = None
+    strut_diameters_um: np.ndarray | None = None
 
     def __post_init__(self):
         d = self.strut_diameters_um
         if d is not None and np.shape(d) != (len(self.struts),):
-            raise InputError(f"strut_diameters_um must hold one value per strut ({len(self.struts)}), "
-                             f"got shape {np.shape(d)}")
+            raise InputError(
+                f"strut_diameters_um must hold one value per strut ({len(self.struts)}), got shape {np.shape(d)}"
+            )
         for name in ("vertices", "struts", "box_um", "period_um", "strut_diameters_um"):
             value = getattr(self, name)
             if value is not None:
@@ -111,13 +106,13 @@ class Lattice:
         """Volume of the lattice's box (the specimen's envelope), um^3."""
         return float(np.prod(self.size_um))
 
-    def replace(self, **changes) -> "Lattice":
+    def replace(self, **changes) -> Lattice:
         """A copy with ``changes`` (e.g. moved ``vertices``); the rest shared."""
         from dataclasses import replace
 
         return replace(self, **changes)
 
-    def with_struts(self, keep: np.ndarray) -> "Lattice":
+    def with_struts(self, keep: np.ndarray) -> Lattice:
         """The struts ``keep`` (a mask or indices) with the vertices they use, renumbered in order
         (their diameters, where given, kept with them)."""
         struts = self.struts[keep]
@@ -140,8 +135,12 @@ class Lattice:
         }
         if self.strut_diameters_um is not None:
             d = self.strut_diameters_um
-            out.update(strut_diameter_mean_um=float(d.mean()), strut_diameter_sd_um=float(d.std()),
-                       strut_diameter_min_um=float(d.min()), strut_diameter_max_um=float(d.max()))
+            out.update(
+                strut_diameter_mean_um=float(d.mean()),
+                strut_diameter_sd_um=float(d.std()),
+                strut_diameter_min_um=float(d.min()),
+                strut_diameter_max_um=float(d.max()),
+            )
         return {**out, **self.facts}
 
 
@@ -197,16 +196,24 @@ def _require_tiling_fits(period: Lattice, counts) -> None:
     need = n * (TILING_BYTES_PER_VERTEX * period.n_vertices + TILING_BYTES_PER_STRUT * period.n_struts)
     free = available_memory_bytes()
     if need > free:
-        raise InputError(f"tiling {list(counts)} {period.cell} cells ({n:,} cells) needs about {gib_text(need)}, but only "
-                         f"{gib_text(free)} is available; refused before building. Try fewer cells per axis")
+        raise InputError(
+            f"tiling {list(counts)} {period.cell} cells ({n:,} cells) needs about {gib_text(need)}, but only "
+            f"{gib_text(free)} is available; refused before building. Try fewer cells per axis"
+        )
 
 
 def unit_lattice(unit: UnitCell) -> Lattice:
     """One period of the tiling of ``unit``: its vertices and struts in its box, with its pitch as
     the period."""
-    return Lattice(vertices=np.array(unit.vertices, dtype=float), struts=np.array(unit.struts, dtype=np.int64),
-                   box_um=np.array([np.zeros(3), unit.pitch], dtype=float), period_um=np.diag(unit.pitch).astype(float),
-                   cell=unit.name, pore_size_um=float(unit.pore_size_um), aspect_ratio=float(unit.aspect_ratio))
+    return Lattice(
+        vertices=np.array(unit.vertices, dtype=float),
+        struts=np.array(unit.struts, dtype=np.int64),
+        box_um=np.array([np.zeros(3), unit.pitch], dtype=float),
+        period_um=np.diag(unit.pitch).astype(float),
+        cell=unit.name,
+        pore_size_um=float(unit.pore_size_um),
+        aspect_ratio=float(unit.aspect_ratio),
+    )
 
 
 def repeat(period: Lattice, cells=1) -> Lattice:
@@ -282,8 +289,8 @@ class LatticeGenerator:
     counts: Callable
     keys: tuple = ()
     required: tuple = ()
-    check: Optional[Callable] = None
-    file_counts: Optional[Callable] = None
+    check: Callable | None = None
+    file_counts: Callable | None = None
     size_key: str = "pore_size_um"
 
 
@@ -353,8 +360,13 @@ def custom_lattice(vertices, struts) -> Lattice:
         raise InputError(f"strut vertex indices must lie in [0, {len(v)})")
     lower = v.min(axis=0)
     extent = np.maximum(np.ptp(v, axis=0), 1e-12)
-    return Lattice(vertices=v.copy(), struts=s.copy(), box_um=np.array([lower, lower + extent]), cell="custom",
-                   pore_size_um=float(extent.max()))
+    return Lattice(
+        vertices=v.copy(),
+        struts=s.copy(),
+        box_um=np.array([lower, lower + extent]),
+        cell="custom",
+        pore_size_um=float(extent.max()),
+    )
 
 
 def crop(lat: Lattice, lower, upper, tolerance: float | None = None) -> Lattice:

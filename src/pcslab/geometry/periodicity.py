@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def periodic_classes(points: np.ndarray, period_um: np.ndarray, origin_um=(0.0, 0.0, 0.0),
-                     tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+def periodic_classes(
+    points: np.ndarray, period_um: np.ndarray, origin_um=(0.0, 0.0, 0.0), tol: float = 1e-9
+) -> tuple[np.ndarray, np.ndarray]:
     """Label of each point's periodic class and its shift from the class's first point (um).
 
     Points are reduced into the period's parallelepiped from ``origin_um`` (points within ``tol``

@@ -21,8 +21,9 @@ from scipy.spatial import ConvexHull
 LOWER_FACET_NORMAL = 1e-12
 #: the pieces of the diagram's faces in a tetrahedron: for each edge ``ab`` and each triangle ``abk``
 #: on it (``l`` the vertex left), ``(a, b, k, l)``, with the parity of that permutation of ``(0, 1, 2, 3)``
-PIECES = np.array([(a, b, k, 6 - a - b - k) for a, b in itertools.combinations(range(4), 2)
-                   for k in range(4) if k not in (a, b)])
+PIECES = np.array(
+    [(a, b, k, 6 - a - b - k) for a, b in itertools.combinations(range(4), 2) for k in range(4) if k not in (a, b)]
+)
 PIECE_PARITY = np.array([np.linalg.det(np.eye(4)[p]) for p in PIECES]).round()
 
 
@@ -93,7 +94,7 @@ def face_pieces(X: np.ndarray, W: np.ndarray, centres: np.ndarray) -> tuple[np.n
     a cell's volume is the sum over its faces of ``area * t d / 3`` (pyramids from its seed), and
     ``dV_a / dw_b = -area / (2 d)`` for ``b != a`` (the face moves by ``dw / (2 d)``; Aurenhammer 1987).
     """
-    a, b, k, m = PIECES.T
+    a, b, k, _m = PIECES.T
     xa = X[:, a]
     u, v = X[:, b] - xa, X[:, k] - xa
     d2 = (u * u).sum(-1)

@@ -114,11 +114,13 @@ def rsa_seeds(n_seeds: int, size_um, min_distance_um: float, rng=None, max_tries
         batch = int(np.clip(2 * (n - len(kept)) / rate, 256, 2**17))
     if len(kept) < n:
         fraction = n * math.pi / 6 * min_distance_um**3 / float(np.prod(size))
-        raise InputError(f"random sequential addition placed {len(kept)} of {n} seeds {min_distance_um:.4g} um apart "
-                         f"in {tries:,} tries (spheres filling {fraction:.3f} of the box; addition jams near "
-                         f"{RSA_JAMMING_FRACTION}, regularity about "
-                         f"{(RSA_JAMMING_FRACTION / BCC_PACKING_FRACTION) ** (1 / 3):.2f}); use a lower regularity, "
-                         "or 1 for the BCC seeds")
+        raise InputError(
+            f"random sequential addition placed {len(kept)} of {n} seeds {min_distance_um:.4g} um apart "
+            f"in {tries:,} tries (spheres filling {fraction:.3f} of the box; addition jams near "
+            f"{RSA_JAMMING_FRACTION}, regularity about "
+            f"{(RSA_JAMMING_FRACTION / BCC_PACKING_FRACTION) ** (1 / 3):.2f}); use a lower regularity, "
+            "or 1 for the BCC seeds"
+        )
     return kept
 
 
@@ -131,8 +133,9 @@ RSA_BATCH_SEEDS, RSA_BATCH_RADII, RSA_CANDIDATES_PER_SEED = 64, 0.9, 64
 def _overlaps(a: np.ndarray, ra: np.ndarray, b: np.ndarray, rb: np.ndarray, size: np.ndarray) -> np.ndarray:
     """Pairs ``(i, j)`` of spheres ``a[i]`` and ``b[j]`` (radii ``ra``, ``rb``) closer than
     ``ra[i] + rb[j]`` in the periodic box."""
-    m = cKDTree(a, boxsize=size).sparse_distance_matrix(cKDTree(b, boxsize=size), float(ra.max() + rb.max()),
-                                                        output_type="ndarray")
+    m = cKDTree(a, boxsize=size).sparse_distance_matrix(
+        cKDTree(b, boxsize=size), float(ra.max() + rb.max()), output_type="ndarray"
+    )
     hit = m["v"] < ra[m["i"]] + rb[m["j"]]
     return np.column_stack([m["i"][hit], m["j"][hit]])
 
@@ -180,8 +183,10 @@ def rsa_spheres(radii_um, size_um, rng=None, max_tries: int | None = None) -> np
         per_seed = int(np.clip(round(len(seeds) / max(len(first), 1)), 1, RSA_CANDIDATES_PER_SEED))
     if len(pending):
         fraction = float(np.sum(4.0 / 3.0 * math.pi * r**3)) / float(np.prod(size))
-        raise InputError(f"random sequential addition placed {n - len(pending)} of {n} spheres (radii "
-                         f"{r.min():.4g}-{r.max():.4g} um, filling {fraction:.3f} of the box) in {tries:,} tries")
+        raise InputError(
+            f"random sequential addition placed {n - len(pending)} of {n} spheres (radii "
+            f"{r.min():.4g}-{r.max():.4g} um, filling {fraction:.3f} of the box) in {tries:,} tries"
+        )
     return centres
 
 

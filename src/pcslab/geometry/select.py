@@ -6,7 +6,7 @@ Each takes the points to select from (an ``(n, 3)`` array, or anything with ``.n
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -58,11 +58,7 @@ def cubic_cell(pore_size_um: float) -> UnitCell:
     diffs = np.abs(corners[:, None, :] - corners[None, :, :]).sum(axis=2)
     i, j = np.nonzero(np.triu(diffs == 1))
     return UnitCell(
-        name="cubic",
-        vertices=corners * ps,
-        struts=np.column_stack([i, j]),
-        pitch=np.full(3, ps),
-        pore_size_um=ps,
+        name="cubic", vertices=corners * ps, struts=np.column_stack([i, j]), pitch=np.full(3, ps), pore_size_um=ps
     )
 
 
@@ -97,13 +93,42 @@ def kelvin_offsets(pore_size_um: float, aspect_ratio: float = 1.0) -> tuple[floa
 
 # The 36 struts of the thesis' script (Appendix A.3, lines L1-L36), as 1-based point pairs.
 _KELVIN_STRUTS_1BASED = [
-    (1, 2), (2, 3), (3, 4), (4, 1),  # L1-L4: square face y = 0
-    (5, 9), (5, 16), (9, 17), (16, 17),  # L5-L8: square face z = 0
-    (6, 10), (6, 11), (10, 18), (11, 18),  # L9-L12: square face x = 0
-    (1, 5), (2, 6), (3, 7), (4, 8), (7, 12), (7, 13), (8, 14), (8, 15),  # L13-L20
-    (9, 10), (11, 12), (13, 14), (15, 16), (12, 19), (13, 19), (14, 20), (15, 20),  # L21-L28
-    (17, 21), (18, 22), (19, 23), (20, 24),  # L29-L32
-    (21, 22), (22, 23), (23, 24), (24, 21),  # L33-L36: square face y = H
+    (1, 2),
+    (2, 3),
+    (3, 4),
+    (4, 1),  # L1-L4: square face y = 0
+    (5, 9),
+    (5, 16),
+    (9, 17),
+    (16, 17),  # L5-L8: square face z = 0
+    (6, 10),
+    (6, 11),
+    (10, 18),
+    (11, 18),  # L9-L12: square face x = 0
+    (1, 5),
+    (2, 6),
+    (3, 7),
+    (4, 8),
+    (7, 12),
+    (7, 13),
+    (8, 14),
+    (8, 15),  # L13-L20
+    (9, 10),
+    (11, 12),
+    (13, 14),
+    (15, 16),
+    (12, 19),
+    (13, 19),
+    (14, 20),
+    (15, 20),  # L21-L28
+    (17, 21),
+    (18, 22),
+    (19, 23),
+    (20, 24),  # L29-L32
+    (21, 22),
+    (22, 23),
+    (23, 24),
+    (24, 21),  # L33-L36: square face y = H
 ]
 
 
@@ -126,16 +151,34 @@ def kelvin_cell(pore_size_um: float, aspect_ratio: float = 1.0) -> UnitCell:
     cx, cz = w / 2.0, d / 2.0
     pts = [
         # y = 0: square face (P1-P4)
-        (cx, 0, cz - a1), (cx - a1, 0, cz), (cx, 0, cz + a1), (cx + a1, 0, cz),
+        (cx, 0, cz - a1),
+        (cx - a1, 0, cz),
+        (cx, 0, cz + a1),
+        (cx + a1, 0, cz),
         # y = gamma: apexes of the side squares (P5-P8)
-        (cx, g, 0), (0, g, cz), (cx, g, d), (w, g, cz),
+        (cx, g, 0),
+        (0, g, cz),
+        (cx, g, d),
+        (w, g, cz),
         # y = H/2: side-square corners (P9-P16)
-        (cx - a2, 2 * g, 0), (0, 2 * g, cz - a2), (0, 2 * g, cz + a2), (cx - a2, 2 * g, d),
-        (cx + a2, 2 * g, d), (w, 2 * g, cz + a2), (w, 2 * g, cz - a2), (cx + a2, 2 * g, 0),
+        (cx - a2, 2 * g, 0),
+        (0, 2 * g, cz - a2),
+        (0, 2 * g, cz + a2),
+        (cx - a2, 2 * g, d),
+        (cx + a2, 2 * g, d),
+        (w, 2 * g, cz + a2),
+        (w, 2 * g, cz - a2),
+        (cx + a2, 2 * g, 0),
         # y = 3 gamma (P17-P20)
-        (cx, 3 * g, 0), (0, 3 * g, cz), (cx, 3 * g, d), (w, 3 * g, cz),
+        (cx, 3 * g, 0),
+        (0, 3 * g, cz),
+        (cx, 3 * g, d),
+        (w, 3 * g, cz),
         # y = H: square face (P21-P24)
-        (cx, h, cz - a1), (cx - a1, h, cz), (cx, h, cz + a1), (cx + a1, h, cz),
+        (cx, h, cz - a1),
+        (cx - a1, h, cz),
+        (cx, h, cz + a1),
+        (cx + a1, h, cz),
     ]
     return UnitCell(
         name="kelvin",
@@ -181,6 +224,7 @@ UNIT_CELLS: dict = {}
 def register_unit_cell(name: str, generator=None):
     """Make ``generator(pore_size_um, aspect_ratio) -> UnitCell`` the unit cell ``name`` (usable
     as ``@register_unit_cell("name")``); it then works in every config (``cell = "name"``)."""
+
     def add(fn):
         UNIT_CELLS[name] = fn
         return fn

@@ -34,8 +34,15 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import Delaunay, cKDTree
 
 from pcslab.errors import InputError
-from pcslab.geometry.lattice import (MERGE_TOLERANCE, Lattice, LatticeGenerator, as_cell_counts, merge_vertices,
-                                    register_lattice, unique_struts)
+from pcslab.geometry.lattice import (
+    MERGE_TOLERANCE,
+    Lattice,
+    LatticeGenerator,
+    as_cell_counts,
+    merge_vertices,
+    register_lattice,
+    unique_struts,
+)
 from pcslab.geometry.power import PIECES, face_pieces, power_centres, regular_triangulation
 from pcslab.geometry.seeds import check_regularity, regular_seeds
 from pcslab.geometry.unitcells import kelvin_cell
@@ -178,8 +185,9 @@ class PeriodicDual:
         area, t, d = area.ravel(), t.ravel(), d.ravel()
         # each piece is in the cells of a and of b; kept for the seeds' own points
         own_a, own_b = a < n, b < n
-        volumes = (np.bincount(a[own_a], (area * t * d)[own_a] / 3.0, minlength=n)
-                   + np.bincount(b[own_b], (area * (1.0 - t) * d)[own_b] / 3.0, minlength=n))
+        volumes = np.bincount(a[own_a], (area * t * d)[own_a] / 3.0, minlength=n) + np.bincount(
+            b[own_b], (area * (1.0 - t) * d)[own_b] / 3.0, minlength=n
+        )
         if not jacobian:
             return volumes, None
         rows = np.concatenate([a[own_a], b[own_b]])
@@ -190,8 +198,14 @@ class PeriodicDual:
         entries = (np.concatenate([c, -c]), (np.concatenate([rows, rows]), np.concatenate([rows, cols])))
         return volumes, coo_matrix(entries, shape=(n, n)).tocsr()
 
-def periodic_dual(seeds: np.ndarray, size: np.ndarray, tolerance: float, weights: np.ndarray | None = None,
-                  margin_um: float | None = None) -> PeriodicDual:
+
+def periodic_dual(
+    seeds: np.ndarray,
+    size: np.ndarray,
+    tolerance: float,
+    weights: np.ndarray | None = None,
+    margin_um: float | None = None,
+) -> PeriodicDual:
     """The triangulation dual to the power diagram of ``seeds`` (wrapped into the box) with ``weights``
     (None: the Voronoi diagram, from ``scipy.spatial.Delaunay``; else the regular triangulation,
     :func:`~pcslab.geometry.power.regular_triangulation`), from a shell of images ``margin_um``
@@ -234,15 +248,26 @@ def periodic_dual(seeds: np.ndarray, size: np.ndarray, tolerance: float, weights
         if finite.all() and np.all(nearest >= radius - tolerance) and not np.any(face_own & (u < 0)):
             break
         if margin >= size.max():
-            raise InputError(f"the periodic {kind} tessellation of {n} seeds failed its check even with every "
-                             "neighbouring box's images (degenerate seeds?)")
+            raise InputError(
+                f"the periodic {kind} tessellation of {n} seeds failed its check even with every "
+                "neighbouring box's images (degenerate seeds?)"
+            )
         margin = min(SHELL_GROWTH * margin, float(size.max()))
     where = np.full(len(simplices), -1)
     where[used] = np.arange(len(used))
     pick = face_own & (where[np.maximum(u, 0)] > t)
     tet_pairs = np.column_stack([t[pick], where[u[pick]]])
-    return PeriodicDual(n_seeds=n, points=points, seed=seed, shift=shift, weights=w[seed], tetrahedra=tets,
-                        centres=cc, tet_pairs=tet_pairs, margin_um=margin)
+    return PeriodicDual(
+        n_seeds=n,
+        points=points,
+        seed=seed,
+        shift=shift,
+        weights=w[seed],
+        tetrahedra=tets,
+        centres=cc,
+        tet_pairs=tet_pairs,
+        margin_um=margin,
+    )
 
 
 def _collapse_short_edges(vertices, edges, shifts, size, length):
@@ -261,8 +286,9 @@ def _collapse_short_edges(vertices, edges, shifts, size, length):
         mean = np.stack([np.bincount(label, rel[:, d]) for d in range(3)], axis=1) / count[:, None]
         merged = _wrap(vertices[first] + mean, size)
         k = np.round((vertices - merged[label]) / size).astype(np.int64)
-        edges, shifts = _canonical_edges(label[edges[:, 0]], label[edges[:, 1]],
-                                         shifts + k[edges[:, 1]] - k[edges[:, 0]])
+        edges, shifts = _canonical_edges(
+            label[edges[:, 0]], label[edges[:, 1]], shifts + k[edges[:, 1]] - k[edges[:, 0]]
+        )
         vertices = merged
     raise InputError(f"short Voronoi edges still remained after {MAX_MERGE_ROUNDS} rounds of merging")
 
@@ -276,8 +302,14 @@ def _onto_faces(vertices, size, distance):
     return v
 
 
-def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tolerance_um: float | None = None,
-                  dual: PeriodicDual | None = None) -> PeriodicFoam:
+def periodic_foam(
+    seeds,
+    size_um,
+    weights=None,
+    merge_fraction: float = 0.0,
+    tolerance_um: float | None = None,
+    dual: PeriodicDual | None = None,
+) -> PeriodicFoam:
     """The power foam of ``seeds`` ``(C, 3)`` um with ``weights`` ``(C,)`` um^2 (None: the Voronoi foam)
     in the periodic box ``[0, size_um)``, a periodic graph.
 
@@ -295,8 +327,9 @@ def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tol
     if weights is not None:
         weights = np.asarray(weights, float)
         if weights.shape != (len(seeds),) or not np.all(np.isfinite(weights)):
-            raise InputError(f"a periodic Laguerre foam needs one finite weight per seed ({len(seeds)}), got "
-                             f"shape {weights.shape}")
+            raise InputError(
+                f"a periodic Laguerre foam needs one finite weight per seed ({len(seeds)}), got shape {weights.shape}"
+            )
     if not 0.0 <= merge_fraction < 0.5:
         raise InputError(f"merge_fraction must lie in [0, 0.5) of the mean strut length, got {merge_fraction}")
     if dual is None:
@@ -308,8 +341,9 @@ def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tol
     np.minimum.at(first, label, np.arange(len(cc)))
     vertices = wrapped[first]
     k = np.round((cc - vertices[label]) / size).astype(np.int64)
-    edges, shifts = _canonical_edges(label[tet_pairs[:, 0]], label[tet_pairs[:, 1]],
-                                     k[tet_pairs[:, 1]] - k[tet_pairs[:, 0]])
+    edges, shifts = _canonical_edges(
+        label[tet_pairs[:, 0]], label[tet_pairs[:, 1]], k[tet_pairs[:, 1]] - k[tet_pairs[:, 0]]
+    )
     n_exact = len(vertices)
     mean = float(np.linalg.norm(vertices[edges[:, 1]] + shifts * size - vertices[edges[:, 0]], axis=1).mean())
     # at least ROUND_OFF_LENGTHS tolerances: nothing shorter is left for the lattice to merge
@@ -324,9 +358,19 @@ def periodic_foam(seeds, size_um, weights=None, merge_fraction: float = 0.0, tol
     cells, _ = dual.faces()
     faces_per_cell = np.bincount(cells.ravel(), minlength=len(seeds))
     volumes, _ = dual.cell_measures(jacobian=False)
-    return PeriodicFoam(seeds=seeds, size_um=size, vertices=vertices, edges=edges, shifts=shifts, faces=len(cells),
-                        faces_per_cell=faces_per_cell, cell_volumes_um3=volumes, weights_um2=weights,
-                        merged_vertices=n_exact - len(vertices), merge_length_um=length)
+    return PeriodicFoam(
+        seeds=seeds,
+        size_um=size,
+        vertices=vertices,
+        edges=edges,
+        shifts=shifts,
+        faces=len(cells),
+        faces_per_cell=faces_per_cell,
+        cell_volumes_um3=volumes,
+        weights_um2=weights,
+        merged_vertices=n_exact - len(vertices),
+        merge_length_um=length,
+    )
 
 
 def periodic_voronoi(seeds, size_um, merge_fraction: float = 0.0, tolerance_um: float | None = None) -> PeriodicFoam:
@@ -350,8 +394,9 @@ def cut_box(foam: PeriodicFoam) -> np.ndarray:
     length = np.linalg.norm(d, axis=1)
     lo, hi = np.minimum(P, Q), np.maximum(P, Q)
     if np.any(hi - lo >= size):
-        raise InputError(f"a strut of {length.max():.4g} um spans the whole box {size.tolist()} um; give more "
-                         "cells per axis")
+        raise InputError(
+            f"a strut of {length.max():.4g} um spans the whole box {size.tolist()} um; give more cells per axis"
+        )
     plane = np.floor(hi / size) * size
     crosses = (lo < plane) & (plane < hi)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -371,8 +416,9 @@ def cut_box(foam: PeriodicFoam) -> np.ndarray:
         nodes[:, slot + 1] = cut
         valid[:, slot + 1] = has
         if slot < 2:  # the next cut nearer than the merge length: one point, on both planes
-            join = has & np.isfinite(ts[:, slot + 1]) & ((ts[:, slot + 1] - ts[:, slot]) * length
-                                                           < foam.merge_length_um)
+            join = (
+                has & np.isfinite(ts[:, slot + 1]) & ((ts[:, slot + 1] - ts[:, slot]) * length < foam.merge_length_um)
+            )
             valid[join, slot + 1] = False
             on = np.where(join[:, None], on, False)
     strut, slot = np.nonzero(valid)
@@ -383,13 +429,16 @@ def cut_box(foam: PeriodicFoam) -> np.ndarray:
     k = np.floor(0.5 * (pieces[:, 0] + pieces[:, 1]) / size)
     pieces = pieces - (k * size)[:, None, :]
     in_face = (pieces[:, 0] == 0.0) & (pieces[:, 1] == 0.0)
-    copies = [pieces[np.all(in_face | ~np.array(mask, bool), axis=1)] + np.array(mask) * size
-              for mask in itertools.product((0, 1), repeat=3)]
+    copies = [
+        pieces[np.all(in_face | ~np.array(mask, bool), axis=1)] + np.array(mask) * size
+        for mask in itertools.product((0, 1), repeat=3)
+    ]
     return np.concatenate(copies)
 
 
-def voronoi_lattice(pore_size_um: float = 150.0, cells=3, regularity: float = 1.0, seed=0,
-                    merge_fraction: float = MERGE_FRACTION) -> Lattice:
+def voronoi_lattice(
+    pore_size_um: float = 150.0, cells=3, regularity: float = 1.0, seed=0, merge_fraction: float = MERGE_FRACTION
+) -> Lattice:
     """A periodic Voronoi foam of ``cells`` (one int or three) Kelvin-sized cells per axis.
 
     The box holds ``cells`` cubes of the Kelvin cell's pitch for ``pore_size_um`` and two seeds per
@@ -403,8 +452,10 @@ def voronoi_lattice(pore_size_um: float = 150.0, cells=3, regularity: float = 1.
     if a <= 0.0:  # Poisson seeds are the limit A -> 0, which any small A > 0 approaches
         raise InputError(f"regularity must lie in (0, 1] (near 0: Poisson seeds; 1: BCC, the Kelvin lattice), got {a}")
     if a < 1.0 and min(counts) < 2:
-        raise InputError(f"an irregular foam (regularity {a} < 1) needs at least 2 cells per axis, got {list(counts)}: "
-                         "its period is its box, and a box of one cell is a foam of two")
+        raise InputError(
+            f"an irregular foam (regularity {a} < 1) needs at least 2 cells per axis, got {list(counts)}: "
+            "its period is its box, and a box of one cell is a foam of two"
+        )
     pitch = np.asarray(kelvin_cell(pore_size_um).pitch, float)
     seeds = regular_seeds(counts, pitch, a, foam_rng(seed, FOAM_STREAM))
     size = np.asarray(counts) * pitch
@@ -432,15 +483,28 @@ def foam_lattice(foam: PeriodicFoam, cell: str, pore_size_um: float, facts: dict
     vertices, index = merge_vertices(cut_box(foam).reshape(-1, 3), tol)
     struts = unique_struts(index.reshape(-1, 2))
     lengths = foam.edge_lengths_um
-    facts = {**facts, "merge_length_um": foam.merge_length_um, "merged_vertices": foam.merged_vertices,
-             "faces_per_cell_mean": float(foam.faces_per_cell[foam.faces_per_cell > 0].mean()),
-             "foam_vertices": len(foam.vertices), "foam_struts": len(foam.edges),
-             "mean_foam_strut_um": float(lengths.mean()), "shortest_foam_strut_um": float(lengths.min())}
+    facts = {
+        **facts,
+        "merge_length_um": foam.merge_length_um,
+        "merged_vertices": foam.merged_vertices,
+        "faces_per_cell_mean": float(foam.faces_per_cell[foam.faces_per_cell > 0].mean()),
+        "foam_vertices": len(foam.vertices),
+        "foam_struts": len(foam.edges),
+        "mean_foam_strut_um": float(lengths.mean()),
+        "shortest_foam_strut_um": float(lengths.min()),
+    }
     if isinstance(seed, (int, np.integer)):
         facts["seed"] = int(seed)
     size = foam.size_um
-    return Lattice(vertices=vertices, struts=struts, box_um=np.array([np.zeros(3), size]), period_um=np.diag(size),
-                   cell=cell, pore_size_um=float(pore_size_um), facts=facts)
+    return Lattice(
+        vertices=vertices,
+        struts=struts,
+        box_um=np.array([np.zeros(3), size]),
+        period_um=np.diag(size),
+        cell=cell,
+        pore_size_um=float(pore_size_um),
+        facts=facts,
+    )
 
 
 #: a foam's vertices and struts against the Kelvin tiling of as many cells: the face points of the
@@ -461,11 +525,14 @@ def check_foam_config(cfg, cell: str, size_key: str) -> None:
     """What a foam's config may not hold: a Kelvin aspect ratio, a strut length (``size_key`` sizes
     the foam's cells)."""
     if cfg.aspect_ratio != 1.0:
-        raise ValueError(f"cell {cell!r} is built from cubic boxes of Kelvin-sized cells; aspect_ratio "
-                         f"{cfg.aspect_ratio} is for the kelvin cell (give 1)")
+        raise ValueError(
+            f"cell {cell!r} is built from cubic boxes of Kelvin-sized cells; aspect_ratio "
+            f"{cfg.aspect_ratio} is for the kelvin cell (give 1)"
+        )
     if cfg.strut_length_um is not None:
-        raise ValueError(f"strut_length_um ({cfg.strut_length_um}) sizes the kelvin cell only; give {size_key} "
-                         f"for cell {cell!r}")
+        raise ValueError(
+            f"strut_length_um ({cfg.strut_length_um}) sizes the kelvin cell only; give {size_key} for cell {cell!r}"
+        )
 
 
 def _check_config(cfg) -> None:
@@ -477,6 +544,14 @@ def _from_config(cfg) -> Lattice:
     return voronoi_lattice(cfg.pore_size_um, cfg.cells, cfg.regularity, seed=cfg.seed, merge_fraction=fraction)
 
 
-register_lattice("voronoi", LatticeGenerator(
-    build=_from_config, pitch=lambda pore_size_um, aspect_ratio=1.0: kelvin_cell(pore_size_um).pitch,
-    counts=foam_counts, keys=("regularity", "merge_fraction"), required=("regularity",), check=_check_config))
+register_lattice(
+    "voronoi",
+    LatticeGenerator(
+        build=_from_config,
+        pitch=lambda pore_size_um, aspect_ratio=1.0: kelvin_cell(pore_size_um).pitch,
+        counts=foam_counts,
+        keys=("regularity", "merge_fraction"),
+        required=("regularity",),
+        check=_check_config,
+    ),
+)

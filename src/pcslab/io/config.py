@@ -102,8 +102,9 @@ def read_toml(path: str | Path) -> dict:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise InputError(f"config file {str(p)!r} is not a text (UTF-8) TOML file: byte {e.start} is "
-                         f"{data[e.start:e.start + 1]!r}") from None
+        raise InputError(
+            f"config file {str(p)!r} is not a text (UTF-8) TOML file: byte {e.start} is {data[e.start : e.start + 1]!r}"
+        ) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -128,8 +129,10 @@ def section_values(model: type[BaseModel], values: dict, section: str | None, so
     if section is not None and isinstance(values.get(section), dict):
         outside = sorted(k for k in values if k != section)
         if outside:
-            raise InputError(f"{source}: {', '.join(map(repr, outside))} lie outside the [{section}] table; "
-                             f"put every key inside [{section}], or use no table at all")
+            raise InputError(
+                f"{source}: {', '.join(map(repr, outside))} lie outside the [{section}] table; "
+                f"put every key inside [{section}], or use no table at all"
+            )
         values = values[section]
     tables = [k for k, v in values.items() if isinstance(v, dict) and not _is_table_field(model, k)]
     if tables:

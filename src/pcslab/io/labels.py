@@ -58,14 +58,26 @@ LABELS: dict[str, tuple[str, str]] = {
     "buckling_stress_Pa": ("Elastic buckling stress", "Pa"),
     "buckling_strain": ("Elastic buckling strain", "-"),
     # coordinates and study bookkeeping
-    "x_um": ("x", "um"), "y_um": ("y", "um"), "z_um": ("z", "um"),
+    "x_um": ("x", "um"),
+    "y_um": ("y", "um"),
+    "z_um": ("z", "um"),
     "trial": ("Trial", "-"),
     "importance": ("PED-ANOVA importance", "-"),
 }
 
 #: a key's unit suffix -> the unit it names, for keys outside LABELS
-SUFFIX_UNITS = {"_um": "um", "_mpa": "MPa", "_MPa": "MPa", "_Pa": "Pa", "_nn": "nN", "_nN": "nN", "_uN": "uN",
-                "_N_per_m": "N/m", "_percent": "%", "_s": "s"}
+SUFFIX_UNITS = {
+    "_um": "um",
+    "_mpa": "MPa",
+    "_MPa": "MPa",
+    "_Pa": "Pa",
+    "_nn": "nN",
+    "_nN": "nN",
+    "_uN": "uN",
+    "_N_per_m": "N/m",
+    "_percent": "%",
+    "_s": "s",
+}
 
 OBJECTIVE = "objective_"
 TARGET_DISTANCE = "objective_log10_distance_"
@@ -95,18 +107,18 @@ def label(key: str) -> str:
 def has_label(key: str) -> bool:
     """Whether ``key`` (or the key an objective column names) is in :data:`LABELS`."""
     if key.startswith(TARGET_DISTANCE):
-        return has_label(key[len(TARGET_DISTANCE):])
+        return has_label(key[len(TARGET_DISTANCE) :])
     if key.startswith(OBJECTIVE):
-        return has_label(key[len(OBJECTIVE):])
+        return has_label(key[len(OBJECTIVE) :])
     return key in LABELS
 
 
 def _lookup(key: str) -> tuple[str, str]:
     if key.startswith(TARGET_DISTANCE):
-        inner = words(key[len(TARGET_DISTANCE):])
+        inner = words(key[len(TARGET_DISTANCE) :])
         return f"Distance from target, |log10({inner} / target)|", "-"
     if key.startswith(OBJECTIVE):
-        return _lookup(key[len(OBJECTIVE):])
+        return _lookup(key[len(OBJECTIVE) :])
     if key in LABELS:
         return LABELS[key]
     for suffix, u in SUFFIX_UNITS.items():

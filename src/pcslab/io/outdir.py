@@ -94,10 +94,16 @@ def hold(out: Path, command: str):
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise InputError(f"{str(out)!r} is in use by {_holder(lock_path)}; wait for it to finish, or choose "
-                             "another --out") from None
-        info = {"pid": os.getpid(), "host": socket.gethostname(), "command": command, "started": time.time(),
-                "argv": sys.argv}
+            raise InputError(
+                f"{str(out)!r} is in use by {_holder(lock_path)}; wait for it to finish, or choose another --out"
+            ) from None
+        info = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "command": command,
+            "started": time.time(),
+            "argv": sys.argv,
+        }
         os.ftruncate(fd, 0)
         os.write(fd, json.dumps(info).encode())
         claim(out, command)

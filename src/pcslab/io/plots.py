@@ -42,8 +42,15 @@ def save_figure(fig, path: str | Path, ax=None, title: str | None = None) -> Pat
     return path
 
 
-def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displacements: np.ndarray | None = None,
-                 scale: float = 1.0, title: str | None = None, label: str | None = None) -> Path:
+def plot_lattice(
+    path: str | Path,
+    mesh,
+    values: np.ndarray | None = None,
+    displacements: np.ndarray | None = None,
+    scale: float = 1.0,
+    title: str | None = None,
+    label: str | None = None,
+) -> Path:
     """Draw every element of ``mesh`` as a 3D line (coloured by nodal ``values`` if given).
 
     The thesis' y axis (cell height, loading direction) is drawn vertical.
@@ -75,8 +82,6 @@ def plot_lattice(path: str | Path, mesh, values: np.ndarray | None = None, displ
     return save_figure(fig, path, ax, title)
 
 
-
-
 @dataclass(frozen=True)
 class Line:
     """A straight line ``stress = intercept + slope * strain`` over ``strain_from .. strain_to``."""
@@ -103,8 +108,9 @@ class Point:
     marker: str = "o"
 
 
-def clip_line(slope: float, intercept: float, x_range: tuple[float, float],
-              y_range: tuple[float, float]) -> tuple[float, float] | None:
+def clip_line(
+    slope: float, intercept: float, x_range: tuple[float, float], y_range: tuple[float, float]
+) -> tuple[float, float] | None:
     """The part ``(x0, x1)`` of ``x_range`` over which ``y = intercept + slope x`` stays within
     ``y_range``; None if the line misses the window."""
     x0, x1 = map(float, x_range)
@@ -117,8 +123,13 @@ def clip_line(slope: float, intercept: float, x_range: tuple[float, float],
     return (x0, x1) if x1 > x0 else None
 
 
-def stress_strain_figure(curves: list[tuple[np.ndarray, np.ndarray, str]], lines: list[Line] = (),
-                         points: list[Point] = (), zoom_strain: float | None = None, title: str | None = None):
+def stress_strain_figure(
+    curves: list[tuple[np.ndarray, np.ndarray, str]],
+    lines: list[Line] = (),
+    points: list[Point] = (),
+    zoom_strain: float | None = None,
+    title: str | None = None,
+):
     """Stress (Pa) against strain for curves ``(strain, stress_Pa, label)``, with ``lines`` and
     ``points`` drawn over them; returns the figure.
 
@@ -145,8 +156,10 @@ def stress_strain_figure(curves: list[tuple[np.ndarray, np.ndarray, str]], lines
     if zoom_strain:
         inset = ax.inset_axes([0.58, 0.07, 0.39, 0.36])
         early = strain <= zoom_strain
-        zoom_y = (y_window[0], max(stress[early].max(), *[p.stress_Pa for p in points if p.strain <= zoom_strain],
-                                   0.0) * 1.15 or 1.0)
+        zoom_y = (
+            y_window[0],
+            max(stress[early].max(), *[p.stress_Pa for p in points if p.strain <= zoom_strain], 0.0) * 1.15 or 1.0,
+        )
         _draw(inset, curves, lines, points, (x_window[0], zoom_strain), zoom_y, legend=False)
         inset.set_xlim(x_window[0], zoom_strain)
         inset.set_ylim(*zoom_y)
@@ -163,23 +176,48 @@ def _draw(ax, curves, lines, points, x_window, y_window, legend: bool = True) ->
     for strain, stress, name in curves:
         ax.plot(strain, stress, marker="o", ms=2.5, lw=1.5, color="C0", label=name if legend else None)
     for line in lines:
-        span = clip_line(line.slope_Pa, line.intercept_Pa, (max(x_window[0], line.strain_from),
-                                                              min(x_window[1], line.strain_to)), y_window)
+        span = clip_line(
+            line.slope_Pa,
+            line.intercept_Pa,
+            (max(x_window[0], line.strain_from), min(x_window[1], line.strain_to)),
+            y_window,
+        )
         if span is None:
             continue
         s = np.linspace(*span, 2)
-        ax.plot(s, line.intercept_Pa + line.slope_Pa * s, line.style, lw=1.2, color=line.color,
-                label=line.label if legend else None)
+        ax.plot(
+            s,
+            line.intercept_Pa + line.slope_Pa * s,
+            line.style,
+            lw=1.2,
+            color=line.color,
+            label=line.label if legend else None,
+        )
     for p in points:
         if not x_window[0] <= p.strain <= x_window[1]:  # beyond the curve: neither drawn nor listed
             continue
-        ax.errorbar([p.strain], [p.stress_Pa], xerr=None if p.strain_err is None else [p.strain_err],
-                    yerr=None if p.stress_err_Pa is None else [p.stress_err_Pa], fmt=p.marker, ms=6,
-                    color=p.color, capsize=3, zorder=5, label=p.label if legend else None)
+        ax.errorbar(
+            [p.strain],
+            [p.stress_Pa],
+            xerr=None if p.strain_err is None else [p.strain_err],
+            yerr=None if p.stress_err_Pa is None else [p.stress_err_Pa],
+            fmt=p.marker,
+            ms=6,
+            color=p.color,
+            capsize=3,
+            zorder=5,
+            label=p.label if legend else None,
+        )
 
 
-def plot_stress_strain(path: str | Path, curves: list[tuple[np.ndarray, np.ndarray, str]], lines: list[Line] = (),
-                       points: list[Point] = (), zoom_strain: float | None = None, title: str | None = None) -> Path:
+def plot_stress_strain(
+    path: str | Path,
+    curves: list[tuple[np.ndarray, np.ndarray, str]],
+    lines: list[Line] = (),
+    points: list[Point] = (),
+    zoom_strain: float | None = None,
+    title: str | None = None,
+) -> Path:
     """Write :func:`stress_strain_figure` to ``path``."""
     return save_figure(stress_strain_figure(curves, lines, points, zoom_strain, title), path)
 
@@ -192,12 +230,26 @@ def pore_size_figure(facts: dict, title: str | None = None):
     h = facts["pore_diameter_histogram"]
     edges, counts, expected = (np.asarray(h[k], float) for k in ("edges_um", "counts", "target_counts"))
     fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=110)
-    ax.bar(edges[:-1], counts, width=np.diff(edges), align="edge", color="C0", alpha=0.6, edgecolor="C0",
-           label=f"achieved: mean {facts['pore_diameter_mean_um']:.4g} um, SD {facts['pore_diameter_sd_um']:.3g} um, "
-                 f"skewness {facts['pore_diameter_skewness']:.2f}")
-    ax.step(edges, np.append(expected, expected[-1]), where="post", color="C3", lw=1.5,
-            label=f"target ({facts['pore_size_distribution']}): mean {facts['pore_size_mean_um']:.4g} um, "
-                  f"SD {facts['pore_size_sd_um']:.3g} um, skewness {facts['pore_size_skewness']:.2f}")
+    ax.bar(
+        edges[:-1],
+        counts,
+        width=np.diff(edges),
+        align="edge",
+        color="C0",
+        alpha=0.6,
+        edgecolor="C0",
+        label=f"achieved: mean {facts['pore_diameter_mean_um']:.4g} um, SD {facts['pore_diameter_sd_um']:.3g} um, "
+        f"skewness {facts['pore_diameter_skewness']:.2f}",
+    )
+    ax.step(
+        edges,
+        np.append(expected, expected[-1]),
+        where="post",
+        color="C3",
+        lw=1.5,
+        label=f"target ({facts['pore_size_distribution']}): mean {facts['pore_size_mean_um']:.4g} um, "
+        f"SD {facts['pore_size_sd_um']:.3g} um, skewness {facts['pore_size_skewness']:.2f}",
+    )
     ax.set_xlabel(axis_label("pore_diameter_um"))
     ax.set_ylabel(axis_label("pores"))
     ax.grid(alpha=0.3)

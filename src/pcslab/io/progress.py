@@ -43,12 +43,25 @@ def progress(label: str, total: float | None = None, unit: str = "", transient: 
         yield (lambda done, total=None, note="": None) if transient else _PlainLines(label, total, unit)
         return
     from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskProgressColumn, TextColumn, \
-        TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TaskProgressColumn,
+        TextColumn,
+        TimeRemainingColumn,
+    )
 
     count = MofNCompleteColumn() if total is None or float(total).is_integer() else TaskProgressColumn()
-    with Progress(TextColumn(label), BarColumn(), count, TextColumn("{task.fields[note]}"), TimeRemainingColumn(),
-                  console=Console(stderr=True), transient=transient) as bar:
+    with Progress(
+        TextColumn(label),
+        BarColumn(),
+        count,
+        TextColumn("{task.fields[note]}"),
+        TimeRemainingColumn(),
+        console=Console(stderr=True),
+        transient=transient,
+    ) as bar:
         task = bar.add_task(label, total=total, note="")
 
         def update(done, total=None, note: str = ""):
@@ -85,7 +98,10 @@ class _PlainLines:
             amount = f"{self.done:g} {self.unit}".rstrip()
             return f"{self.label}: {amount}, {elapsed:.0f} s" + (f"; {note}" if note else "")
         fraction = self.done / self.total
-        amount = (f"{self.done:g} of {self.total:g} {self.unit}".rstrip() if float(self.total).is_integer()
-                  else f"{100 * fraction:.0f} %")
+        amount = (
+            f"{self.done:g} of {self.total:g} {self.unit}".rstrip()
+            if float(self.total).is_integer()
+            else f"{100 * fraction:.0f} %"
+        )
         left = f", about {elapsed * (1 - fraction) / fraction:.0f} s left" if 0 < fraction < 1 else ""
         return f"{self.label}: {amount} ({elapsed:.0f} s{left})" + (f"; {note}" if note else "")

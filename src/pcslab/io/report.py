@@ -28,8 +28,19 @@ SUMMARY_NAMES = ("summary.json", "best.json")
 #: rows of each table shown in the page (the file has them all)
 TABLE_ROWS = 20
 #: the packages whose versions decide the numbers
-PACKAGES = ("pcslab", "numpy", "scipy", "pandas", "pydantic", "pyamg", "pypardiso", "cholespy", "optuna", "meshio",
-            "matplotlib")
+PACKAGES = (
+    "pcslab",
+    "numpy",
+    "scipy",
+    "pandas",
+    "pydantic",
+    "pyamg",
+    "pypardiso",
+    "cholespy",
+    "optuna",
+    "meshio",
+    "matplotlib",
+)
 
 _STYLE = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2em auto;max-width:70em;
@@ -61,10 +72,17 @@ def record_environment(out: Path, argv: list[str] | None = None) -> Path:
             versions[name] = version(name)
         except PackageNotFoundError:
             continue
-    return write_json(Path(out) / ENVIRONMENT_NAME, {
-        "command_line": ["pcslab", *(sys.argv[1:] if argv is None else argv)],
-        "python": platform.python_version(), "platform": platform.platform(), "machine": platform.machine(),
-        "versions": versions, "finished": time.strftime("%Y-%m-%d %H:%M:%S %Z")})
+    return write_json(
+        Path(out) / ENVIRONMENT_NAME,
+        {
+            "command_line": ["pcslab", *(sys.argv[1:] if argv is None else argv)],
+            "python": platform.python_version(),
+            "platform": platform.platform(),
+            "machine": platform.machine(),
+            "versions": versions,
+            "finished": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+        },
+    )
 
 
 def write_report(out: Path) -> Path:
@@ -83,27 +101,40 @@ def _page(out: Path) -> str:
     config_source = "summary.json" if config is not None else None
     if config is None and (out / "sweep.json").is_file():
         config, config_source = _read_json(out / "sweep.json"), "sweep.json"
-    parts = [f"<h1>{_e(command)}</h1>",
-             f"<p class='note'>Results in <code>{_e(out.resolve())}</code>; this page was built "
-             f"{_e(time.strftime('%Y-%m-%d %H:%M'))} from the files there (<code>pcslab report DIR</code> "
-             "rebuilds it).</p>"]
+    parts = [
+        f"<h1>{_e(command)}</h1>",
+        (
+            f"<p class='note'>Results in <code>{_e(out.resolve())}</code>; this page was built "
+            f"{_e(time.strftime('%Y-%m-%d %H:%M'))} from the files there (<code>pcslab report DIR</code> "
+            "rebuilds it).</p>"
+        ),
+    ]
     if isinstance(summary, dict) and summary.get("valid") is False:
         parts.append(f"<p class='bad'>INVALID RESULT: {_e(summary.get('invalid_reason', ''))}</p>")
     parts += _figures(out)
     if summary:
-        parts += [f"<h2>Summary</h2><p class='note'>From <code>{_e(summary_path.name)}</code>; units are in "
-                  "the names (um, uN, MPa, Pa, N/m, s).</p>", _mapping_table(summary)]
+        parts += [
+            (
+                f"<h2>Summary</h2><p class='note'>From <code>{_e(summary_path.name)}</code>; units are in "
+                "the names (um, uN, MPa, Pa, N/m, s).</p>"
+            ),
+            _mapping_table(summary),
+        ]
     if config:
-        parts += [f"<h2>Configuration</h2><p class='note'>From <code>{_e(config_source)}</code>.</p>",
-                  _mapping_table(config)]
+        parts += [
+            f"<h2>Configuration</h2><p class='note'>From <code>{_e(config_source)}</code>.</p>",
+            _mapping_table(config),
+        ]
     parts += _tables(out)
     parts += _reproduce(environment, summary, config)
     parts += _files(out)
     body = "\n".join(parts)
-    return (f"<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
-            f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
-            f"<title>{_e(command)}: {_e(out.name)}</title><style>{_STYLE}</style>"
-            f"<script>{_CHECK_FIGURES}</script></head>\n<body>\n{body}\n</body></html>\n")
+    return (
+        f"<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
+        f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
+        f"<title>{_e(command)}: {_e(out.name)}</title><style>{_STYLE}</style>"
+        f"<script>{_CHECK_FIGURES}</script></head>\n<body>\n{body}\n</body></html>\n"
+    )
 
 
 def _reproduce(environment: dict, summary, config) -> list[str]:
@@ -116,13 +147,19 @@ def _reproduce(environment: dict, summary, config) -> list[str]:
     if environment:
         line = " ".join(_shell_quote(a) for a in environment.get("command_line", []))
         parts.append(f"<pre>{_e(line)}</pre>")
-        rows = {"seed": seed, "python": environment.get("python"), "platform": environment.get("platform"),
-                **{f"{k} version": v for k, v in environment.get("versions", {}).items()},
-                "finished": environment.get("finished")}
+        rows = {
+            "seed": seed,
+            "python": environment.get("python"),
+            "platform": environment.get("platform"),
+            **{f"{k} version": v for k, v in environment.get("versions", {}).items()},
+            "finished": environment.get("finished"),
+        }
         parts.append(_mapping_table({k: v for k, v in rows.items() if v is not None}))
     else:
-        parts.append(f"<p class='note'>No <code>{ENVIRONMENT_NAME}</code> here (a folder written before pcslab "
-                     f"recorded it): the seed is {_e(seed)}; the versions are not recorded.</p>")
+        parts.append(
+            f"<p class='note'>No <code>{ENVIRONMENT_NAME}</code> here (a folder written before pcslab "
+            f"recorded it): the seed is {_e(seed)}; the versions are not recorded.</p>"
+        )
     return parts
 
 
@@ -131,13 +168,17 @@ def _figures(out: Path) -> list[str]:
     for path in sorted(out.glob("*.png")) + sorted(out.glob("*/*.png")):
         data = base64.b64encode(path.read_bytes()).decode("ascii")
         name = path.relative_to(out).as_posix()
-        figures.append(f"<figure><img src='data:image/png;base64,{data}' alt='{_e(name)}'>"
-                       f"<figcaption>{_e(name)}</figcaption></figure>")
+        figures.append(
+            f"<figure><img src='data:image/png;base64,{data}' alt='{_e(name)}'>"
+            f"<figcaption>{_e(name)}</figcaption></figure>"
+        )
     if (out / "cells.csv").is_file():
         svg = _k_ce_distribution(out / "cells.csv")
         if svg:
-            figures.append(f"<figure>{svg}<figcaption>distribution of the cell-effective stiffness (from "
-                           "cells.csv)</figcaption></figure>")
+            figures.append(
+                f"<figure>{svg}<figcaption>distribution of the cell-effective stiffness (from "
+                "cells.csv)</figcaption></figure>"
+            )
     return ["<h2>Figures</h2>", *figures] if figures else []
 
 
@@ -171,7 +212,7 @@ def _k_ce_distribution(csv: Path) -> str:
         fig.savefig(buffer, format="svg", metadata={"Date": None})
     plt.close(fig)
     text = buffer.getvalue()
-    return text[text.index("<svg"):]  # the element, without the XML prolog and doctype
+    return text[text.index("<svg") :]  # the element, without the XML prolog and doctype
 
 
 def _tables(out: Path) -> list[str]:
@@ -186,8 +227,10 @@ def _tables(out: Path) -> list[str]:
             continue
         shown = table.head(TABLE_ROWS)
         count = f"all {len(table)} rows" if len(table) <= TABLE_ROWS else f"the first {TABLE_ROWS} of {len(table)} rows"
-        parts.append(f"<h3>{_e(path.name)}</h3><p class='note'>{count}; the file (and its Parquet twin, where "
-                     f"written) has them all.</p>")
+        parts.append(
+            f"<h3>{_e(path.name)}</h3><p class='note'>{count}; the file (and its Parquet twin, where "
+            f"written) has them all.</p>"
+        )
         parts.append(shown.to_html(index=False, border=0, float_format=lambda v: f"{v:.6g}", na_rep=""))
     return ["<h2>Tables</h2>", *parts] if parts else []
 

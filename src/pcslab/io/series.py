@@ -18,6 +18,8 @@ def write_pvd(path: Path, snapshots) -> None:
     from pcslab.io.files import atomic_write_bytes
 
     rows = "\n".join(f'    <DataSet timestep="{s:.6g}" file="{p.name}"/>' for p, s in snapshots)
-    text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
-            f"{rows}\n  </Collection>\n</VTKFile>\n")
+    text = (
+        '<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
+        f"{rows}\n  </Collection>\n</VTKFile>\n"
+    )
     atomic_write_bytes(path, text.encode())

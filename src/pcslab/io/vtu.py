@@ -7,8 +7,13 @@ from pathlib import Path
 import numpy as np
 
 
-def write_vtu(path: str | Path, mesh, point_data: dict | None = None, cell_data: dict | None = None,
-              displacements: np.ndarray | None = None) -> Path:
+def write_vtu(
+    path: str | Path,
+    mesh,
+    point_data: dict | None = None,
+    cell_data: dict | None = None,
+    displacements: np.ndarray | None = None,
+) -> Path:
     """Write ``mesh`` (a BeamMesh) as VTU; ``displacements (n, 3)`` are added as point data.
 
     Always written: point data ``is_vertex``; cell data ``strut`` (the strut of each element).
@@ -24,8 +29,12 @@ def write_vtu(path: str | Path, mesh, point_data: dict | None = None, cell_data:
     pdata.update(point_data or {})
     cdata = {"strut": [np.asarray(mesh.element_strut, dtype=np.int64)]}
     cdata.update({k: [np.asarray(v)] for k, v in (cell_data or {}).items()})
-    m = meshio.Mesh(points=np.asarray(mesh.nodes, dtype=float), cells=[("line", np.asarray(mesh.elements))],
-                    point_data=pdata, cell_data=cdata)
+    m = meshio.Mesh(
+        points=np.asarray(mesh.nodes, dtype=float),
+        cells=[("line", np.asarray(mesh.elements))],
+        point_data=pdata,
+        cell_data=cdata,
+    )
     tmp = path.with_name(f".{path.stem}.tmp.vtu")
     m.write(tmp, file_format="vtu")
     tmp.replace(path)

@@ -57,8 +57,11 @@ class BeamMesh:
         return np.linalg.norm(b - a, axis=1)
 
     def summary(self) -> dict:
-        return {"nodes": self.n_nodes, "elements": self.n_elements,
-                "fine_struts": int((self.strut_divisions > self.strut_divisions.min()).sum())}
+        return {
+            "nodes": self.n_nodes,
+            "elements": self.n_elements,
+            "fine_struts": int((self.strut_divisions > self.strut_divisions.min()).sum()),
+        }
 
 
 def _check_divisions(name: str, value) -> int:
@@ -67,8 +70,9 @@ def _check_divisions(name: str, value) -> int:
     return int(value)
 
 
-def strut_divisions(lattice: Lattice, divisions: int = 1, fine_divisions: int | None = None,
-                    fine_zone=None) -> np.ndarray:
+def strut_divisions(
+    lattice: Lattice, divisions: int = 1, fine_divisions: int | None = None, fine_zone=None
+) -> np.ndarray:
     """Elements per strut: ``fine_divisions`` for struts whose midpoint lies in ``fine_zone``."""
     m = np.full(lattice.n_struts, _check_divisions("divisions", divisions), dtype=np.int64)
     if fine_zone is not None and fine_divisions is not None:
@@ -78,8 +82,7 @@ def strut_divisions(lattice: Lattice, divisions: int = 1, fine_divisions: int | 
     return m
 
 
-def mesh_lattice(lattice: Lattice, divisions: int = 1, fine_divisions: int | None = None,
-                 fine_zone=None) -> BeamMesh:
+def mesh_lattice(lattice: Lattice, divisions: int = 1, fine_divisions: int | None = None, fine_zone=None) -> BeamMesh:
     """Divide every strut into ``divisions`` equal elements (``fine_divisions`` inside ``fine_zone``)."""
     m = strut_divisions(lattice, divisions, fine_divisions, fine_zone)
     nv, ns = lattice.n_vertices, lattice.n_struts

@@ -79,7 +79,7 @@ class Reduction:
         out = np.zeros((self.full.n_nodes, DOFS_PER_NODE))
         out[self.kept] = u
         if interpolate:
-            nodes, strut, frac = strut_node_sequences(self.full)
+            nodes, _strut, frac = strut_node_sequences(self.full)
             keep = self.new_id[nodes] >= 0
             idx = np.arange(len(nodes))
             before = np.maximum.accumulate(np.where(keep, idx, 0))
@@ -121,8 +121,14 @@ def reduce_mesh(mesh: BeamMesh, keep: np.ndarray, every: int = 0) -> Reduction:
     joined = seq_strut[:-1] == seq_strut[1:]
     elements = new_id[np.column_stack([seq[:-1][joined], seq[1:][joined]])]
     element_strut = seq_strut[:-1][joined]
-    reduced = BeamMesh(lattice=mesh.lattice, nodes=mesh.nodes[kept], elements=elements, element_strut=element_strut,
-                       node_strut=mesh.node_strut[kept], strut_divisions=np.bincount(element_strut, minlength=len(m)))
+    reduced = BeamMesh(
+        lattice=mesh.lattice,
+        nodes=mesh.nodes[kept],
+        elements=elements,
+        element_strut=element_strut,
+        node_strut=mesh.node_strut[kept],
+        strut_divisions=np.bincount(element_strut, minlength=len(m)),
+    )
     first = np.full(len(m), -1, dtype=np.int64)
     first[mesh.element_strut[::-1]] = np.arange(mesh.n_elements)[::-1]
     return Reduction(full=mesh, mesh=reduced, kept=kept, new_id=new_id, element_of_strut=first)

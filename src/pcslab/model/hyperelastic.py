@@ -71,5 +71,4 @@ class NeoHookean(LinearElastic):
         """Nominal axial stress ``P(lam)`` (MPa) of a laterally free strut and ``dP/dlam``
         (central differences, step 1e-6): what a beam element needs of this material."""
         h = 1e-6
-        return (self.nominal_stress(lam),
-                (self.nominal_stress(lam + h) - self.nominal_stress(lam - h)) / (2 * h))
+        return (self.nominal_stress(lam), (self.nominal_stress(lam + h) - self.nominal_stress(lam - h)) / (2 * h))

@@ -13,9 +13,9 @@ from pcslab.fem.beam import ElementProperties
 from pcslab.fem.dofs import DOFS_PER_NODE
 from pcslab.fem.frames import element_frames
 from pcslab.geometry.density import check_strut_thickness
+from pcslab.mesh import BeamMesh
 from pcslab.model.hyperelastic import NeoHookean
 from pcslab.model.materials import LinearElastic
-from pcslab.mesh import BeamMesh
 from pcslab.model.sections import CircularSection
 
 BEAM_THEORIES = ("timoshenko", "euler-bernoulli")
@@ -56,11 +56,15 @@ class Model:
         if not (math.isfinite(r) and r > 0):
             raise InputError(f"node_area_ratio must be positive, got {self.node_area_ratio}")
         if r != 1.0 and self.mesh.lattice.cell in CUT_STRUT_CELLS:
-            raise InputError(f"graded struts (node_area_ratio {r}) are not defined for a {self.mesh.lattice.cell} foam: "
-                             "its box cut splits struts, whose pieces would be thickened where they were cut")
+            raise InputError(
+                f"graded struts (node_area_ratio {r}) are not defined for a {self.mesh.lattice.cell} foam: "
+                "its box cut splits struts, whose pieces would be thickened where they were cut"
+            )
         if r != 1.0 and self.mesh.strut_divisions.min() < 2:
-            raise InputError(f"graded struts (node_area_ratio {r}) need at least 2 elements per strut (divisions); "
-                             f"some struts have {int(self.mesh.strut_divisions.min())}")
+            raise InputError(
+                f"graded struts (node_area_ratio {r}) need at least 2 elements per strut (divisions); "
+                f"some struts have {int(self.mesh.strut_divisions.min())}"
+            )
 
     @property
     def n_nodes(self) -> int:
@@ -93,12 +97,21 @@ class Model:
         I = s.second_moment_um4 * f * g**2
         As = s.shear_coefficient(m.nu) * A
         return ElementProperties(
-            E=np.full(n, m.E_MPa), G=np.full(n, m.G_MPa), A=A, Iy=I, Iz=I.copy(),
-            J=s.polar_moment_um4 * f * g**2, Asy=As, Asz=As.copy(), L=L, R=R,
-            c=s.outer_radius_um * np.sqrt(g), shear_deformable=self.beam == "timoshenko",
+            E=np.full(n, m.E_MPa),
+            G=np.full(n, m.G_MPa),
+            A=A,
+            Iy=I,
+            Iz=I.copy(),
+            J=s.polar_moment_um4 * f * g**2,
+            Asy=As,
+            Asz=As.copy(),
+            L=L,
+            R=R,
+            c=s.outer_radius_um * np.sqrt(g),
+            shear_deformable=self.beam == "timoshenko",
         )
 
-    def with_(self, **changes) -> "Model":
+    def with_(self, **changes) -> Model:
         """A copy with some fields replaced."""
         from dataclasses import replace
 

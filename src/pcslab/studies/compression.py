@@ -10,24 +10,31 @@ Eq. 2.4-2.5: ``stress = plate force / A`` with A the plate area of the model com
 
 from __future__ import annotations
 
+import logging
 from dataclasses import replace
-from typing import Literal, Optional
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
-import logging
-
+from pcslab.configmodel import ConfigModel
 from pcslab.errors import InputError
 from pcslab.fem.linear import linear_system
 from pcslab.geometry.select import AXES
 from pcslab.model.model import Model
-from pcslab.configmodel import ConfigModel
 from pcslab.scaffold import AnalysisConfig, AnalysisKeys
-from pcslab.studies.curves import CompressionResult, initial_modulus  # noqa: F401  (re-exported)
+from pcslab.studies.curves import CompressionResult, initial_modulus
 from pcslab.studies.discs import DISC_SPECIMENS, disc_specimen
-from pcslab.studies.specimens import (PLATES, SPECIMENS, Specimen, eighth_specimen, full_specimen,  # noqa: F401
-                                      lateral_strain, plate_contacts, plate_supports)
+from pcslab.studies.specimens import (  # noqa: F401
+    PLATES,
+    SPECIMENS,
+    Specimen,
+    eighth_specimen,
+    full_specimen,
+    lateral_strain,
+    plate_contacts,
+    plate_supports,
+)
 
 log = logging.getLogger(__name__)
 
@@ -41,22 +48,38 @@ DEFAULT_STABILISATION = 1e-3
 class StrainPathKeys(ConfigModel):
     """How the plate is driven and the struts followed (large-strain keys act only there)."""
 
-    steps: int = Field(10, ge=1, le=100_000, description="linear: strain steps; corotational: sets the adaptive steps (each at "
-                       "most 4/steps of the strain, cut where Newton fails), so the count taken differs")
+    steps: int = Field(
+        10,
+        ge=1,
+        le=100_000,
+        description="linear: strain steps; corotational: sets the adaptive steps (each at "
+        "most 4/steps of the strain, cut where Newton fails), so the count taken differs",
+    )
     axis: Literal["x", "y", "z"] = Field("y", description="loading direction")
     imperfection_um: float = Field(0.0, ge=0, description="random vertex perturbation (corotational), um")
     snapshot_every: int = Field(0, ge=0, description="write a VTU of the deformed lattice every N steps (0: none)")
-    stabilisation: float = Field(DEFAULT_STABILISATION, ge=0, lt=0.1,
-                                 description="viscous stabilisation beta where a static step fails (corotational; 0: none)")
-    arc_length: bool = Field(False, description="drive the plate by the arc-length method, following snap-backs "
-                             "(corotational)")
-    plate_contact: bool = Field(True, description="keep the nodes from passing the plates' planes (corotational; "
-                                "penalty contact)")
+    stabilisation: float = Field(
+        DEFAULT_STABILISATION,
+        ge=0,
+        lt=0.1,
+        description="viscous stabilisation beta where a static step fails (corotational; 0: none)",
+    )
+    arc_length: bool = Field(
+        False, description="drive the plate by the arc-length method, following snap-backs (corotational)"
+    )
+    plate_contact: bool = Field(
+        True, description="keep the nodes from passing the plates' planes (corotational; penalty contact)"
+    )
 
 
 #: the large-strain keys, each with the value that means "not used"
-LARGE_STRAIN_ONLY = (("imperfection_um", 0.0), ("snapshot_every", 0), ("stabilisation", DEFAULT_STABILISATION),
-                     ("arc_length", False), ("plate_contact", True))
+LARGE_STRAIN_ONLY = (
+    ("imperfection_um", 0.0),
+    ("snapshot_every", 0),
+    ("stabilisation", DEFAULT_STABILISATION),
+    ("arc_length", False),
+    ("plate_contact", True),
+)
 
 
 def _refuse_ignored_keys(keys) -> None:
@@ -64,27 +87,31 @@ def _refuse_ignored_keys(keys) -> None:
     if keys.formulation == "linear":
         ignored = [k for k, off in LARGE_STRAIN_ONLY if getattr(keys, k) != off]
         if ignored:
-            raise ValueError(f"{', '.join(ignored)} act in large displacements only; add formulation "
-                             "'corotational' or leave them out")
+            raise ValueError(
+                f"{', '.join(ignored)} act in large displacements only; add formulation "
+                "'corotational' or leave them out"
+            )
 
 
 class SpecimenKeys(ConfigModel):
     """A disc specimen's size and a friction plate's coefficient (used by those only)."""
 
-    diameter_mm: Optional[float] = Field(None, gt=0, le=1000, description="disc diameter (specimen disc, "
-                                         "disc-full), mm")
-    thickness_mm: Optional[float] = Field(None, gt=0, le=1000, description="disc thickness (specimen disc, "
-                                          "disc-full), mm; rounded to whole cells")
-    friction_coefficient: Optional[float] = Field(None, ge=0, le=1e6, description="Coulomb coefficient of the "
-                                                  "plates (plate friction)")
+    diameter_mm: float | None = Field(None, gt=0, le=1000, description="disc diameter (specimen disc, disc-full), mm")
+    thickness_mm: float | None = Field(
+        None, gt=0, le=1000, description="disc thickness (specimen disc, disc-full), mm; rounded to whole cells"
+    )
+    friction_coefficient: float | None = Field(
+        None, ge=0, le=1e6, description="Coulomb coefficient of the plates (plate friction)"
+    )
 
 
 def _refuse_misplaced_specimen_keys(keys, specimen: str, plate: str) -> None:
     disc = specimen in DISC_SPECIMENS
     missing = [k for k in ("diameter_mm", "thickness_mm") if disc and getattr(keys, k) is None]
     if missing:
-        raise ValueError(f"specimen {specimen!r} needs {' and '.join(missing)} (Harley's discs: diameter_mm 20, "
-                         "thickness_mm 3.4)")
+        raise ValueError(
+            f"specimen {specimen!r} needs {' and '.join(missing)} (Harley's discs: diameter_mm 20, thickness_mm 3.4)"
+        )
     stray = [k for k in ("diameter_mm", "thickness_mm") if not disc and getattr(keys, k) is not None]
     if stray:
         verb = "size" if len(stray) > 1 else "sizes"
@@ -94,8 +121,10 @@ def _refuse_misplaced_specimen_keys(keys, specimen: str, plate: str) -> None:
     if plate != "friction" and keys.friction_coefficient is not None:
         raise ValueError(f"friction_coefficient acts on plate 'friction' only, not {plate!r}")
     if plate == "friction" and keys.formulation != "linear":
-        raise ValueError("plate 'friction' (Coulomb) is solved in linear analyses; in large displacements use "
-                         "plate 'rough' or 'frictionless'")
+        raise ValueError(
+            "plate 'friction' (Coulomb) is solved in linear analyses; in large displacements use "
+            "plate 'rough' or 'frictionless'"
+        )
 
 
 class CompressionOptions(SpecimenKeys, StrainPathKeys, AnalysisKeys):
@@ -113,25 +142,31 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
     """Scaffold keys plus the compression test's own."""
 
     specimen: Literal["full", "eighth", "periodic", "disc", "disc-full"] = Field(
-        "full", description="specimen modelled (disc: the 1/8 model of a disc)")
+        "full", description="specimen modelled (disc: the 1/8 model of a disc)"
+    )
     plate: Literal["rough", "frictionless", "friction"] = Field("rough", description="plate contact")
     strain: float = Field(0.05, gt=0, lt=1, description="final nominal strain")
 
     @model_validator(mode="after")
     def _no_ignored_compression_keys(self):
         if self.specimen == "periodic" and self.plate != "rough":
-            raise ValueError(f"plate {self.plate!r} has no meaning for the periodic specimen (an infinite lattice "
-                             "has no plates)")
+            raise ValueError(
+                f"plate {self.plate!r} has no meaning for the periodic specimen (an infinite lattice has no plates)"
+            )
         _refuse_ignored_keys(self)
         _refuse_misplaced_specimen_keys(self, self.specimen, self.plate)
         from pcslab.geometry.lattice import LATTICE_GENERATORS
 
         if self.specimen == "disc" and self.cell in LATTICE_GENERATORS:
-            raise ValueError(f"specimen 'disc' is the 1/8 model of a disc, on its three mirror planes; cell "
-                             f"{self.cell!r} is a foam, which has none: use specimen 'disc-full' (the whole disc)")
+            raise ValueError(
+                f"specimen 'disc' is the 1/8 model of a disc, on its three mirror planes; cell "
+                f"{self.cell!r} is a foam, which has none: use specimen 'disc-full' (the whole disc)"
+            )
         if self.specimen in DISC_SPECIMENS and self.relative_density_definition == "exact":
-            raise ValueError("relative_density_definition 'exact' is the density of a lattice's own box, which a disc "
-                             "is not: use 'periodic' (the density of the lattice the disc is cut from)")
+            raise ValueError(
+                "relative_density_definition 'exact' is the density of a lattice's own box, which a disc "
+                "is not: use 'periodic' (the density of the lattice the disc is cut from)"
+            )
         return self
 
     def options(self) -> dict:
@@ -139,8 +174,15 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
         return {k: getattr(self, k) for k in CompressionOptions.model_fields if k in type(self).model_fields}
 
 
-def compression(model: Model, specimen: str = "full", plate: str = "rough", strain: float = 0.05,
-                snapshot_dir=None, progress=None, **options) -> CompressionResult:
+def compression(
+    model: Model,
+    specimen: str = "full",
+    plate: str = "rough",
+    strain: float = 0.05,
+    snapshot_dir=None,
+    progress=None,
+    **options,
+) -> CompressionResult:
     """Unconfined compression of ``model`` (the whole specimen) to nominal ``strain``.
 
     For ``specimen="eighth"`` the 1/8 corner of ``model``'s lattice is what is solved; the
@@ -172,8 +214,19 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
         stress = p.E_star_Pa * levels
         area = float(np.prod(np.delete(model.mesh.lattice.size_um, AXES[axis])))
         # no plates: the infinite lattice is strained uniformly
-        return CompressionResult("periodic", None, axis, levels, stress, stress * 1e-6 * area, p.E_star_Pa,
-                                 p.poisson_ratio, float(model.mesh.lattice.size_um[AXES[axis]]), area, model)
+        return CompressionResult(
+            "periodic",
+            None,
+            axis,
+            levels,
+            stress,
+            stress * 1e-6 * area,
+            p.E_star_Pa,
+            p.poisson_ratio,
+            float(model.mesh.lattice.size_um[AXES[axis]]),
+            area,
+            model,
+        )
     if plate not in PLATES:
         raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
     _refuse_misplaced_specimen_keys(o, specimen, plate)
@@ -181,8 +234,10 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
     delta = strain * spec.height_um
     supports = plate_supports(spec, "frictionless" if plate == "friction" else plate, delta)
     if plate == "friction" and o.solver == "petsc":
-        raise InputError("plate 'friction' is solved in one process (solver auto, direct, pardiso, cholmod, splu or "
-                         "amg), not with 'petsc'")
+        raise InputError(
+            "plate 'friction' is solved in one process (solver auto, direct, pardiso, cholmod, splu or "
+            "amg), not with 'petsc'"
+        )
     system = linear_system(spec.model, supports, backend=o.solver)
     scales = levels[1:] / strain
     report = {}
@@ -203,9 +258,22 @@ def compression(model: Model, specimen: str = "full", plate: str = "rough", stra
     from pcslab.fem.solution import Solution
 
     last = Solution(model=spec.model, u=U[:, -1], f=np.zeros(spec.model.n_dofs), r=R[:, -1])
-    return CompressionResult(specimen, plate, axis, levels, stress, force, E, nu, spec.height_um, spec.area_um2,
-                             spec.model, last, solver_report={**system.solver_summary(), **report},
-                             specimen_facts=spec.facts)
+    return CompressionResult(
+        specimen,
+        plate,
+        axis,
+        levels,
+        stress,
+        force,
+        E,
+        nu,
+        spec.height_um,
+        spec.area_um2,
+        spec.model,
+        last,
+        solver_report={**system.solver_summary(), **report},
+        specimen_facts=spec.facts,
+    )
 
 
 def make_specimen(model: Model, specimen: str, o: CompressionOptions, **perturbation) -> Specimen:
@@ -232,9 +300,18 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
     spec = make_specimen(model, specimen, o, imperfection_um=o.imperfection_um, seed=o.seed)
     if o.material == "neo-hookean" and not isinstance(spec.model.material, NeoHookean):
         spec = replace(spec, model=spec.model.with_(material=NeoHookean(model.material.E_MPa, model.material.nu)))
-    r = crush(spec, plate, strain, steps=o.steps, snapshot_every=o.snapshot_every, snapshot_dir=snapshot_dir,
-              stabilisation=o.stabilisation, arc_length=o.arc_length, plate_contact=o.plate_contact,
-              progress=progress)
+    r = crush(
+        spec,
+        plate,
+        strain,
+        steps=o.steps,
+        snapshot_every=o.snapshot_every,
+        snapshot_dir=snapshot_dir,
+        stabilisation=o.stabilisation,
+        arc_length=o.arc_length,
+        plate_contact=o.plate_contact,
+        progress=progress,
+    )
     if not r.success:
         log.warning("compression stopped at strain %.4g of %.4g: %s", r.strain[-1], strain, r.message)
     return r

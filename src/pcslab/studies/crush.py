@@ -28,10 +28,20 @@ log = logging.getLogger(__name__)
 #: nominal strain of the first step of a crush; E* is the slope of the points up to 2.5 times it
 INITIAL_STRAIN = 0.002
 
-def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int = 0,
-          snapshot_dir: Path | None = None, max_iterations: int = 25,
-          stabilisation: float = 0.0, arc_length: bool = False, plate_contact: bool = True,
-          progress=None) -> CompressionResult:
+
+def crush(
+    spec,
+    plate: str,
+    strain: float,
+    steps: int = 100,
+    snapshot_every: int = 0,
+    snapshot_dir: Path | None = None,
+    max_iterations: int = 25,
+    stabilisation: float = 0.0,
+    arc_length: bool = False,
+    plate_contact: bool = True,
+    progress=None,
+) -> CompressionResult:
     """Drive the plate of ``spec`` (a :class:`~pcslab.studies.compression.Specimen`) to ``strain``;
     the struts follow ``spec.model.material``.
 
@@ -68,8 +78,14 @@ def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int
     lam_cr = first_bifurcation(spec, plate, delta)
     # the first point at INITIAL_STRAIN gives E*; the steps then grow
     first = min(1.0 / steps, INITIAL_STRAIN / strain)
-    result = _follow_path(problem, steps, first, lam_cr, arc_length,
-                          dict(steps=steps, callback=record, max_iterations=max_iterations, stabilisation=stabilisation))
+    result = _follow_path(
+        problem,
+        steps,
+        first,
+        lam_cr,
+        arc_length,
+        {"steps": steps, "callback": record, "max_iterations": max_iterations, "stabilisation": stabilisation},
+    )
     if snapshot_dir is not None and snapshot_every:
         if not snapshots or snapshots[-1][1] != strains[-1]:
             snapshots.append(write_snapshot(snapshot_dir, problem, len(snapshots), strains[-1]))
@@ -81,18 +97,37 @@ def crush(spec, plate: str, strain: float, steps: int = 100, snapshot_every: int
     plate_work = float(np.trapezoid(f, s * spec.height_um))
     ratio = result.dissipated_energy / plate_work if plate_work > 0 else 0.0
     lm = curve_landmarks(s, stress, initial_upto).summary()
-    return CompressionResult(spec.kind, plate, "xyz"[spec.axis], s, stress, f, lm.pop("E_star_Pa"), float("nan"),
-                             spec.height_um, spec.area_um2, spec.model, None, landmarks=lm,
-                             success=result.success, message=result.message, steps=len(result.steps),
-                             newton_iterations=result.newton_iterations, elapsed_s=result.elapsed_s,
-                             snapshots=[str(p) for p, _ in snapshots], final_displacements_um=problem.U.copy(),
-                             plates=tuple(plates), stabilisation_energy_ratio=ratio,
-                             stabilised_steps=result.stabilised_steps,
-                             bifurcation_strain=float("nan") if lam_cr is None else lam_cr * strain,
-                             contact_nodes=np.array(touching), plate_contact_nodes=touching[-1],
-                             max_plate_penetration_um=max(depth),
-                             first_contact_strain=float(s[np.argmax(np.array(touching) > 0)]) if any(touching)
-                             else float("nan"), specimen_facts=spec.facts)
+    return CompressionResult(
+        spec.kind,
+        plate,
+        "xyz"[spec.axis],
+        s,
+        stress,
+        f,
+        lm.pop("E_star_Pa"),
+        float("nan"),
+        spec.height_um,
+        spec.area_um2,
+        spec.model,
+        None,
+        landmarks=lm,
+        success=result.success,
+        message=result.message,
+        steps=len(result.steps),
+        newton_iterations=result.newton_iterations,
+        elapsed_s=result.elapsed_s,
+        snapshots=[str(p) for p, _ in snapshots],
+        final_displacements_um=problem.U.copy(),
+        plates=tuple(plates),
+        stabilisation_energy_ratio=ratio,
+        stabilised_steps=result.stabilised_steps,
+        bifurcation_strain=float("nan") if lam_cr is None else lam_cr * strain,
+        contact_nodes=np.array(touching),
+        plate_contact_nodes=touching[-1],
+        max_plate_penetration_um=max(depth),
+        first_contact_strain=float(s[np.argmax(np.array(touching) > 0)]) if any(touching) else float("nan"),
+        specimen_facts=spec.facts,
+    )
 
 
 def _follow_path(problem, steps: int, first: float, lam_cr: float | None, arc_length: bool, options: dict):
@@ -101,17 +136,23 @@ def _follow_path(problem, steps: int, first: float, lam_cr: float | None, arc_le
     result = None
     if lam_cr is not None and lam_cr / 2 < 4.0 / steps:  # a grown step could jump the bifurcation
         # a step that jumps a bifurcation lands on the unstable branch near the straight state
-        result = problem.solve(**options, lam_end=min(1.0, 2 * lam_cr), first_step=min(first, lam_cr / 4),
-                               max_step=lam_cr / 2)
+        result = problem.solve(
+            **options, lam_end=min(1.0, 2 * lam_cr), first_step=min(first, lam_cr / 4), max_step=lam_cr / 2
+        )
     if arc_length and (result is None or (result.success and problem.lam < 1.0)):
         if result is None:  # one small static step first (it gives E*)
             result = problem.solve(**options, lam_end=first, first_step=first)
         if result.success:
             # the arc of a 1 / steps load step, from the displacement per load factor so far
             arc = float(np.linalg.norm(problem.displacement_vector())) / (problem.lam * steps)
-            rest = problem.solve_arc_length(arc, max_steps=20 * steps, lam_max=1.0,
-                                            max_iterations=options["max_iterations"], max_arc=4 * arc,
-                                            callback=options["callback"])
+            rest = problem.solve_arc_length(
+                arc,
+                max_steps=20 * steps,
+                lam_max=1.0,
+                max_iterations=options["max_iterations"],
+                max_arc=4 * arc,
+                callback=options["callback"],
+            )
             result = result.followed_by(rest)
             if not rest.success and problem.contributions:  # a contact found or lost at a limit point
                 # kinks the path, which the arc cannot always follow: displacement steps from there
@@ -126,11 +167,11 @@ def _follow_path(problem, steps: int, first: float, lam_cr: float | None, arc_le
 def first_bifurcation(spec, plate: str, delta: float) -> float | None:
     """The load factor of the first bifurcation of ``spec`` under plate travel ``delta`` (linear
     buckling, 0.1 % accuracy), or None if it does not buckle in compression."""
+    from scipy.sparse.linalg import ArpackError
+
     from pcslab.errors import ModelError
     from pcslab.fem.buckling import linear_buckling
     from pcslab.studies.specimens import plate_supports
-
-    from scipy.sparse.linalg import ArpackError
 
     try:
         lam = linear_buckling(spec.model, plate_supports(spec, plate, delta), modes=1, tol=1e-3).load_factors
@@ -140,5 +181,3 @@ def first_bifurcation(spec, plate: str, delta: float) -> float | None:
         log.warning("linear buckling did not converge (%s); steps not refined near the first bifurcation", e)
         return None
     return float(lam[0]) if len(lam) else None
-
-

@@ -22,13 +22,20 @@ class CurveLandmarks:
     plateau_range: tuple = PLATEAU_RANGE
 
     def summary(self) -> dict:
-        return {"E_star_Pa": self.E_star_Pa, "plateau_modulus_Pa": self.plateau_modulus_Pa,
-                "plateau_intercept_Pa": self.plateau_intercept_Pa, "plateau_r2": self.plateau_r2, "buckling_strain": self.buckling_strain,
-                "buckling_stress_Pa": self.buckling_stress_Pa, "plateau_range": list(self.plateau_range)}
+        return {
+            "E_star_Pa": self.E_star_Pa,
+            "plateau_modulus_Pa": self.plateau_modulus_Pa,
+            "plateau_intercept_Pa": self.plateau_intercept_Pa,
+            "plateau_r2": self.plateau_r2,
+            "buckling_strain": self.buckling_strain,
+            "buckling_stress_Pa": self.buckling_stress_Pa,
+            "plateau_range": list(self.plateau_range),
+        }
 
 
-def curve_landmarks(strain: np.ndarray, stress: np.ndarray, initial_upto: float = 0.02,
-                    plateau: tuple = PLATEAU_RANGE) -> CurveLandmarks:
+def curve_landmarks(
+    strain: np.ndarray, stress: np.ndarray, initial_upto: float = 0.02, plateau: tuple = PLATEAU_RANGE
+) -> CurveLandmarks:
     """E* from the initial points, the plateau line over ``plateau`` (or what was reached of it,
     if at least 4 points), and where the two lines meet."""
     s, t = np.asarray(strain, float), np.asarray(stress, float)
@@ -99,15 +106,30 @@ class CompressionResult:
         return pd.DataFrame({"strain": self.strain, "stress_Pa": self.stress_Pa, "plate_force_uN": self.plate_force_uN})
 
     def summary(self) -> dict:
-        out = {"specimen": self.specimen, "plate": self.plate, "axis": self.axis, "E_star_Pa": self.E_star_Pa,
-               "poisson_ratio": self.poisson_ratio, "max_strain_reached": float(self.strain[-1]),
-               "height_um": self.height_um, "area_um2": self.area_um2, "success": self.success}
+        out = {
+            "specimen": self.specimen,
+            "plate": self.plate,
+            "axis": self.axis,
+            "E_star_Pa": self.E_star_Pa,
+            "poisson_ratio": self.poisson_ratio,
+            "max_strain_reached": float(self.strain[-1]),
+            "height_um": self.height_um,
+            "area_um2": self.area_um2,
+            "success": self.success,
+        }
         out.update(self.solver_report or {})
         out.update(self.specimen_facts or {})
         if self.landmarks:
-            out.update(self.landmarks, message=self.message, steps=self.steps, newton_iterations=self.newton_iterations,
-                       stabilisation_energy_ratio=self.stabilisation_energy_ratio,
-                       stabilised_steps=self.stabilised_steps, bifurcation_strain=self.bifurcation_strain,
-                       plate_contact_nodes=self.plate_contact_nodes, max_plate_penetration_um=self.max_plate_penetration_um,
-                       first_contact_strain=self.first_contact_strain)
+            out.update(
+                self.landmarks,
+                message=self.message,
+                steps=self.steps,
+                newton_iterations=self.newton_iterations,
+                stabilisation_energy_ratio=self.stabilisation_energy_ratio,
+                stabilised_steps=self.stabilised_steps,
+                bifurcation_strain=self.bifurcation_strain,
+                plate_contact_nodes=self.plate_contact_nodes,
+                max_plate_penetration_um=self.max_plate_penetration_um,
+                first_contact_strain=self.first_contact_strain,
+            )
         return out

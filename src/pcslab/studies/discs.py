@@ -46,8 +46,9 @@ from pcslab.model.model import Model
 DISC_SPECIMENS = ("disc", "disc-full")
 
 
-def disc_cell_counts(pitch_um, axis: int, diameter_um: float, thickness_um: float, whole: bool,
-                     foam: bool = False) -> tuple:
+def disc_cell_counts(
+    pitch_um, axis: int, diameter_um: float, thickness_um: float, whole: bool, foam: bool = False
+) -> tuple:
     """Periods per axis of the box the disc (or its 1/8) is cut from, refusing a disc too thin
     or too narrow for its cells (a ``foam``'s: at least two cells thick, its box being its period)."""
     pitch = np.asarray(pitch_um, float)
@@ -55,25 +56,30 @@ def disc_cell_counts(pitch_um, axis: int, diameter_um: float, thickness_um: floa
     if thickness_um < pitch[axis] * (1 - 1e-9):
         raise InputError(f"a disc {thickness_um:g} um thick is thinner than one cell ({pitch[axis]:g} um)")
     if diameter_um < 3 * pitch[lateral].max() * (1 - 1e-9):
-        raise InputError(f"a disc {diameter_um:g} um across is narrower than three cells "
-                         f"({3 * pitch[lateral].max():g} um)")
+        raise InputError(
+            f"a disc {diameter_um:g} um across is narrower than three cells ({3 * pitch[lateral].max():g} um)"
+        )
     radius = 0.5 * diameter_um
     counts = [0, 0, 0]
     for b in lateral:
         half = int(np.ceil(radius / pitch[b] - 1e-9))
         counts[b] = 2 * half if whole else half
     if whole:
-        counts[axis] = max(1, int(round(thickness_um / pitch[axis])))
+        counts[axis] = max(1, round(thickness_um / pitch[axis]))
         if foam and counts[axis] < 2:
-            raise InputError(f"a foam disc must be at least two cells thick (the foam's box is its period: one cell "
-                             f"would repeat itself between the plates); {thickness_um:g} um is "
-                             f"{thickness_um / pitch[axis]:.3g} cells of {pitch[axis]:g} um")
+            raise InputError(
+                f"a foam disc must be at least two cells thick (the foam's box is its period: one cell "
+                f"would repeat itself between the plates); {thickness_um:g} um is "
+                f"{thickness_um / pitch[axis]:.3g} cells of {pitch[axis]:g} um"
+            )
     else:
-        counts[axis] = int(round(thickness_um / (2 * pitch[axis])))
+        counts[axis] = round(thickness_um / (2 * pitch[axis]))
         if counts[axis] < 1:
-            raise InputError(f"the 1/8 disc model needs a disc at least two cells thick (its mid-plane on a cell "
-                             f"face), got {thickness_um:g} um with cells of {pitch[axis]:g} um; use specimen "
-                             "'disc-full'")
+            raise InputError(
+                f"the 1/8 disc model needs a disc at least two cells thick (its mid-plane on a cell "
+                f"face), got {thickness_um:g} um with cells of {pitch[axis]:g} um; use specimen "
+                "'disc-full'"
+            )
     return tuple(counts)
 
 
@@ -91,8 +97,10 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     a = AXES[axis]
     if is_foam(lat):
         if not whole:
-            raise InputError(f"specimen 'disc' (the 1/8 model) needs a lattice that is its own mirror image in the "
-                             f"disc's mid-planes; this {lat.cell} foam is not: use specimen 'disc-full'")
+            raise InputError(
+                f"specimen 'disc' (the 1/8 model) needs a lattice that is its own mirror image in the "
+                f"disc's mid-planes; this {lat.cell} foam is not: use specimen 'disc-full'"
+            )
         box, counts, lateral_pieces = foam_disc_box(lat, a, diameter_um, thickness_um)
     else:
         period = one_period(lat)
@@ -109,17 +117,31 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     named = [("xyz"[k], v) for k, v in planes]
     factor = symmetry_section_factor(mesh, named) if named else None
     disc = model.with_(mesh=mesh, section_factor=factor)
-    area = np.pi * diameter_um ** 2 / 4 * (1.0 if whole else 0.25)
+    area = np.pi * diameter_um**2 / 4 * (1.0 if whole else 0.25)
     height = float(hi[a] - lo[a])
-    facts = {"diameter_mm": diameter_um / 1000, "thickness_mm": (height if whole else 2 * height) / 1000,
-             "thickness_requested_mm": thickness_um / 1000, "disc_cells_in_box": list(counts),
-             "vertices": cut.n_vertices, "struts": cut.n_struts, **removed.summary()}
+    facts = {
+        "diameter_mm": diameter_um / 1000,
+        "thickness_mm": (height if whole else 2 * height) / 1000,
+        "thickness_requested_mm": thickness_um / 1000,
+        "disc_cells_in_box": list(counts),
+        "vertices": cut.n_vertices,
+        "struts": cut.n_struts,
+        **removed.summary(),
+    }
     if is_foam(lat):
         facts["foam_cells_in_box"] = counts[0] * counts[1] * counts[2]
     symmetry = [(name, value, plane_nodes(mesh, name, value)) for name, value in named]
-    return Specimen(model=disc, kind="disc-full" if whole else "disc", axis=a, top=plane_nodes(mesh, axis, hi[a]),
-                    bottom=plane_nodes(mesh, axis, lo[a]), height_um=height, area_um2=float(area),
-                    symmetry=symmetry, facts=facts)
+    return Specimen(
+        model=disc,
+        kind="disc-full" if whole else "disc",
+        axis=a,
+        top=plane_nodes(mesh, axis, hi[a]),
+        bottom=plane_nodes(mesh, axis, lo[a]),
+        height_um=height,
+        area_um2=float(area),
+        symmetry=symmetry,
+        facts=facts,
+    )
 
 
 def is_foam(lat) -> bool:
@@ -143,9 +165,11 @@ def foam_disc_box(lat, axis: int, diameter_um: float, thickness_um: float):
     counts = disc_cell_counts(pitch, axis, diameter_um, thickness_um, whole=True, foam=True)
     lateral = [b for b in range(3) if b != axis]
     if cells[axis] != counts[axis] or any(cells[b] < counts[b] for b in lateral):
-        raise InputError(f"a {diameter_um:g} x {thickness_um:g} um disc is cut from a foam generated over its box, "
-                         f"{list(counts)} cells; this {lat.cell} foam has {cells.tolist()}: generate it with cells "
-                         f"{list(counts)} (the command line does)")
+        raise InputError(
+            f"a {diameter_um:g} x {thickness_um:g} um disc is cut from a foam generated over its box, "
+            f"{list(counts)} cells; this {lat.cell} foam has {cells.tolist()}: generate it with cells "
+            f"{list(counts)} (the command line does)"
+        )
     pieces = box_cut_points(lat, lateral)[lat.struts].any(axis=1)
     return lat.with_struts(~pieces), tuple(int(n) for n in counts), int(pieces.sum())
 

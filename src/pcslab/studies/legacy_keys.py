@@ -20,8 +20,9 @@ def move_analysis_keys(data, table: str):
     base = dict(data.get("base") or {})
     for key, value in moved.items():
         if key in base and base[key] != value:
-            raise ValueError(f"{table}.{key} = {value!r} contradicts base.{key} = {base[key]!r}; give it once, "
-                             "in [base]")
+            raise ValueError(
+                f"{table}.{key} = {value!r} contradicts base.{key} = {base[key]!r}; give it once, in [base]"
+            )
         base[key] = value
     rest = {k: v for k, v in data[table].items() if k not in moved}
     return {**data, "base": base, table: rest}

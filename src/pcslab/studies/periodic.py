@@ -47,9 +47,14 @@ class PeriodicProperties:
         return float(np.mean(list(self.poisson_ratios.values())))
 
     def summary(self) -> dict:
-        return {"axis": self.axis, "E_star_Pa": self.E_star_Pa, "poisson_ratio": self.poisson_ratio,
-                "poisson_ratios": self.poisson_ratios, "shear_moduli_Pa": self.shear_moduli_Pa,
-                "relative_density_periodic": self.relative_density}
+        return {
+            "axis": self.axis,
+            "E_star_Pa": self.E_star_Pa,
+            "poisson_ratio": self.poisson_ratio,
+            "poisson_ratios": self.poisson_ratios,
+            "shear_moduli_Pa": self.shear_moduli_Pa,
+            "relative_density_periodic": self.relative_density,
+        }
 
 
 class PeriodicCell:
@@ -83,8 +88,10 @@ class PeriodicCell:
                 rows.append(DOFS_PER_NODE * nz + a)
                 cols.append(np.full(len(nz), base + c))
                 vals.append(shift[nz, b])
-        self.T = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                               shape=(DOFS_PER_NODE * n_nodes, base + len(STRAIN_COMPONENTS)))
+        self.T = sp.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(DOFS_PER_NODE * n_nodes, base + len(STRAIN_COMPONENTS)),
+        )
         self.K = (self.T.T @ stiffness_matrix(self.model) @ self.T).tocsr()
         self.strain_dofs = base + np.arange(len(STRAIN_COMPONENTS))
         self.anchor = node_dofs(node_class[:1], "translations")  # one node's translations: no rigid motion
@@ -129,8 +136,14 @@ class PeriodicCell:
         ``G = 1 / S_kk``, ``K = 1 / sum_ij S_ij`` over the normal components."""
         S = np.linalg.inv(self.stiffness_matrix())
         out = {f"E_{a}_Pa": float(1e6 / S[i, i]) for i, a in enumerate("xyz")}
-        out.update({f"nu_{a}{b}": float(-S[j, i] / S[i, i]) for i, a in enumerate("xyz")
-                    for j, b in enumerate("xyz") if i != j})
+        out.update(
+            {
+                f"nu_{a}{b}": float(-S[j, i] / S[i, i])
+                for i, a in enumerate("xyz")
+                for j, b in enumerate("xyz")
+                if i != j
+            }
+        )
         out.update({f"G_{c}_Pa": float(1e6 / S[k, k]) for k, c in zip((3, 4, 5), ("yz", "xz", "xy"))})
         # under hydrostatic stress p the volume strain is p sum_ij S_ij (i, j normal): the bulk
         # modulus of any anisotropic solid (Reuss); for cubic symmetry it is (C11 + 2 C12) / 3
@@ -148,8 +161,9 @@ class PeriodicCell:
         nu = {f"{axis}{b}": c[f"nu_{axis}{b}"] for b in "xyz" if b != axis}
         shear = {k: c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")}
         rho = periodic_relative_density(self.model.mesh.lattice, self.model.section.diameter_um)
-        return PeriodicProperties(axis=axis, E_star_Pa=c[f"E_{axis}_Pa"], poisson_ratios=nu, shear_moduli_Pa=shear,
-                                  relative_density=rho)
+        return PeriodicProperties(
+            axis=axis, E_star_Pa=c[f"E_{axis}_Pa"], poisson_ratios=nu, shear_moduli_Pa=shear, relative_density=rho
+        )
 
 
 def periodic_properties(model: Model, axis: str = "y", cells=1) -> PeriodicProperties:

@@ -11,9 +11,9 @@ import time
 import numpy as np
 from pydantic import model_validator
 
+from pcslab.errors import InputError
 from pcslab.scaffold import ScaffoldConfig, SolverKey, build_model
 from pcslab.studies.compression import compression
-from pcslab.errors import InputError
 from pcslab.studies.periodic import periodic_properties
 
 
@@ -23,8 +23,10 @@ class SizeEffectConfig(SolverKey, ScaffoldConfig):
     @model_validator(mode="after")
     def _one_material(self):
         if self.relative_density_definition == "exact":
-            raise ValueError("the size effect compares specimens of one material: relative_density_definition 'exact' "
-                             "(each box's own density) would give every size its own strut thickness; use 'periodic'")
+            raise ValueError(
+                "the size effect compares specimens of one material: relative_density_definition 'exact' "
+                "(each box's own density) would give every size its own strut thickness; use 'periodic'"
+            )
         return self
 
 
@@ -38,16 +40,19 @@ def specimen_solver(cfg: ScaffoldConfig, n: int) -> tuple[str, str]:
     return ("amg" if size.solver == "amg" and chosen == "auto" else chosen), size.solver_reason
 
 
-def size_effect(cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frictionless"), axis: str = "y",
-                progress=None):
+def size_effect(
+    cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frictionless"), axis: str = "y", progress=None
+):
     """A table (pandas DataFrame) of E* per cells per side and plate, with its ratio to periodic,
     and the solver used (``cfg.solver``, a :class:`SizeEffectConfig` key; default auto)."""
     import pandas as pd
 
     small = [n for n in sizes if n < 2]
     if small:
-        raise InputError(f"size {small[0]} is too small: a specimen of one cell per side leaves a rigid-body mode "
-                         "free under frictionless plates; give sizes of 2 cells per side or more")
+        raise InputError(
+            f"size {small[0]} is too small: a specimen of one cell per side leaves a rigid-body mode "
+            "free under frictionless plates; give sizes of 2 cells per side or more"
+        )
     periodic = periodic_properties(build_model(cfg.model_copy(update={"cells": (1, 1, 1)})), axis).E_star_Pa
     rows = []
     for n in sizes:
@@ -57,11 +62,20 @@ def size_effect(cfg: ScaffoldConfig, sizes=range(2, 13), plates=("rough", "frict
         for plate in plates:
             t0 = time.perf_counter()
             r = compression(model, specimen, plate, strain=0.01, steps=1, axis=axis, solver=solver)
-            rows.append({"cells": n, "plate": plate, "specimen_solved": specimen, "E_star_Pa": r.E_star_Pa,
-                         "strut_thickness_um": model.section.diameter_um,
-                         "E_over_periodic": r.E_star_Pa / periodic, "poisson_ratio": r.poisson_ratio,
-                         "solver_used": (r.solver_report or {}).get("solver_used", solver),
-                         "solver_reason": reason, "solve_s": time.perf_counter() - t0})
+            rows.append(
+                {
+                    "cells": n,
+                    "plate": plate,
+                    "specimen_solved": specimen,
+                    "E_star_Pa": r.E_star_Pa,
+                    "strut_thickness_um": model.section.diameter_um,
+                    "E_over_periodic": r.E_star_Pa / periodic,
+                    "poisson_ratio": r.poisson_ratio,
+                    "solver_used": (r.solver_report or {}).get("solver_used", solver),
+                    "solver_reason": reason,
+                    "solve_s": time.perf_counter() - t0,
+                }
+            )
             if progress:
                 progress()
     frame = pd.DataFrame(rows)

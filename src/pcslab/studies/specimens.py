@@ -65,8 +65,9 @@ class Specimen:
         compressive normal force (-1 under the top plate, +1 on the bottom one)."""
         if not self.bottom_plate:
             return self.top, -np.ones(len(self.top))
-        return np.concatenate([self.top, self.bottom]), np.concatenate([-np.ones(len(self.top)),
-                                                                         np.ones(len(self.bottom))])
+        return np.concatenate([self.top, self.bottom]), np.concatenate(
+            [-np.ones(len(self.top)), np.ones(len(self.bottom))]
+        )
 
 
 def _lateral(axis: int) -> list[int]:
@@ -100,9 +101,16 @@ def full_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, s
     mesh = model.mesh
     lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
     b, c = _lateral(a)
-    return Specimen(model=model, kind="full", axis=a, top=plane_nodes(mesh, axis, hi[a]),
-                    bottom=plane_nodes(mesh, axis, lo[a]), height_um=float(hi[a] - lo[a]),
-                    area_um2=float((hi[b] - lo[b]) * (hi[c] - lo[c])), facts=facts)
+    return Specimen(
+        model=model,
+        kind="full",
+        axis=a,
+        top=plane_nodes(mesh, axis, hi[a]),
+        bottom=plane_nodes(mesh, axis, lo[a]),
+        height_um=float(hi[a] - lo[a]),
+        area_um2=float((hi[b] - lo[b]) * (hi[c] - lo[c])),
+        facts=facts,
+    )
 
 
 def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, seed: int = 0) -> Specimen:
@@ -113,12 +121,16 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
     """
     lat = model.mesh.lattice
     if not mirror_symmetric(lat):
-        raise InputError(f"specimen 'eighth' needs a lattice that is its own mirror image in its mid-planes; this "
-                         f"{lat.cell} lattice is not (an irregular foam): use specimen 'full' or 'periodic'")
+        raise InputError(
+            f"specimen 'eighth' needs a lattice that is its own mirror image in its mid-planes; this "
+            f"{lat.cell} lattice is not (an irregular foam): use specimen 'full' or 'periodic'"
+        )
     cells = lat.facts.get("cells", lat.cells)  # a foam's own count (its period is its box)
     if any(n % 2 for n in cells):
-        raise InputError(f"specimen 'eighth' needs an even number of cells per axis, got {list(cells)}: "
-                         "the symmetry planes must fall on cell faces")
+        raise InputError(
+            f"specimen 'eighth' needs an even number of cells per axis, got {list(cells)}: "
+            "the symmetry planes must fall on cell faces"
+        )
     lo, hi = lat.bounds_um
     mid = 0.5 * (lo + hi)
     corner = crop(lat, mid, hi)
@@ -131,10 +143,16 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
     cut = model.with_(mesh=mesh, section_factor=factor)
     a = AXES[axis]
     b, c = _lateral(a)
-    return Specimen(model=cut, kind="eighth", axis=a, top=plane_nodes(mesh, axis, hi[a]),
-                    bottom=plane_nodes(mesh, axis, mid[a]), height_um=float(hi[a] - mid[a]),
-                    area_um2=float((hi[b] - mid[b]) * (hi[c] - mid[c])),
-                    symmetry=[(name, value, plane_nodes(mesh, name, value)) for name, value in planes])
+    return Specimen(
+        model=cut,
+        kind="eighth",
+        axis=a,
+        top=plane_nodes(mesh, axis, hi[a]),
+        bottom=plane_nodes(mesh, axis, mid[a]),
+        height_um=float(hi[a] - mid[a]),
+        area_um2=float((hi[b] - mid[b]) * (hi[c] - mid[c])),
+        symmetry=[(name, value, plane_nodes(mesh, name, value)) for name, value in planes],
+    )
 
 
 def _stop_rigid_sliding(spec: Specimen, bc: Constraints) -> Constraints:
@@ -182,8 +200,9 @@ def plate_supports(spec: Specimen, plate: str, displacement_um: float) -> Constr
     return bc
 
 
-def plate_contacts(spec: Specimen, plate: str, displacement_um: float, supports: Constraints,
-                   penalty: float | None = None) -> list:
+def plate_contacts(
+    spec: Specimen, plate: str, displacement_um: float, supports: Constraints, penalty: float | None = None
+) -> list:
     """The plates of ``spec`` as :class:`~pcslab.fem.plate_contact.PlateContact` terms: the top
     plate moving ``displacement_um`` towards the bottom and, for the full specimen, the fixed
     bottom plate. Candidates are the nodes whose plate-normal dof ``supports`` leave free (the
@@ -193,8 +212,10 @@ def plate_contacts(spec: Specimen, plate: str, displacement_um: float, supports:
     from pcslab.fem.plate_contact import PlateContact, contact_penalty
 
     if plate == "friction":
-        raise InputError("plate 'friction' (Coulomb) is solved in linear analyses; in large displacements the "
-                         "plates are 'rough' (sticking) or 'frictionless'")
+        raise InputError(
+            "plate 'friction' (Coulomb) is solved in linear analyses; in large displacements the "
+            "plates are 'rough' (sticking) or 'frictionless'"
+        )
     if plate not in PLATES:
         raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
     model, a = spec.model, spec.axis
@@ -203,11 +224,15 @@ def plate_contacts(spec: Specimen, plate: str, displacement_um: float, supports:
     candidates = np.flatnonzero(~np.isin(6 * np.arange(model.n_nodes) + a, fixed))
     x = model.nodes[:, a]
     stick = plate == "rough"
-    out = [PlateContact(model.nodes, candidates, a, float(x[spec.top].max()), -displacement_um, side=1, penalty=k,
-                        stick=stick)]
+    out = [
+        PlateContact(
+            model.nodes, candidates, a, float(x[spec.top].max()), -displacement_um, side=1, penalty=k, stick=stick
+        )
+    ]
     if spec.bottom_plate:
-        out.append(PlateContact(model.nodes, candidates, a, float(x[spec.bottom].min()), 0.0, side=-1, penalty=k,
-                                stick=stick))
+        out.append(
+            PlateContact(model.nodes, candidates, a, float(x[spec.bottom].min()), 0.0, side=-1, penalty=k, stick=stick)
+        )
     return out
 
 

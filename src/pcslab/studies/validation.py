@@ -15,8 +15,13 @@ def harley_match(pore_size_um: float) -> int | None:
     return min(match, key=lambda p: abs(p - pore_size_um)) if match else None
 
 
-def modulus_comparison(E_star_Pa: float, pore_size_um: float, strut_modulus_mpa: float,
-                       relative_density_eq13: float, relative_density_exact: float) -> list[dict]:
+def modulus_comparison(
+    E_star_Pa: float,
+    pore_size_um: float,
+    strut_modulus_mpa: float,
+    relative_density_eq13: float,
+    relative_density_exact: float,
+) -> list[dict]:
     """Rows ``source, E_star_Pa, ratio`` (pcslab / reference).
 
     The foam laws are evaluated at the Eq. 1.3 relative density, as the thesis' Table 3.3 does,
@@ -26,12 +31,23 @@ def modulus_comparison(E_star_Pa: float, pore_size_um: float, strut_modulus_mpa:
     ps = harley_match(pore_size_um)
     if ps is not None:
         mean, sd = HARLEY_2007A[ps]["E_star_Pa"]
-        rows.append({"source": f"Harley 2007a experiment (Ps = {ps} um, sd {sd} Pa)",
-                     "relative_density": HARLEY_2007A[ps]["relative_density"][0], "E_star_Pa": float(mean),
-                     "ratio": E_star_Pa / mean})
+        rows.append(
+            {
+                "source": f"Harley 2007a experiment (Ps = {ps} um, sd {sd} Pa)",
+                "relative_density": HARLEY_2007A[ps]["relative_density"][0],
+                "E_star_Pa": float(mean),
+                "ratio": E_star_Pa / mean,
+            }
+        )
     for source in FOAM_CONSTANTS:
         for label, rho in (("Eq. 1.3", relative_density_eq13), ("exact", relative_density_exact)):
             e = foam_modulus_Pa(rho, strut_modulus_mpa, source)
-            rows.append({"source": f"{source}, Eq. 1.1 at rho {label}", "relative_density": rho, "E_star_Pa": e,
-                         "ratio": E_star_Pa / e})
+            rows.append(
+                {
+                    "source": f"{source}, Eq. 1.1 at rho {label}",
+                    "relative_density": rho,
+                    "E_star_Pa": e,
+                    "ratio": E_star_Pa / e,
+                }
+            )
     return rows

@@ -40,8 +40,9 @@ class AMGSolver:
 
     name = "amg"
 
-    def __init__(self, K: sp.spmatrix, near_null=None, tolerance: float = TOLERANCE,
-                 settings: MultigridSettings | None = None):
+    def __init__(
+        self, K: sp.spmatrix, near_null=None, tolerance: float = TOLERANCE, settings: MultigridSettings | None = None
+    ):
         t0 = time.perf_counter()
         self.settings = settings or MultigridSettings()
         K = sp.csr_matrix(K)
@@ -69,17 +70,23 @@ class AMGSolver:
         self.residuals: list[float] = []
         self.setup_s = time.perf_counter() - t0
         self.solve_s = 0.0
-        log.info("AMG hierarchy: %s unknowns per level, operator complexity %.2f, built in %.2f s",
-                 self.cycle.sizes, self.cycle.operator_complexity, self.setup_s)
+        log.info(
+            "AMG hierarchy: %s unknowns per level, operator complexity %.2f, built in %.2f s",
+            self.cycle.sizes,
+            self.cycle.operator_complexity,
+            self.setup_s,
+        )
 
     def _solve_scaled(self, b: np.ndarray) -> np.ndarray:
         if self.layout is not None:
             b = self.layout.pad_vectors(b)
         result = pcg(self.A, b, self.cycle, self.tolerance, MAX_ITERATIONS)
         if result.relative_residual > 10 * self.tolerance:
-            raise ModelError(f"AMG-preconditioned CG did not converge: relative residual "
-                             f"{result.relative_residual:.2e} after {result.iterations} iterations (tolerance "
-                             f"{self.tolerance:g}); use a direct solver")
+            raise ModelError(
+                f"AMG-preconditioned CG did not converge: relative residual "
+                f"{result.relative_residual:.2e} after {result.iterations} iterations (tolerance "
+                f"{self.tolerance:g}); use a direct solver"
+            )
         self.iterations.append(result.iterations)
         return result.x if self.layout is None else result.x[self.layout.free]
 
@@ -90,8 +97,11 @@ class AMGSolver:
         one = b.ndim == 1
         bs = self.scale[:, None] * b.reshape(len(b), -1)
         basis, coefficients = independent_columns(bs)
-        y = np.column_stack([self._solve_scaled(basis[:, j]) for j in range(basis.shape[1])]) if len(
-            coefficients) else np.zeros((len(b), 0))
+        y = (
+            np.column_stack([self._solve_scaled(basis[:, j]) for j in range(basis.shape[1])])
+            if len(coefficients)
+            else np.zeros((len(b), 0))
+        )
         xs = y @ coefficients
         norms = np.linalg.norm(bs, axis=0)
         residual = np.linalg.norm(bs - self._free_matvec(xs), axis=0)
@@ -115,10 +125,14 @@ class AMGSolver:
 
     def summary(self) -> dict:
         """What the solves took: iterations (max), the largest relative residual, the hierarchy."""
-        return {"solver_used": "amg", "solver_tolerance": self.tolerance,
-                "solver_iterations": int(max(self.iterations, default=0)),
-                "solver_solves": len(self.iterations),
-                "solver_relative_residual": float(max(self.residuals, default=0.0)),
-                "amg_levels": len(self.cycle.sizes),
-                "amg_operator_complexity": round(self.cycle.operator_complexity, 3),
-                "amg_setup_s": round(self.setup_s, 3), "amg_solve_s": round(self.solve_s, 3)}
+        return {
+            "solver_used": "amg",
+            "solver_tolerance": self.tolerance,
+            "solver_iterations": int(max(self.iterations, default=0)),
+            "solver_solves": len(self.iterations),
+            "solver_relative_residual": float(max(self.residuals, default=0.0)),
+            "amg_levels": len(self.cycle.sizes),
+            "amg_operator_complexity": round(self.cycle.operator_complexity, 3),
+            "amg_setup_s": round(self.setup_s, 3),
+            "amg_solve_s": round(self.solve_s, 3),
+        }

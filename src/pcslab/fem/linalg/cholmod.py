@@ -16,8 +16,9 @@ class CholmodFactor:
 
         K = sp.csr_matrix(K)
         self.n = K.shape[0]
-        self._solver = CholeskySolverD(self.n, K.indptr.astype(np.int32), K.indices.astype(np.int32),
-                                       K.data.astype(np.float64), MatrixType.CSR)
+        self._solver = CholeskySolverD(
+            self.n, K.indptr.astype(np.int32), K.indices.astype(np.int32), K.data.astype(np.float64), MatrixType.CSR
+        )
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         b = np.ascontiguousarray(b, dtype=np.float64)

@@ -31,14 +31,14 @@ import scipy.sparse as sp
 class MultigridSettings:
     """What the hierarchy and its cycle are built with (defaults: the tuned ones)."""
 
-    aggregate_radius: int = 2       # 1: pyamg's standard aggregates (a node and its neighbours)
-    strength_theta: float = 0.0     # drop couplings weaker than theta (pyamg 'symmetric' strength)
-    prolongation: str = "jacobi"    # 'jacobi', 'energy' or 'none' (unsmoothed aggregation)
+    aggregate_radius: int = 2  # 1: pyamg's standard aggregates (a node and its neighbours)
+    strength_theta: float = 0.0  # drop couplings weaker than theta (pyamg 'symmetric' strength)
+    prolongation: str = "jacobi"  # 'jacobi', 'energy' or 'none' (unsmoothed aggregation)
     jacobi_weighting: str = "local"  # 'local' (Gershgorin rows), 'diagonal' or 'block' (eigen-estimate)
-    sweeps: int = 1                 # symmetric Gauss-Seidel sweeps before and after the correction
-    improve_candidates: int = 0     # block Gauss-Seidel sweeps on the near-null modes before aggregating
-    max_coarse: int = 100           # block rows (nodes) of the coarsest level, a dense Cholesky factor
-    single_precision: bool = True   # the cycle's matrices in float32
+    sweeps: int = 1  # symmetric Gauss-Seidel sweeps before and after the correction
+    improve_candidates: int = 0  # block Gauss-Seidel sweeps on the near-null modes before aggregating
+    max_coarse: int = 100  # block rows (nodes) of the coarsest level, a dense Cholesky factor
+    single_precision: bool = True  # the cycle's matrices in float32
 
 
 def _strength(A: sp.bsr_matrix, s: MultigridSettings):
@@ -69,12 +69,23 @@ def build_hierarchy(A: sp.spmatrix, B: np.ndarray, settings: MultigridSettings):
     import pyamg
 
     s = settings
-    improve = ([("block_gauss_seidel", {"sweep": "symmetric", "iterations": s.improve_candidates}), None]
-               if s.improve_candidates else None)
+    improve = (
+        [("block_gauss_seidel", {"sweep": "symmetric", "iterations": s.improve_candidates}), None]
+        if s.improve_candidates
+        else None
+    )
     return pyamg.smoothed_aggregation_solver(
-        A, B=B, symmetry="symmetric", strength=_strength(A, s), smooth=_prolongation_smoother(s),
-        improve_candidates=improve, presmoother=None, postsmoother=None, max_coarse=s.max_coarse,
-        max_levels=12)
+        A,
+        B=B,
+        symmetry="symmetric",
+        strength=_strength(A, s),
+        smooth=_prolongation_smoother(s),
+        improve_candidates=improve,
+        presmoother=None,
+        postsmoother=None,
+        max_coarse=s.max_coarse,
+        max_levels=12,
+    )
 
 
 class CoarseSolver:

@@ -61,7 +61,7 @@ class PardisoFactor:
     def __del__(self):
         try:
             self._solver.free_memory(everything=True)
-        except Exception:  # interpreter shutdown
+        except Exception:  # noqa: BLE001, S110 - interpreter shutdown
             pass
 
 
@@ -85,9 +85,13 @@ class PardisoLU:
     def factor(self, K: sp.spmatrix):
         A = sp.csr_matrix(K)
         A.sort_indices()
-        same = (self._pattern is not None and self._pattern[0].shape == A.indptr.shape
-                and self._pattern[1].shape == A.indices.shape and np.array_equal(self._pattern[0], A.indptr)
-                and np.array_equal(self._pattern[1], A.indices))
+        same = (
+            self._pattern is not None
+            and self._pattern[0].shape == A.indptr.shape
+            and self._pattern[1].shape == A.indices.shape
+            and np.array_equal(self._pattern[0], A.indptr)
+            and np.array_equal(self._pattern[1], A.indices)
+        )
         try:
             if same:
                 _pardiso_phase(self._solver, A, np.zeros((A.shape[0], 1)), 22)
@@ -118,5 +122,5 @@ class PardisoLU:
         try:
             if self._pattern is not None:
                 self._solver.free_memory(everything=True)
-        except Exception:  # interpreter shutdown
+        except Exception:  # noqa: BLE001, S110 - interpreter shutdown
             pass

@@ -31,8 +31,14 @@ MAX_ITERATIONS = 5000
 PREFIX = "pcslab_"
 #: CG on the true residual; GAMG with a symmetric SOR smoother (fewest iterations and least time
 #: on the Kelvin blocks of docs/benchmarks.md)
-OPTIONS = {"ksp_type": "cg", "ksp_norm_type": "unpreconditioned", "pc_type": "gamg", "pc_gamg_type": "agg",
-           "mg_levels_ksp_type": "richardson", "mg_levels_pc_type": "sor"}
+OPTIONS = {
+    "ksp_type": "cg",
+    "ksp_norm_type": "unpreconditioned",
+    "pc_type": "gamg",
+    "pc_gamg_type": "agg",
+    "mg_levels_ksp_type": "richardson",
+    "mg_levels_pc_type": "sor",
+}
 
 
 def petsc():
@@ -85,8 +91,9 @@ class GamgCG:
 
     name = "petsc"
 
-    def __init__(self, A, coordinates: np.ndarray | None = None, modes: np.ndarray | None = None,
-                 tolerance: float = TOLERANCE):
+    def __init__(
+        self, A, coordinates: np.ndarray | None = None, modes: np.ndarray | None = None, tolerance: float = TOLERANCE
+    ):
         PETSc = petsc()
         self.PETSc, self.A, self.tolerance = PETSc, A, tolerance
         self.mpi = A.getComm().tompi4py() if A.getComm().getSize() > 1 else None
@@ -134,9 +141,11 @@ class GamgCG:
         r.aypx(-1.0, b)  # r = b - A x, the true residual
         relative = r.norm() / b.norm()
         if reason < 0 or relative > 10 * self.tolerance:
-            raise ModelError(f"GAMG-preconditioned CG did not converge ({_reason_names(self.PETSc).get(reason, reason)}): "
-                             f"relative residual {relative:.2e} after {self.ksp.getIterationNumber()} iterations "
-                             f"(tolerance {self.tolerance:g}); use a direct solver")
+            raise ModelError(
+                f"GAMG-preconditioned CG did not converge ({_reason_names(self.PETSc).get(reason, reason)}): "
+                f"relative residual {relative:.2e} after {self.ksp.getIterationNumber()} iterations "
+                f"(tolerance {self.tolerance:g}); use a direct solver"
+            )
         self.iterations.append(self.ksp.getIterationNumber())
         self.residuals.append(relative)
         return x.getArray().copy()
@@ -146,18 +155,25 @@ class GamgCG:
         b = np.asarray(b, dtype=np.float64)
         B = b.reshape(len(b), -1)
         Q, R = span(B, self.dot)
-        X = np.zeros((len(b), 0)) if not Q.shape[1] else np.column_stack(
-            [self._solve_one(Q[:, j]) for j in range(Q.shape[1])])  # one per direction, few
+        X = (
+            np.zeros((len(b), 0))
+            if not Q.shape[1]
+            else np.column_stack([self._solve_one(Q[:, j]) for j in range(Q.shape[1])])
+        )  # one per direction, few
         X = X @ R
         return X[:, 0] if b.ndim == 1 else X
 
     def summary(self) -> dict:
         """What the solves took: iterations (max) and the largest relative residual."""
-        return {"solver_used": "petsc", "solver_tolerance": self.tolerance,
-                "solver_iterations": int(max(self.iterations, default=0)),
-                "solver_relative_residual": float(max(self.residuals, default=0.0)),
-                "solver_near_null_space": self.near_null, "gamg_levels": self.ksp.getPC().getMGLevels(),
-                "mpi_ranks": self.A.getComm().getSize()}
+        return {
+            "solver_used": "petsc",
+            "solver_tolerance": self.tolerance,
+            "solver_iterations": int(max(self.iterations, default=0)),
+            "solver_relative_residual": float(max(self.residuals, default=0.0)),
+            "solver_near_null_space": self.near_null,
+            "gamg_levels": self.ksp.getPC().getMGLevels(),
+            "mpi_ranks": self.A.getComm().getSize(),
+        }
 
 
 def matrix(rows: sp.csr_matrix, n: int, comm, block_size: int = 1):
@@ -166,8 +182,12 @@ def matrix(rows: sp.csr_matrix, n: int, comm, block_size: int = 1):
     rows = sp.csr_matrix(rows)
     rows.sort_indices()
     m = rows.shape[0]
-    A = PETSc.Mat().createAIJ(size=((m, n), (m, n)), bsize=block_size, comm=comm,
-                              csr=(rows.indptr.astype(PETSc.IntType), rows.indices.astype(PETSc.IntType), rows.data))
+    A = PETSc.Mat().createAIJ(
+        size=((m, n), (m, n)),
+        bsize=block_size,
+        comm=comm,
+        csr=(rows.indptr.astype(PETSc.IntType), rows.indices.astype(PETSc.IntType), rows.data),
+    )
     A.assemble()
     return A
 

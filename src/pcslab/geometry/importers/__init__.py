@@ -34,8 +34,18 @@ FORMATS = ("csv", "vtu", "image")
 VTK_SUFFIXES = (".vtu", ".vtk")
 SUMMARY_NAME, VTU_NAME = "summary.json", "lattice.vtu"
 
-__all__ = ["FORMATS", "IMPORTED", "clean_graph", "format_of", "image_lattice", "import_summary", "read_lattice",
-           "read_image", "voxelise", "write_lattice"]
+__all__ = [
+    "FORMATS",
+    "IMPORTED",
+    "clean_graph",
+    "format_of",
+    "image_lattice",
+    "import_summary",
+    "read_image",
+    "read_lattice",
+    "voxelise",
+    "write_lattice",
+]
 
 
 def format_of(path: str | Path) -> str:
@@ -48,9 +58,11 @@ def format_of(path: str | Path) -> str:
         return "vtu"
     if suffix in IMAGE_SUFFIXES:
         return "image"
-    raise InputError(f"cannot tell the format of {str(p)!r} from its suffix {suffix!r}: give a nodes CSV (or the "
-                     f"directory of {NODES_NAME} and {STRUTS_NAME}), a .vtu/.vtk, or a .tif/.tiff/.npy image, or "
-                     f"name the format ({', '.join(FORMATS)})")
+    raise InputError(
+        f"cannot tell the format of {str(p)!r} from its suffix {suffix!r}: give a nodes CSV (or the "
+        f"directory of {NODES_NAME} and {STRUTS_NAME}), a .vtu/.vtk, or a .tif/.tiff/.npy image, or "
+        f"name the format ({', '.join(FORMATS)})"
+    )
 
 
 def csv_paths(path: str | Path) -> tuple[Path, Path]:
@@ -64,8 +76,9 @@ def csv_paths(path: str | Path) -> tuple[Path, Path]:
     return p, struts_path_for(p)
 
 
-def read_lattice(path: str | Path, format: str | None = None, voxel_size_um: float | None = None,
-                 keep_polyline_points: bool = False):
+def read_lattice(
+    path: str | Path, format: str | None = None, voxel_size_um: float | None = None, keep_polyline_points: bool = False
+):
     """The lattice of a strut-graph file (module docstring); ``format`` defaults to the suffix's.
 
     ``voxel_size_um`` (um per voxel edge) is needed by images and refused for the other formats;
@@ -84,29 +97,51 @@ def read_lattice(path: str | Path, format: str | None = None, voxel_size_um: flo
     if fmt == "csv":
         nodes, struts = csv_paths(p)
         vertices, edges, diameters, _ = read_tables(nodes, struts)
-        return clean_graph(vertices, edges, diameters, what=f"struts table {str(struts)!r}",
-                           facts={"format": "csv", "source": str(nodes), "struts_source": str(struts)})
+        return clean_graph(
+            vertices,
+            edges,
+            diameters,
+            what=f"struts table {str(struts)!r}",
+            facts={"format": "csv", "source": str(nodes), "struts_source": str(struts)},
+        )
     vertices, edges, diameters, facts = read_polylines(p, keep_polyline_points)
     dropped = {k: facts.pop(k) for k in ("points_collapsed", "closed_loops_dropped", "segments_dropped_repeated_point")}
-    return clean_graph(vertices, edges, diameters, what=f"VTK file {str(p)!r}", dropped=dropped,
-                       facts={"format": "vtu", "source": str(p), **facts})
+    return clean_graph(
+        vertices,
+        edges,
+        diameters,
+        what=f"VTK file {str(p)!r}",
+        dropped=dropped,
+        facts={"format": "vtu", "source": str(p), **facts},
+    )
 
 
 def _stats(values: np.ndarray) -> dict:
     v = np.asarray(values, float)
-    return {"min": float(v.min()), "mean": float(v.mean()), "median": float(np.median(v)), "max": float(v.max()),
-            "sd": float(v.std())}
+    return {
+        "min": float(v.min()),
+        "mean": float(v.mean()),
+        "median": float(np.median(v)),
+        "max": float(v.max()),
+        "sd": float(v.std()),
+    }
 
 
 def import_summary(lat) -> dict:
     """Counts, strut length and thickness statistics and what was dropped, for ``summary.json``."""
     degree = np.bincount(lat.struts.ravel(), minlength=lat.n_vertices)
-    out = {"cell": lat.cell, "vertices": lat.n_vertices, "struts": lat.n_struts,
-           "vertex_degrees": {str(k): int(n) for k, n in enumerate(np.bincount(degree)) if n},
-           "box_um": lat.box_um.tolist(), "size_um": lat.size_um.tolist(),
-           "pore_size_um": lat.pore_size_um, "pore_size_definition": "Kelvin cell of the same mean strut length",
-           "strut_length_um": _stats(lat.strut_lengths_um),
-           "strut_diameter_um": None if lat.strut_diameters_um is None else _stats(lat.strut_diameters_um)}
+    out = {
+        "cell": lat.cell,
+        "vertices": lat.n_vertices,
+        "struts": lat.n_struts,
+        "vertex_degrees": {str(k): int(n) for k, n in enumerate(np.bincount(degree)) if n},
+        "box_um": lat.box_um.tolist(),
+        "size_um": lat.size_um.tolist(),
+        "pore_size_um": lat.pore_size_um,
+        "pore_size_definition": "Kelvin cell of the same mean strut length",
+        "strut_length_um": _stats(lat.strut_lengths_um),
+        "strut_diameter_um": None if lat.strut_diameters_um is None else _stats(lat.strut_diameters_um),
+    }
     return {**out, **lat.facts}
 
 
@@ -120,4 +155,4 @@ def write_lattice(lat, out: str | Path) -> list[Path]:
     return files
 
 
-from pcslab.geometry.importers import config as _config  # noqa: E402,F401  registers cell "imported"
+from pcslab.geometry.importers import config as _config  # noqa: F401  registers cell "imported"

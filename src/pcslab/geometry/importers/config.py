@@ -41,8 +41,10 @@ def _paths(path: str | Path) -> tuple[str, list[Path]]:
         raise InputError(f"lattice_file {str(p)!r} does not exist")
     fmt = format_of(p)
     if fmt == "image":
-        raise InputError(f"lattice_file {str(p)!r} is an image: import it first (pcslab import {p.name} "
-                         "--voxel-size-um V --out DIR), then give --lattice-file DIR")
+        raise InputError(
+            f"lattice_file {str(p)!r} is an image: import it first (pcslab import {p.name} "
+            "--voxel-size-um V --out DIR), then give --lattice-file DIR"
+        )
     return fmt, list(csv_paths(p)) if fmt == "csv" else [p]
 
 
@@ -81,8 +83,10 @@ def config_defaults(data):
     if d is None:
         return data
     if data.get("relative_density_target") is not None:  # it sets the thickness (pcslab.thickness)
-        message = (f"lattice_file {path!r}: its struts' diameters (mean {float(d.mean()):.4g} um) are reported; the "
-                   f"model gives every strut the diameter of relative_density_target {data['relative_density_target']}")
+        message = (
+            f"lattice_file {path!r}: its struts' diameters (mean {float(d.mean()):.4g} um) are reported; the "
+            f"model gives every strut the diameter of relative_density_target {data['relative_density_target']}"
+        )
         if message not in _told:
             _told.add(message)
             log.warning(message)
@@ -90,12 +94,16 @@ def config_defaults(data):
     given = data.get("strut_thickness_um")
     if given is None:
         data["strut_thickness_um"] = round(float(d.mean()), 6)
-        message = (f"lattice_file {path!r}: its struts' diameters ({float(d.min()):.4g}-{float(d.max()):.4g} um) "
-                   f"are reported; the model gives every strut their mean, strut_thickness_um "
-                   f"{data['strut_thickness_um']:.4g} um")
+        message = (
+            f"lattice_file {path!r}: its struts' diameters ({float(d.min()):.4g}-{float(d.max()):.4g} um) "
+            f"are reported; the model gives every strut their mean, strut_thickness_um "
+            f"{data['strut_thickness_um']:.4g} um"
+        )
     else:
-        message = (f"lattice_file {path!r}: its struts' diameters (mean {float(d.mean()):.4g} um) are reported; the "
-                   f"model gives every strut strut_thickness_um {given} um")
+        message = (
+            f"lattice_file {path!r}: its struts' diameters (mean {float(d.mean()):.4g} um) are reported; the "
+            f"model gives every strut strut_thickness_um {given} um"
+        )
     if message not in _told:
         _told.add(message)
         log.warning(message)
@@ -106,16 +114,21 @@ def _check(cfg) -> None:
     shown = {k: getattr(cfg, k) for k in GENERATED_DEFAULTS}
     stray = [f"{k} ({list(v) if isinstance(v, tuple) else v})" for k, v in shown.items() if v != GENERATED_DEFAULTS[k]]
     if stray:
-        raise ValueError(f"{', '.join(stray)} {'sizes' if len(stray) == 1 else 'size'} a generated lattice; an "
-                         f"imported lattice is its file's ({cfg.lattice_file!r}): leave "
-                         f"{'it' if len(stray) == 1 else 'them'} out")
+        raise ValueError(
+            f"{', '.join(stray)} {'sizes' if len(stray) == 1 else 'size'} a generated lattice; an "
+            f"imported lattice is its file's ({cfg.lattice_file!r}): leave "
+            f"{'it' if len(stray) == 1 else 'them'} out"
+        )
     specimen = getattr(cfg, "specimen", "full")
     if specimen == "periodic":
-        raise ValueError("specimen 'periodic' needs a lattice with a period; an imported lattice has none: use "
-                         "specimen 'full'")
+        raise ValueError(
+            "specimen 'periodic' needs a lattice with a period; an imported lattice has none: use specimen 'full'"
+        )
     if specimen not in SPECIMENS:
-        raise ValueError(f"specimen {specimen!r} is cut from a tiling of unit cells; an imported lattice is compressed "
-                         "whole: use specimen 'full'")
+        raise ValueError(
+            f"specimen {specimen!r} is cut from a tiling of unit cells; an imported lattice is compressed "
+            "whole: use specimen 'full'"
+        )
 
 
 def _build(cfg):
@@ -128,13 +141,25 @@ def _file_counts(cfg) -> tuple[int, int]:
 
 
 def _no_pitch(pore_size_um, aspect_ratio=1.0):
-    raise InputError("an imported lattice has no cell pitch (nothing sizes it but its file); give cells per axis "
-                     "for generated cells only")
+    raise InputError(
+        "an imported lattice has no cell pitch (nothing sizes it but its file); give cells per axis "
+        "for generated cells only"
+    )
 
 
 def _no_counts(cells):
     raise InputError("an imported lattice's counts are its file's (sizing.require_config_fits reads them)")
 
 
-register_lattice("imported", LatticeGenerator(build=_build, pitch=_no_pitch, counts=_no_counts, keys=("lattice_file",),
-                                              required=("lattice_file",), check=_check, file_counts=_file_counts))
+register_lattice(
+    "imported",
+    LatticeGenerator(
+        build=_build,
+        pitch=_no_pitch,
+        counts=_no_counts,
+        keys=("lattice_file",),
+        required=("lattice_file",),
+        check=_check,
+        file_counts=_file_counts,
+    ),
+)

@@ -45,8 +45,9 @@ def _weighted_mean(label: np.ndarray, values: np.ndarray, weights: np.ndarray, n
     return np.bincount(label, values * weights, n)[at] / np.bincount(label, weights, n)[at]
 
 
-def collapse_chains(vertices: np.ndarray, struts: np.ndarray, collapsible: np.ndarray,
-                    diameters: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict]:
+def collapse_chains(
+    vertices: np.ndarray, struts: np.ndarray, collapsible: np.ndarray, diameters: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, dict]:
     """Each run of ``collapsible`` degree-2 vertices made one strut between the vertices at its ends.
 
     Returns the kept vertices, the struts (the others first, in order, then one per run), their
@@ -78,12 +79,24 @@ def collapse_chains(vertices: np.ndarray, struts: np.ndarray, collapsible: np.nd
     keep = ~c
     index = np.full(n, -1)
     index[keep] = np.arange(int(keep.sum()))
-    return (vertices[keep], index[new_struts], new_d,
-            {"points_collapsed": int(c.sum()), "closed_loops_dropped": int(rings)})
+    return (
+        vertices[keep],
+        index[new_struts],
+        new_d,
+        {"points_collapsed": int(c.sum()), "closed_loops_dropped": int(rings)},
+    )
 
 
-def clean_graph(vertices, struts, diameters=None, *, facts: dict | None = None, box_um=None,
-                dropped: dict | None = None, what: str = "the strut graph") -> Lattice:
+def clean_graph(
+    vertices,
+    struts,
+    diameters=None,
+    *,
+    facts: dict | None = None,
+    box_um=None,
+    dropped: dict | None = None,
+    what: str = "the strut graph",
+) -> Lattice:
     """The lattice of ``vertices`` ``(n, 3)`` um and ``struts`` ``(m, 2)`` (and ``diameters``
     ``(m,)`` um), made valid; ``facts["dropped"]`` counts what was merged or dropped.
 
@@ -128,13 +141,24 @@ def clean_graph(vertices, struts, diameters=None, *, facts: dict | None = None, 
     v, s = v[used], index[s]
     lower = v.min(axis=0) if box_um is None else np.asarray(box_um, float)[0]
     upper = v.max(axis=0) if box_um is None else np.asarray(box_um, float)[1]
-    lat = Lattice(vertices=v, struts=s, box_um=np.array([lower, np.maximum(upper, lower + 1e-12)]), cell=IMPORTED,
-                  strut_diameters_um=d)
-    n_parts = int(connected_components(coo_matrix((np.ones(len(s)), (s[:, 0], s[:, 1])),
-                                                  shape=(len(v), len(v))), directed=False)[0])
+    lat = Lattice(
+        vertices=v,
+        struts=s,
+        box_um=np.array([lower, np.maximum(upper, lower + 1e-12)]),
+        cell=IMPORTED,
+        strut_diameters_um=d,
+    )
+    n_parts = int(
+        connected_components(coo_matrix((np.ones(len(s)), (s[:, 0], s[:, 1])), shape=(len(v), len(v))), directed=False)[
+            0
+        ]
+    )
     lat, removed = largest_part(lat)
-    report.update(parts_dropped=n_parts - 1, struts_dropped_in_other_parts=int(removed),
-                  vertices_dropped_in_other_parts=int(len(v) - lat.n_vertices))
+    report.update(
+        parts_dropped=n_parts - 1,
+        struts_dropped_in_other_parts=int(removed),
+        vertices_dropped_in_other_parts=int(len(v) - lat.n_vertices),
+    )
     pore = KELVIN_PORE_PER_STRUT * lat.strut_length_um
     return lat.replace(pore_size_um=float(pore), facts={**(facts or {}), "dropped": report})
 

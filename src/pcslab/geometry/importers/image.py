@@ -63,7 +63,7 @@ def read_image(path: str | Path) -> np.ndarray:
             raise InputError(f"{name}: unknown image type {suffix!r}; give a TIFF stack (.tif, .tiff) or .npy")
     except InputError:
         raise
-    except Exception as e:  # a corrupt file: numpy and tifffile raise ValueError, OSError, ...
+    except Exception as e:  # noqa: BLE001 - a corrupt file: numpy and tifffile raise ValueError, OSError, ...
         raise InputError(f"{name} cannot be read: {type(e).__name__}: {e}") from None
     return binary_image(np.asarray(image), name)
 
@@ -83,8 +83,10 @@ def binary_image(image: np.ndarray, name: str = "the image") -> np.ndarray:
         top = a.max()
         if not ((a == 0) | (a == top)).all():
             values = np.unique(a)
-            raise InputError(f"{name} is not binary: it holds {len(values)} distinct values "
-                             f"({values[0].item()!r} ... {values[-1].item()!r}); threshold it to 0 and one other value first")
+            raise InputError(
+                f"{name} is not binary: it holds {len(values)} distinct values "
+                f"({values[0].item()!r} ... {values[-1].item()!r}); threshold it to 0 and one other value first"
+            )
         b = a != 0
     n = int(b.sum())
     if n == 0:
@@ -116,18 +118,24 @@ def image_graph(image: np.ndarray, voxel_size_um: float, name: str = "the image"
     skeleton = skeletonize(image)
     t1 = time.perf_counter()
     radius = ndimage.distance_transform_edt(image, sampling=h)
-    facts = {"image_shape_zyx": list(image.shape), "voxel_size_um": h, "foreground_voxels": int(image.sum()),
-             "skeleton_voxels": int(skeleton.sum())}
+    facts = {
+        "image_shape_zyx": list(image.shape),
+        "voxel_size_um": h,
+        "foreground_voxels": int(image.sum()),
+        "skeleton_voxels": int(skeleton.sum()),
+    }
     try:
         skel = skan.Skeleton(skeleton, spacing=h)
     except (ValueError, IndexError) as e:  # a skeleton of isolated points has no paths
-        raise InputError(f"{name} holds no strut network: its skeleton ({facts['skeleton_voxels']} voxels) has no "
-                         f"branches ({e})") from None
+        raise InputError(
+            f"{name} holds no strut network: its skeleton ({facts['skeleton_voxels']} voxels) has no branches ({e})"
+        ) from None
     t2 = time.perf_counter()
     paths = skel.paths
     if paths.shape[0] == 0:
-        raise InputError(f"{name} holds no strut network: its skeleton ({facts['skeleton_voxels']} voxels) has no "
-                         "branches")
+        raise InputError(
+            f"{name} holds no strut network: its skeleton ({facts['skeleton_voxels']} voxels) has no branches"
+        )
     index = skel.coordinates.astype(np.int64)
     at = radius[tuple(index.T)]  # the inscribed radius at each skeleton voxel, um
     xyz = (index[:, ::-1] + 0.5) * h
@@ -153,14 +161,18 @@ def image_graph(image: np.ndarray, voxel_size_um: float, name: str = "the image"
     # the branch's voxels outside the spheres inscribed at its ends
     rows = np.repeat(np.arange(paths.shape[0]), np.diff(paths.indptr))
     pix = paths.indices
-    outside = ((np.linalg.norm(xyz[pix] - xyz[src[rows]], axis=1) > at[src[rows]])
-               & (np.linalg.norm(xyz[pix] - xyz[dst[rows]], axis=1) > at[dst[rows]]))
+    outside = (np.linalg.norm(xyz[pix] - xyz[src[rows]], axis=1) > at[src[rows]]) & (
+        np.linalg.norm(xyz[pix] - xyz[dst[rows]], axis=1) > at[dst[rows]]
+    )
     diameters = 2.0 * _path_means(paths, at[pix], outside)[strut]
     t3 = time.perf_counter()
-    facts.update(branches=int(paths.shape[0]), junction_voxels_merged=int(len(used) - len(clusters)),
-                 spurs_dropped=int(spur.sum()), tips=int(tip.sum() - spur.sum()),
-                 seconds={"skeletonise": round(t1 - t0, 3), "skeleton_graph": round(t2 - t1, 3),
-                          "struts": round(t3 - t2, 3)})
+    facts.update(
+        branches=int(paths.shape[0]),
+        junction_voxels_merged=int(len(used) - len(clusters)),
+        spurs_dropped=int(spur.sum()),
+        tips=int(tip.sum() - spur.sum()),
+        seconds={"skeletonise": round(t1 - t0, 3), "skeleton_graph": round(t2 - t1, 3), "struts": round(t3 - t2, 3)},
+    )
     log.info("%s: skeleton %.2f s, skan %.2f s, struts %.2f s", name, t1 - t0, t2 - t1, t3 - t2)
     return centre, struts, diameters, facts
 
@@ -177,18 +189,31 @@ def image_lattice(image: np.ndarray, voxel_size_um: float, name: str = "the imag
     loops = struts[:, 0] == struts[:, 1]
     struts, diameters = struts[~loops], diameters[~loops]
     if not len(struts):
-        raise InputError(f"{name} holds no strut network: its {facts['branches']} skeleton branches close on "
-                         "themselves or lie within one node")
+        raise InputError(
+            f"{name} holds no strut network: its {facts['branches']} skeleton branches close on "
+            "themselves or lie within one node"
+        )
     degree = np.bincount(struts.ravel(), minlength=len(vertices))
     vertices, struts, diameters, counts = collapse_chains(vertices, struts, degree == 2, diameters)
     box = np.array([np.zeros(3), np.asarray(b.shape[::-1], float) * h])
-    lat = clean_graph(vertices, struts, diameters, box_um=box, what=name,
-                      facts={"format": "image", **({"source": source} if source else {}), **facts},
-                      dropped={"branches_dropped_cycles": int(loops.sum()), "spurs_dropped": facts.pop("spurs_dropped"),
-                               "vertices_collapsed_degree_2": counts["points_collapsed"]})
+    lat = clean_graph(
+        vertices,
+        struts,
+        diameters,
+        box_um=box,
+        what=name,
+        facts={"format": "image", **({"source": source} if source else {}), **facts},
+        dropped={
+            "branches_dropped_cycles": int(loops.sum()),
+            "spurs_dropped": facts.pop("spurs_dropped"),
+            "vertices_collapsed_degree_2": counts["points_collapsed"],
+        },
+    )
     if not (np.bincount(lat.struts.ravel()) > 2).any():
-        raise InputError(f"{name} holds no strut network: its skeleton has no junction (a single tube or blob, "
-                         f"{lat.n_struts} strut{'s' if lat.n_struts > 1 else ''})")
+        raise InputError(
+            f"{name} holds no strut network: its skeleton has no junction (a single tube or blob, "
+            f"{lat.n_struts} strut{'s' if lat.n_struts > 1 else ''})"
+        )
     return lat
 
 
@@ -215,7 +240,9 @@ def voxelise(lattice, voxel_size_um: float, diameter_um: float | None = None, ma
     a, b = lattice.vertices[lattice.struts[:, 0]], lattice.vertices[lattice.struts[:, 1]]
     samples = np.ceil(lattice.strut_lengths_um / (0.5 * h)).astype(int) + 1
     which = np.repeat(np.arange(lattice.n_struts), samples)
-    along = (np.arange(samples.sum()) - np.repeat(np.cumsum(samples) - samples, samples)) / np.repeat(samples - 1, samples)
+    along = (np.arange(samples.sum()) - np.repeat(np.cumsum(samples) - samples, samples)) / np.repeat(
+        samples - 1, samples
+    )
     points = a[which] + along[:, None] * (b - a)[which]
     axes = [lo[k] + (np.arange(shape[k]) + 0.5) * h for k in range(3)]
     z, y, x = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")

@@ -34,7 +34,7 @@ def _quiet_read(path: Path, reader):
     with contextlib.redirect_stderr(err):
         try:
             result = reader(path)
-        except Exception as e:  # meshio raises ReadError, KeyError, ValueError, ... on a broken file
+        except Exception as e:  # noqa: BLE001 - meshio raises ReadError, KeyError, ValueError, ... on a broken file
             raise InputError(f"VTK file {str(path)!r} cannot be read: {type(e).__name__}: {e}") from None
     return result, err.getvalue()
 
@@ -62,13 +62,19 @@ def _vtu_cells(path: Path):
         conn.append(c + shift)
         offs.append(o + base)
         types.append(arrays["types"].astype(np.int64).ravel())
-        for a in (data if data is not None else []):
+        for a in data if data is not None else []:
             cdata.setdefault(a.attrib.get("Name"), []).append(np.asarray(reader.read_data(a)))
         shift += int(piece.attrib["NumberOfPoints"])
         base += len(c)
     cell_data = {k: np.concatenate(v) for k, v in cdata.items() if len(v) == len(types)}  # in every piece
-    return (reader.points, np.concatenate(conn), np.concatenate(offs), np.concatenate(types), cell_data,
-            reader.point_data or {})
+    return (
+        reader.points,
+        np.concatenate(conn),
+        np.concatenate(offs),
+        np.concatenate(types),
+        cell_data,
+        reader.point_data or {},
+    )
 
 
 def _segments(conn, offs, types, cell_values: np.ndarray | None, path: Path):
@@ -89,8 +95,9 @@ def _segments(conn, offs, types, cell_values: np.ndarray | None, path: Path):
     seg = np.column_stack([conn[first], conn[first + 1]])
     loop = np.flatnonzero(line[cell_of] & (seg[:, 0] == seg[:, 1]))
     if len(loop):
-        raise InputError(f"VTK file {str(path)!r}: line cell {int(cell_of[loop[0]])} joins point "
-                         f"{int(seg[loop[0], 0])} to itself")
+        raise InputError(
+            f"VTK file {str(path)!r}: line cell {int(cell_of[loop[0]])} joins point {int(seg[loop[0], 0])} to itself"
+        )
     end = np.zeros(int(conn.max()) + 1 if len(conn) else 0, bool)
     end[conn[starts[cells]]] = True
     end[conn[offs[cells] - 1]] = True
@@ -107,8 +114,9 @@ def read_polylines(path: str | Path, keep_polyline_points: bool = False):
 
     p = Path(path)
     if not p.is_file():
-        raise InputError(f"VTK file {str(p)!r} does not exist" if not p.exists() else
-                         f"VTK file {str(p)!r} is not a file")
+        raise InputError(
+            f"VTK file {str(p)!r} does not exist" if not p.exists() else f"VTK file {str(p)!r} is not a file"
+        )
     if p.suffix.lower() == ".vtu":
         points, conn, offs, types, cell_data, point_data = _vtu_cells(p)
     else:
@@ -116,8 +124,10 @@ def read_polylines(path: str | Path, keep_polyline_points: bool = False):
 
         mesh, warnings = _quiet_read(p, meshio.read)
         if f"type {VTK_POLY_LINE})" in warnings:
-            raise InputError(f"VTK file {str(p)!r} holds polylines, which meshio does not read from this format: "
-                             "convert it to .vtu (ParaView: Save Data) or to line cells")
+            raise InputError(
+                f"VTK file {str(p)!r} holds polylines, which meshio does not read from this format: "
+                "convert it to .vtu (ParaView: Save Data) or to line cells"
+            )
         lines = [b.data for b in mesh.cells if b.type == "line"]
         if not lines:
             raise InputError(f"VTK file {str(p)!r} has no line cells (found {[b.type for b in mesh.cells]})")
@@ -125,8 +135,10 @@ def read_polylines(path: str | Path, keep_polyline_points: bool = False):
         conn = np.concatenate(lines).astype(np.int64).ravel()
         offs = 2 * np.arange(1, len(conn) // 2 + 1)
         types = np.full(len(offs), VTK_LINE)
-        cell_data = {k: np.concatenate([np.asarray(v[i]).reshape(len(mesh.cells[i].data), -1) for i in blocks])
-                     for k, v in mesh.cell_data.items()}
+        cell_data = {
+            k: np.concatenate([np.asarray(v[i]).reshape(len(mesh.cells[i].data), -1) for i in blocks])
+            for k, v in mesh.cell_data.items()
+        }
         points, point_data = mesh.points, mesh.point_data or {}
     points = np.asarray(points, float)
     if points.ndim != 2 or points.shape[1] not in (2, 3):
@@ -165,8 +177,12 @@ def write_polylines(lattice, path: str | Path) -> Path:
     if lattice.strut_diameters_um is not None:
         cdata[DIAMETER] = [np.asarray(lattice.strut_diameters_um, float)]
     degree = np.bincount(lattice.struts.ravel(), minlength=lattice.n_vertices)
-    mesh = meshio.Mesh(points=np.asarray(lattice.vertices, float), cells=[("line", np.asarray(lattice.struts))],
-                       point_data={"degree": degree.astype(np.int32)}, cell_data=cdata)
+    mesh = meshio.Mesh(
+        points=np.asarray(lattice.vertices, float),
+        cells=[("line", np.asarray(lattice.struts))],
+        point_data={"degree": degree.astype(np.int32)},
+        cell_data=cdata,
+    )
     tmp = path.with_name(f".{path.stem}.tmp.vtu")
     mesh.write(tmp, file_format="vtu")
     tmp.replace(path)

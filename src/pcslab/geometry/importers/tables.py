@@ -29,9 +29,11 @@ def struts_path_for(nodes_path: str | Path) -> Path:
     stem = p.name
     at = stem.rfind("nodes")
     if at < 0:
-        raise InputError(f"nodes table {str(p)!r}: its name has no 'nodes' to find the struts table by "
-                         f"(name them NAME_nodes.csv and NAME_struts.csv, or give their directory)")
-    return p.with_name(stem[:at] + "struts" + stem[at + len("nodes"):])
+        raise InputError(
+            f"nodes table {str(p)!r}: its name has no 'nodes' to find the struts table by "
+            f"(name them NAME_nodes.csv and NAME_struts.csv, or give their directory)"
+        )
+    return p.with_name(stem[:at] + "struts" + stem[at + len("nodes") :])
 
 
 def _lines(rows: np.ndarray) -> str:
@@ -63,8 +65,10 @@ def _read_table(path: Path, what: str, columns: tuple, optional: tuple = ()) -> 
         raise InputError(f"{name}: the header names {', '.join(twice)} more than once")
     missing = [c for c in columns if c not in header]
     if missing:
-        raise InputError(f"{name} lacks the column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
-                         f"(it needs {', '.join(columns)}; its header is {','.join(header)})")
+        raise InputError(
+            f"{name} lacks the column{'s' if len(missing) > 1 else ''} {', '.join(missing)} "
+            f"(it needs {', '.join(columns)}; its header is {','.join(header)})"
+        )
     if frame.empty:
         raise InputError(f"{name} has no rows")
     out = {}
@@ -106,8 +110,10 @@ def read_tables(nodes_path: str | Path, struts_path: str | Path | None = None):
     unknown = sorted_ids[at] != ends
     if unknown.any():
         row, col = np.argwhere(unknown)[0]
-        raise InputError(f"{s_name}: {_lines(np.flatnonzero(unknown.any(axis=1)))}: node {ends[row, col]} "
-                         f"({STRUT_COLUMNS[col]}) is not in the nodes table")
+        raise InputError(
+            f"{s_name}: {_lines(np.flatnonzero(unknown.any(axis=1)))}: node {ends[row, col]} "
+            f"({STRUT_COLUMNS[col]}) is not in the nodes table"
+        )
     loop = np.flatnonzero(ends[:, 0] == ends[:, 1])
     if len(loop):
         raise InputError(f"{s_name}: {_lines(loop)}: a strut joins node {ends[loop[0], 0]} to itself")

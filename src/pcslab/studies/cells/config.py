@@ -5,7 +5,7 @@ Defaults are the thesis' nominal case (Table 2.6).
 
 from __future__ import annotations
 
-from typing import Literal, Optional
+from typing import Literal
 
 from pydantic import Field, model_validator
 
@@ -21,22 +21,31 @@ class CellSpaceConfig(ConfigModel):
 class CellsConfig(AnalysisConfig):
     """Scaffold keys plus the cells'. Defaults: the thesis' nominal case (Table 2.6)."""
 
-    cell_count: int = Field(1000, ge=1, le=10_000_000,
-                            description="number of cells C_n (with pairs_csv, the file's rows; n_cells reports it)")
+    cell_count: int = Field(
+        1000,
+        ge=1,
+        le=10_000_000,
+        description="number of cells C_n (with pairs_csv, the file's rows; n_cells reports it)",
+    )
     cell_force_nn: float = Field(25.0, gt=0, le=1e9, description="contractile force per cell F_c, nN")
     cell_space_radius_um: float = Field(400.0, gt=0, description="cell space radius r, um")
-    cell_space_center_um: Optional[Triple] = Field(None, description="cell space centre, um (default: scaffold centre)")
-    cell_spaces: Optional[list[CellSpaceConfig]] = Field(
-        None, description='several cell spaces (clusters), JSON: [{"center_um": [x, y, z], "radius_um": r}, ...]')
+    cell_space_center_um: Triple | None = Field(None, description="cell space centre, um (default: scaffold centre)")
+    cell_spaces: list[CellSpaceConfig] | None = Field(
+        None, description='several cell spaces (clusters), JSON: [{"center_um": [x, y, z], "radius_um": r}, ...]'
+    )
     max_separation_um: float = Field(100.0, gt=0, description="largest distance between a cell's two attachments, um")
     supports: str = Field("fixed-z-faces", description="fixed-z-faces, free-floating, or faces to fix: x_min,y_max")
-    pairs_csv: Optional[str] = Field(None, description="CSV of cell attachment coordinates instead of random ones")
-    snap_tolerance_um: Optional[float] = Field(
-        None, gt=0, description="farthest a pairs_csv point may lie from a mesh node, um (default: half the "
-        "longest element plus the strut radius)")
+    pairs_csv: str | None = Field(None, description="CSV of cell attachment coordinates instead of random ones")
+    snap_tolerance_um: float | None = Field(
+        None,
+        gt=0,
+        description="farthest a pairs_csv point may lie from a mesh node, um (default: half the "
+        "longest element plus the strut radius)",
+    )
     fine_zone: Literal["none", "box", "sphere", "auto"] = Field(
-        "auto", description="refinement zone; auto: the box holding the cell spaces")
-    fine_divisions: Optional[int] = Field(10, ge=1, description="elements per strut inside the fine zone")
+        "auto", description="refinement zone; auto: the box holding the cell spaces"
+    )
+    fine_divisions: int | None = Field(10, ge=1, description="elements per strut inside the fine zone")
 
     @model_validator(mode="after")
     def _no_ignored_cell_keys(self):
@@ -45,9 +54,14 @@ class CellsConfig(AnalysisConfig):
         if self.pairs_csv is None and self.snap_tolerance_um is not None:
             raise ValueError("snap_tolerance_um applies to pairs_csv points; there is no pairs_csv")
         if self.fine_zone == "auto":
-            given = [k for k in ("fine_zone_center_um", "fine_zone_radius_um", "fine_zone_lower_um", "fine_zone_upper_um")
-                     if getattr(self, k) is not None]
+            given = [
+                k
+                for k in ("fine_zone_center_um", "fine_zone_radius_um", "fine_zone_lower_um", "fine_zone_upper_um")
+                if getattr(self, k) is not None
+            ]
             if given:
-                raise ValueError(f"{', '.join(given)} describe a fine zone, but fine_zone is 'auto' (the box holding "
-                                 "the cell spaces); set fine_zone to 'box' or 'sphere'")
+                raise ValueError(
+                    f"{', '.join(given)} describe a fine zone, but fine_zone is 'auto' (the box holding "
+                    "the cell spaces); set fine_zone to 'box' or 'sphere'"
+                )
         return self

@@ -48,8 +48,7 @@ class CorotationalFormulation:
 
     name = "corotational"
 
-    def __init__(self, model, constraints, steps: int = 2, stabilisation: float = 1e-3,
-                 reduce: bool = True):
+    def __init__(self, model, constraints, steps: int = 2, stabilisation: float = 1e-3, reduce: bool = True):
         self.model, self.constraints, self.steps = model, constraints, steps
         self.stabilisation, self.reduce = stabilisation, reduce
 
@@ -70,17 +69,25 @@ class CorotationalFormulation:
                 keep[fixed] = True
                 keep[on_faces] = True
                 reduction = reduce_mesh(self.model.mesh, keep, every=REDUCED_EVERY)
-                model, constraints, f = (reduction.model(self.model), reduction.constraints(self.constraints),
-                                         reduction.loads(f))
+                model, constraints, f = (
+                    reduction.model(self.model),
+                    reduction.constraints(self.constraints),
+                    reduction.loads(f),
+                )
             p = CorotationalProblem(model, constraints, f)
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
             if not res.success:
                 raise ModelError(f"the nonlinear cell simulation did not converge: {res.message}")
             u, r = p.displacement_vector(), p.reactions().ravel()
             work = 0.5 * float(p.F @ u)  # of the cell forces, F.u/2
-            runs.append({"load_steps": len(res.steps), "newton_iterations": res.newton_iterations,
-                         "stabilised_steps": res.stabilised_steps,
-                         "stabilisation_energy_ratio": res.dissipated_energy / work if work > 0 else 0.0})
+            runs.append(
+                {
+                    "load_steps": len(res.steps),
+                    "newton_iterations": res.newton_iterations,
+                    "stabilised_steps": res.stabilised_steps,
+                    "stabilisation_energy_ratio": res.dissipated_energy / work if work > 0 else 0.0,
+                }
+            )
             if reduction is not None:
                 u, r = reduction.expand(u), reduction.expand(r, interpolate=False)
             U[:, j], R[:, j] = u, r

@@ -17,8 +17,9 @@ def write_cell_vectors(path: Path, nodes: np.ndarray, pairs) -> Path:
     n = pairs.n
     points = np.vstack([xa, xb])
     lines = np.column_stack([np.arange(n), np.arange(n, 2 * n)])
-    mesh = meshio.Mesh(points, [("line", lines)], point_data={"force_uN": np.vstack([f, -f])},
-                       cell_data={"cell_index": [np.arange(n)]})
+    mesh = meshio.Mesh(
+        points, [("line", lines)], point_data={"force_uN": np.vstack([f, -f])}, cell_data={"cell_index": [np.arange(n)]}
+    )
     tmp = path.with_name(f".{path.stem}.tmp.vtu")
     mesh.write(tmp, file_format="vtu")
     tmp.replace(path)
@@ -40,9 +41,15 @@ def write_cell_outputs(out: Path, study, result, config: dict, plot: bool = True
     sol = Solution(model=study.model, u=result.u, f=np.zeros_like(result.u), r=result.reactions)
     disp = sol.displacements
     magnitude = np.linalg.norm(disp, axis=1)
-    files.append(write_vtu(out / "deformed.vtu", mesh, displacements=disp,
-                           point_data={"displacement_magnitude_um": magnitude},
-                           cell_data={"axial_force_uN": sol.axial_force, "max_fibre_stress_MPa": sol.max_fibre_stress}))
+    files.append(
+        write_vtu(
+            out / "deformed.vtu",
+            mesh,
+            displacements=disp,
+            point_data={"displacement_magnitude_um": magnitude},
+            cell_data={"axial_force_uN": sol.axial_force, "max_fibre_stress_MPa": sol.max_fibre_stress},
+        )
+    )
     files.append(write_cell_vectors(out / "cells.vtu", mesh.nodes, result.pairs))
     if plot:
         files.append(plot_deformed(out / "deformed.png", study, result))
@@ -59,7 +66,9 @@ def plot_deformed(path: Path, study, result) -> Path:
     forces = np.unique(np.round(result.pairs.force_uN * 1e3, 9))
     force = f"of {forces[0]:g} nN" if len(forces) == 1 else f"of {forces.min():g}-{forces.max():g} nN"
     spaces = " + ".join(f"r = {sp.radius_um:.4g} um" for sp in study.spaces)
-    title = (f"{s['n_cells']} cells {force} in a cell space of {spaces}; supports {study.cfg.supports}; "
-             f"area contraction %AC = {s['percent_area_contraction']:.4g} %")
+    title = (
+        f"{s['n_cells']} cells {force} in a cell space of {spaces}; supports {study.cfg.supports}; "
+        f"area contraction %AC = {s['percent_area_contraction']:.4g} %"
+    )
     supported = np.unique(study.constraints.dofs // 6)
     return plot_cells(path, study.mesh, result.u, result.pairs, study.spaces, supported, study.plane, title)

@@ -48,12 +48,12 @@ def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray
     widths = np.array([len(r) for r in body])
     ragged = np.flatnonzero(widths != len(header))
     if len(ragged):
-        raise InputError(f"{name}: {_lines(ragged)}: {widths[ragged[0]]} fields where the header has "
-                         f"{len(header)}")
+        raise InputError(f"{name}: {_lines(ragged)}: {widths[ragged[0]]} fields where the header has {len(header)}")
     wanted = [*CSV_COLUMNS, *(["force_nN"] if "force_nN" in header else [])]
     text = np.char.strip(np.array(body, dtype=str)[:, [header.index(c) for c in wanted]])  # rectangular: checked
-    values = np.column_stack([pd.to_numeric(pd.Series(text[:, j]), errors="coerce").to_numpy(float)
-                              for j in range(len(wanted))])
+    values = np.column_stack(
+        [pd.to_numeric(pd.Series(text[:, j]), errors="coerce").to_numpy(float) for j in range(len(wanted))]
+    )
     for j, column in enumerate(wanted):
         bad = np.flatnonzero(~np.isfinite(values[:, j]))
         if len(bad):

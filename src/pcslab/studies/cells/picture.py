@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pcslab.fem.dofs import nodal_translations
 from pcslab.geometry.select import AXES
 from pcslab.io.labels import label as axis_label
-from pcslab.fem.dofs import nodal_translations
 
 #: the slab of the cut holds strut elements whose midpoint lies within this many pore sizes of
 #: the cut plane (either side): a quarter pore shows one layer of Kelvin cells without overlap
@@ -46,8 +46,16 @@ def cut_axes(plane: tuple[str, str]) -> tuple[int, int, int]:
     return normal, across, up
 
 
-def plot_cells(path: str | Path, mesh, u: np.ndarray, pairs, spaces, supported_nodes: np.ndarray,
-               plane: tuple[str, str], title: str) -> Path:
+def plot_cells(
+    path: str | Path,
+    mesh,
+    u: np.ndarray,
+    pairs,
+    spaces,
+    supported_nodes: np.ndarray,
+    plane: tuple[str, str],
+    title: str,
+) -> Path:
     """Write the two-panel picture of one simulation (see the module docstring)."""
     from pcslab.io.plots import _pyplot, save_figure
 
@@ -73,18 +81,26 @@ def _overview(ax, mesh, pairs, spaces, supported: np.ndarray) -> None:
     struts = _view(lat.vertices[lat.struts])
     ax.add_collection3d(Line3DCollection(struts, colors="0.6", linewidths=0.4, alpha=0.6))
     cells = _view(np.stack([mesh.nodes[pairs.a], mesh.nodes[pairs.b]], axis=1))
-    ax.add_collection3d(Line3DCollection(cells, colors="C3", linewidths=1.2 if pairs.n < 200 else 0.6,
-                                         label=f"cells ({pairs.n})"))
+    ax.add_collection3d(
+        Line3DCollection(cells, colors="C3", linewidths=1.2 if pairs.n < 200 else 0.6, label=f"cells ({pairs.n})")
+    )
     for k, space in enumerate(spaces):
         theta, phi = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
         sphere = np.asarray(space.center_um) + space.radius_um * np.stack(
-            [np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)], axis=-1)
+            [np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)], axis=-1
+        )
         s = _view(sphere)
-        ax.plot_wireframe(s[..., 0], s[..., 1], s[..., 2], color="C1", linewidth=0.4, alpha=0.5,
-                          label="cell space" if k == 0 else None)
+        ax.plot_wireframe(
+            s[..., 0],
+            s[..., 1],
+            s[..., 2],
+            color="C1",
+            linewidth=0.4,
+            alpha=0.5,
+            label="cell space" if k == 0 else None,
+        )
     held = _view(mesh.nodes[supported])
-    ax.scatter(held[:, 0], held[:, 1], held[:, 2], s=3, color="k", alpha=0.5, depthshade=False,
-               label="supported nodes")
+    ax.scatter(held[:, 0], held[:, 1], held[:, 2], s=3, color="k", alpha=0.5, depthshade=False, label="supported nodes")
     lo, hi = _view(mesh.nodes.min(axis=0)), _view(mesh.nodes.max(axis=0))
     ax.set_xlim(lo[0], hi[0]), ax.set_ylim(lo[1], hi[1]), ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
@@ -120,15 +136,32 @@ def _cut(fig, ax, mesh, u: np.ndarray, pairs, spaces, supported: np.ndarray, pla
     shown = np.abs(cell_mid - centre[normal]) <= half
     a, b = moved[pairs.a[shown]][:, plane_axes], moved[pairs.b[shown]][:, plane_axes]
     pull = 0.4 * (b - a)  # arrows at A and at B, each pointing at the other attachment
-    ax.quiver(np.r_[a[:, 0], b[:, 0]], np.r_[a[:, 1], b[:, 1]], np.r_[pull[:, 0], -pull[:, 0]],
-              np.r_[pull[:, 1], -pull[:, 1]], angles="xy", scale_units="xy", scale=1, color="C3", width=0.003,
-              label=f"cell forces F_c ({int(shown.sum())} cells in the slab)")
+    ax.quiver(
+        np.r_[a[:, 0], b[:, 0]],
+        np.r_[a[:, 1], b[:, 1]],
+        np.r_[pull[:, 0], -pull[:, 0]],
+        np.r_[pull[:, 1], -pull[:, 1]],
+        angles="xy",
+        scale_units="xy",
+        scale=1,
+        color="C3",
+        width=0.003,
+        label=f"cell forces F_c ({int(shown.sum())} cells in the slab)",
+    )
     for k, space in enumerate(spaces):
         d = abs(centre[normal] - space.center_um[normal])
         if d < space.radius_um:
             c = np.asarray(space.center_um)[plane_axes]
-            ax.add_patch(Circle(tuple(c), np.sqrt(space.radius_um**2 - d**2), fill=False, ls="--", color="C1",
-                                label="cell space" if k == 0 else None))
+            ax.add_patch(
+                Circle(
+                    tuple(c),
+                    np.sqrt(space.radius_um**2 - d**2),
+                    fill=False,
+                    ls="--",
+                    color="C1",
+                    label="cell space" if k == 0 else None,
+                )
+            )
     held = supported[in_slab[supported]]
     ax.scatter(nodes[held, across], nodes[held, up], s=8, marker="s", color="k", zorder=4, label="supported nodes")
     lo, hi = nodes.min(axis=0), nodes.max(axis=0)

@@ -61,8 +61,9 @@ def nodes_in_spaces(nodes: np.ndarray, spaces: list[CellSpace], box: np.ndarray 
     for s in spaces:
         nearest = np.clip(np.asarray(s.center_um, float), lo, hi)
         if np.linalg.norm(nearest - np.asarray(s.center_um)) > s.radius_um:
-            raise InputError(f"{s.describe()} lies outside the scaffold (box {lo.round(4).tolist()} .. "
-                             f"{hi.round(4).tolist()} um)")
+            raise InputError(
+                f"{s.describe()} lies outside the scaffold (box {lo.round(4).tolist()} .. {hi.round(4).tolist()} um)"
+            )
         mask = s.contains(nodes)
         if not mask.any():
             raise InputError(f"{s.describe()} holds no mesh node: enlarge it or refine the mesh")
@@ -91,13 +92,14 @@ class PartnerSearch:
         self.hosts = candidates[np.isfinite(second[:, 1])]
         self._warned = False
         if not len(self.hosts):
-            raise InputError(f"max_separation_um {max_separation_um} um is too small: no node in the cell spaces has "
-                             "a partner node that close (elements are longer); raise it or refine the mesh")
+            raise InputError(
+                f"max_separation_um {max_separation_um} um is too small: no node in the cell spaces has "
+                "a partner node that close (elements are longer); raise it or refine the mesh"
+            )
 
     def partners(self, a: np.ndarray, rng) -> np.ndarray:
         """One partner per node of ``a``, uniform among the nodes within the separation (not itself)."""
-        pairs = cKDTree(self.nodes[a]).sparse_distance_matrix(self.tree, self.max_separation_um,
-                                                             output_type="ndarray")
+        pairs = cKDTree(self.nodes[a]).sparse_distance_matrix(self.tree, self.max_separation_um, output_type="ndarray")
         rows, cols = pairs["i"], pairs["j"]
         keep = a[rows] != cols
         rows, cols = rows[keep], cols[keep]
@@ -121,8 +123,9 @@ def random_pairs(search: PartnerSearch, count: int, force_uN: float, rng=None) -
         raise InputError(f"cell force must be positive (cells contract), got {force_uN * 1e3:.6g} nN")
     if len(search.hosts) < count and not search._warned:
         search._warned = True
-        log.warning("only %d distinct nodes can host the %d cells: cells will share attachment nodes",
-                    len(search.hosts), count)
+        log.warning(
+            "only %d distinct nodes can host the %d cells: cells will share attachment nodes", len(search.hosts), count
+        )
     a = search.hosts[rng.integers(0, len(search.hosts), size=count)]
     return CellPairs(a=a, b=search.partners(a, rng), force_uN=np.full(count, float(force_uN)))
 
@@ -134,8 +137,9 @@ def default_snap_tolerance(mesh, strut_thickness_um: float) -> float:
     return 0.5 * float(np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1).max()) + 0.5 * strut_thickness_um
 
 
-def pairs_from_csv(path: str | Path, nodes: np.ndarray, default_force_uN: float,
-                   snap_tolerance_um: float = np.inf) -> CellPairs:
+def pairs_from_csv(
+    path: str | Path, nodes: np.ndarray, default_force_uN: float, snap_tolerance_um: float = np.inf
+) -> CellPairs:
     """Cells from a CSV of coordinates (:mod:`~pcslab.studies.cells.pairs_csv`), snapped to the
     nearest mesh nodes; the snap distances are kept.
 
@@ -152,14 +156,17 @@ def pairs_from_csv(path: str | Path, nodes: np.ndarray, default_force_uN: float,
     if len(far):
         i = far[0]
         point = ("A", xa[i], da[i]) if da[i] > snap_tolerance_um else ("B", xb[i], db[i])
-        raise InputError(f"pairs_csv {str(path)!r}: {_lines(far)}: point {point[0]} {point[1].round(4).tolist()} um "
-                         f"is {point[2]:.4g} um from the nearest node, beyond the snap tolerance "
-                         f"{snap_tolerance_um:.4g} um (snap_tolerance_um); is it outside the scaffold "
-                         f"(box {nodes.min(axis=0).round(4).tolist()} .. {nodes.max(axis=0).round(4).tolist()} um)?")
+        raise InputError(
+            f"pairs_csv {str(path)!r}: {_lines(far)}: point {point[0]} {point[1].round(4).tolist()} um "
+            f"is {point[2]:.4g} um from the nearest node, beyond the snap tolerance "
+            f"{snap_tolerance_um:.4g} um (snap_tolerance_um); is it outside the scaffold "
+            f"(box {nodes.min(axis=0).round(4).tolist()} .. {nodes.max(axis=0).round(4).tolist()} um)?"
+        )
     same = np.flatnonzero(a == b)
     if len(same):
-        raise InputError(f"pairs_csv {str(path)!r}: {_lines(same)}: A and B snap to the same node: "
-                         "the cell would pull on nothing")
+        raise InputError(
+            f"pairs_csv {str(path)!r}: {_lines(same)}: A and B snap to the same node: the cell would pull on nothing"
+        )
     force = force_nN * 1e-3 if force_nN is not None else np.full(len(a), default_force_uN)
     return CellPairs(a=a, b=b, force_uN=force, snap_a_um=da, snap_b_um=db)
 
@@ -169,7 +176,6 @@ def pairs_to_csv(path: str | Path, pairs: CellPairs, nodes: np.ndarray) -> Path:
     import pandas as pd
 
     from pcslab.io.files import atomic_write_bytes
-
     from pcslab.studies.cells.pairs_csv import CSV_COLUMNS
 
     xa, xb = nodes[pairs.a], nodes[pairs.b]
@@ -194,8 +200,12 @@ def snap_pairs(nodes: np.ndarray, xa: np.ndarray, xb: np.ndarray, force_uN: np.n
     da, a = tree.query(xa)
     db, b = tree.query(xb)
     keep = a != b
-    return (CellPairs(a=a[keep], b=b[keep], force_uN=np.asarray(force_uN, float)[keep], snap_a_um=da[keep],
-                      snap_b_um=db[keep]), int((~keep).sum()))
+    return (
+        CellPairs(
+            a=a[keep], b=b[keep], force_uN=np.asarray(force_uN, float)[keep], snap_a_um=da[keep], snap_b_um=db[keep]
+        ),
+        int((~keep).sum()),
+    )
 
 
 def cell_spaces(cfg, lattice) -> list[CellSpace]:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pcslab.geometry.select import AXES, face
 from pcslab.fem.dofs import nodal_translations
+from pcslab.geometry.select import AXES, face
 
 
 def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
@@ -30,11 +30,22 @@ def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
     with np.errstate(divide="ignore"):
         k = pairs.force_uN / shortening  # uN / um = N/m
         k_linear = pairs.force_uN / shortening_linear
-    frame = pd.DataFrame({
-        "ax_um": xa[:, 0], "ay_um": xa[:, 1], "az_um": xa[:, 2], "bx_um": xb[:, 0], "by_um": xb[:, 1],
-        "bz_um": xb[:, 2], "L0_um": L0, "L1_um": L1, "force_nN": pairs.force_uN * 1e3, "k_ce_N_per_m": k,
-        "shortened": shortening > 0, "k_ce_linear_N_per_m": k_linear,
-    })
+    frame = pd.DataFrame(
+        {
+            "ax_um": xa[:, 0],
+            "ay_um": xa[:, 1],
+            "az_um": xa[:, 2],
+            "bx_um": xb[:, 0],
+            "by_um": xb[:, 1],
+            "bz_um": xb[:, 2],
+            "L0_um": L0,
+            "L1_um": L1,
+            "force_nN": pairs.force_uN * 1e3,
+            "k_ce_N_per_m": k,
+            "shortened": shortening > 0,
+            "k_ce_linear_N_per_m": k_linear,
+        }
+    )
     if pairs.snap_a_um is not None:
         frame["snap_a_um"], frame["snap_b_um"] = pairs.snap_a_um, pairs.snap_b_um
     return frame
@@ -47,8 +58,10 @@ def stiffness_statistics(k: np.ndarray, k_linear: np.ndarray | None = None) -> d
     if k_linear is not None:
         kl = np.asarray(k_linear, dtype=float)
         kl = kl[np.isfinite(kl)]
-        extra = {"k_ce_linear_median_N_per_m": float(np.median(kl)),
-                 "k_ce_linear_geomean_N_per_m": float(np.exp(np.log(np.abs(kl)).mean()))}
+        extra = {
+            "k_ce_linear_median_N_per_m": float(np.median(kl)),
+            "k_ce_linear_geomean_N_per_m": float(np.exp(np.log(np.abs(kl)).mean())),
+        }
     finite = k[np.isfinite(k)]
     mag = np.abs(finite)
     q25, q75 = np.percentile(finite, [25, 75])
@@ -63,7 +76,7 @@ def stiffness_statistics(k: np.ndarray, k_linear: np.ndarray | None = None) -> d
         "k_ce_log10_sd": float(np.log10(mag).std()),
         "k_ce_shortened_median_N_per_m": float(np.median(short)) if len(short) else float("nan"),
         "k_ce_lengthened_median_N_per_m": float(np.median(longer)) if len(longer) else float("nan"),
-        "n_cells": int(len(k)),
+        "n_cells": len(k),
         "n_shortened": int((k > 0).sum()),
         "n_lengthened": int((k < 0).sum()),
         **extra,
@@ -75,7 +88,9 @@ def face_stretch(mesh, u: np.ndarray, faces: dict | None = None) -> np.ndarray:
     that of the min face (thesis Appendix A.4.3)."""
     disp = nodal_translations(u)
     faces = faces or {}
-    nodes = {n: faces[n] if n in faces else face(mesh, n) for n in ("x_min", "x_max", "y_min", "y_max", "z_min", "z_max")}
+    nodes = {
+        n: faces[n] if n in faces else face(mesh, n) for n in ("x_min", "x_max", "y_min", "y_max", "z_min", "z_max")
+    }
     out = np.zeros(3)
     for name, k in AXES.items():
         out[k] = disp[nodes[f"{name}_max"], k].mean() - disp[nodes[f"{name}_min"], k].mean()
@@ -105,18 +120,49 @@ def contraction(mesh, u: np.ndarray, plane_axes=("x", "y"), faces: dict | None =
 #: there; the corotational ones in large displacements; ``max_snap_distance_um`` with ``pairs_csv``
 #: (tests/test_cli_input.py checks the list against a run's summary)
 SUMMARY_NUMBERS = (
-    "k_ce_mean_N_per_m", "k_ce_median_N_per_m", "k_ce_geomean_N_per_m", "k_ce_abs_mean_N_per_m",
-    "k_ce_q25_N_per_m", "k_ce_q75_N_per_m", "k_ce_log10_sd", "k_ce_shortened_median_N_per_m",
-    "k_ce_lengthened_median_N_per_m", "k_ce_linear_median_N_per_m", "k_ce_linear_geomean_N_per_m",
-    "n_cells", "n_shortened", "n_lengthened", "host_nodes",
-    "percent_area_contraction", "percent_volume_contraction", "max_displacement_um", "max_reaction_uN",
+    "k_ce_mean_N_per_m",
+    "k_ce_median_N_per_m",
+    "k_ce_geomean_N_per_m",
+    "k_ce_abs_mean_N_per_m",
+    "k_ce_q25_N_per_m",
+    "k_ce_q75_N_per_m",
+    "k_ce_log10_sd",
+    "k_ce_shortened_median_N_per_m",
+    "k_ce_lengthened_median_N_per_m",
+    "k_ce_linear_median_N_per_m",
+    "k_ce_linear_geomean_N_per_m",
+    "n_cells",
+    "n_shortened",
+    "n_lengthened",
+    "host_nodes",
+    "percent_area_contraction",
+    "percent_volume_contraction",
+    "max_displacement_um",
+    "max_reaction_uN",
     "displacement_over_strut_length",
-    "porosity_percent", "porosity_percent_eq13", "relative_density", "relative_density_eq13",
-    "relative_density_periodic", "pore_size_um", "strut_length_um", "strut_thickness_um", "aspect_ratio",
-    "vertices", "struts", "nodes", "elements", "fine_struts", "seed",
+    "porosity_percent",
+    "porosity_percent_eq13",
+    "relative_density",
+    "relative_density_eq13",
+    "relative_density_periodic",
+    "pore_size_um",
+    "strut_length_um",
+    "strut_thickness_um",
+    "aspect_ratio",
+    "vertices",
+    "struts",
+    "nodes",
+    "elements",
+    "fine_struts",
+    "seed",
 )
-COROTATIONAL_NUMBERS = ("buckled_struts", "load_steps", "newton_iterations", "stabilised_steps",
-                        "stabilisation_energy_ratio")
+COROTATIONAL_NUMBERS = (
+    "buckled_struts",
+    "load_steps",
+    "newton_iterations",
+    "stabilised_steps",
+    "stabilisation_energy_ratio",
+)
 CSV_NUMBERS = ("max_snap_distance_um",)
 #: with solver 'amg'
 ITERATIVE_NUMBERS = ("solver_tolerance", "solver_iterations", "solver_relative_residual", "amg_levels")
@@ -134,7 +180,7 @@ def unknown_output_message(key: str, what: str) -> str | None:
     return f"{what} {key!r} is not a result of a cell-matrix simulation{hint}"
 
 
-from pcslab.studies.validity import LINEAR_VALIDITY_LIMIT  # noqa: E402,F401  (re-exported)
+from pcslab.studies.validity import LINEAR_VALIDITY_LIMIT  # noqa: F401  (re-exported)
 
 
 def physical_validity(summary: dict) -> dict:
@@ -145,8 +191,9 @@ def physical_validity(summary: dict) -> dict:
         if not summary[key] < 100.0:
             reasons.append(f"the {what} contraction is {summary[key]:.4g} %, at least 100 %")
     if not summary["linear_valid"]:
-        reasons.append(f"nodes move by {summary['displacement_over_strut_length']:.3g} strut lengths in a linear "
-                       "analysis")
+        reasons.append(
+            f"nodes move by {summary['displacement_over_strut_length']:.3g} strut lengths in a linear analysis"
+        )
     return {"valid": not reasons, **({"invalid_reason": "; ".join(reasons)} if reasons else {})}
 
 

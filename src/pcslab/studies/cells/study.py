@@ -19,16 +19,31 @@ from pcslab.fem.dofs import nodal_translations
 from pcslab.geometry.lattice import largest_part
 from pcslab.geometry.select import FACES, face
 from pcslab.scaffold import build_lattice, build_model
-from pcslab.thickness import strut_thickness
 from pcslab.studies.cells.config import CellsConfig
 from pcslab.studies.cells.formulations import CorotationalFormulation, LinearFormulation
-from pcslab.studies.cells.placement import (CellPairs, PartnerSearch, cell_spaces, default_snap_tolerance,
-                                            holding_box, pair_loads, pairs_from_csv, random_pairs)
-from pcslab.studies.cells.results import (LINEAR_VALIDITY_LIMIT, buckled_struts, cell_table, contraction,
-                                          physical_validity, stiffness_statistics)
+from pcslab.studies.cells.placement import (
+    CellPairs,
+    PartnerSearch,
+    cell_spaces,
+    default_snap_tolerance,
+    holding_box,
+    pair_loads,
+    pairs_from_csv,
+    random_pairs,
+)
+from pcslab.studies.cells.results import (
+    LINEAR_VALIDITY_LIMIT,
+    buckled_struts,
+    cell_table,
+    contraction,
+    physical_validity,
+    stiffness_statistics,
+)
 from pcslab.studies.cells.supports import cell_supports, contraction_plane, remove_rigid_motion
+from pcslab.thickness import strut_thickness
 
 log = logging.getLogger(__name__)
+
 
 @dataclass(frozen=True, eq=False)
 class CellResult:
@@ -45,8 +60,9 @@ class CellResult:
 class CellStudy:
     """A scaffold with supports and a solver, ready for any number of cell placements."""
 
-    def __init__(self, cfg: CellsConfig, formulation: str | None = None, backend: str = "auto",
-                 material: str | None = None):
+    def __init__(
+        self, cfg: CellsConfig, formulation: str | None = None, backend: str = "auto", material: str | None = None
+    ):
         """``formulation`` and ``material``, where given, replace the config's keys of that name."""
         from pcslab.geometry.density import density_summary
         from pcslab.io.config import build_config
@@ -57,11 +73,14 @@ class CellStudy:
         if any(v is not None for v in overrides.values()):
             cfg = build_config(CellsConfig, cfg.model_dump(), overrides)
         formulation, material = cfg.formulation, cfg.material
-        size = require_config_fits(cfg, solve=formulation, extra_solved_nodes=2 * cfg.cell_count,
-                            what=f"the {formulation} cell-matrix model",
-                            hint="fewer cells per axis (cells), fewer divisions or fine_divisions"
-                                 + (", or formulation 'linear' (strut interiors condensed)"
-                                    if formulation == "corotational" else ""))
+        size = require_config_fits(
+            cfg,
+            solve=formulation,
+            extra_solved_nodes=2 * cfg.cell_count,
+            what=f"the {formulation} cell-matrix model",
+            hint="fewer cells per axis (cells), fewer divisions or fine_divisions"
+            + (", or formulation 'linear' (strut interiors condensed)" if formulation == "corotational" else ""),
+        )
         t0 = time.perf_counter()
         self.cfg = cfg
         # a finite scaffold: pieces that a box cut of a periodic foam leaves at its edges, joined
@@ -77,22 +96,30 @@ class CellStudy:
         self._search = None
         t1 = time.perf_counter()
         if formulation == "linear":
-            if backend == "auto":  # the config's solver; auto: iterative where a factorisation would not fit or be slower
+            if (
+                backend == "auto"
+            ):  # the config's solver; auto: iterative where a factorisation would not fit or be slower
                 backend = "amg" if size.solver == "amg" else cfg.solver
             self.solver = LinearFormulation(self.model, self.constraints, backend)
         else:
             if self.free_floating:
-                raise InputError("free-floating supports need follower cell forces in large displacements; "
-                                 "use fixed faces with formulation 'corotational'")
+                raise InputError(
+                    "free-floating supports need follower cell forces in large displacements; "
+                    "use fixed faces with formulation 'corotational'"
+                )
             self.solver = CorotationalFormulation(self.model, self.constraints)  # the model carries its material
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
-        self.scaffold_summary = {**lattice.summary(), **mesh.summary(), "struts_removed_islands": removed_struts,
-                                 **density_summary(lattice, strut_thickness(cfg, lattice))}
+        self.scaffold_summary = {
+            **lattice.summary(),
+            **mesh.summary(),
+            "struts_removed_islands": removed_struts,
+            **density_summary(lattice, strut_thickness(cfg, lattice)),
+        }
         if formulation == "linear" and size.solver_reason:
             self.scaffold_summary["solver_reason"] = size.solver_reason
 
-    def for_cells(self, cfg: CellsConfig) -> "CellStudy":
+    def for_cells(self, cfg: CellsConfig) -> CellStudy:
         """The same scaffold and factorisation with other cell keys (count, force, separation).
 
         ``cfg`` must describe the same scaffold (see ``pcslab.studies.sweep.plan.scaffold_key``).
@@ -163,17 +190,20 @@ class CellStudy:
             **self.scaffold_summary,
         }
         if self.solver.name == "corotational":
-            summary["buckled_struts"] = int(len(buckled_struts(self.mesh, u)))
+            summary["buckled_struts"] = len(buckled_struts(self.mesh, u))
         summary.update(run or {})  # what the solve took: load steps and iterations, or the linear solver
         ratio = summary["max_displacement_um"] / self.scaffold_summary["strut_length_um"]
         summary["displacement_over_strut_length"] = ratio
         summary["linear_valid"] = bool(self.solver.name != "linear" or ratio <= LINEAR_VALIDITY_LIMIT)
         if not summary["linear_valid"]:
-            log.warning("nodes move by %.3g strut lengths: far outside the range of a linear analysis; "
-                        "k_ce from the exact distance L1 is not meaningful (see k_ce_linear_*)", ratio)
+            log.warning(
+                "nodes move by %.3g strut lengths: far outside the range of a linear analysis; "
+                "k_ce from the exact distance L1 is not meaningful (see k_ce_linear_*)",
+                ratio,
+            )
         summary.update(physical_validity(summary))
         if self._search is not None:
-            summary["host_nodes"] = int(len(self._search.hosts))  # fewer than n_cells: cells share nodes
+            summary["host_nodes"] = len(self._search.hosts)  # fewer than n_cells: cells share nodes
         if pairs.snap_a_um is not None:
             summary["max_snap_distance_um"] = float(max(pairs.snap_a_um.max(), pairs.snap_b_um.max()))
         return CellResult(seed=seed, pairs=pairs, u=u, reactions=r, table=table, summary=summary)

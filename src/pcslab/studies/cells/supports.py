@@ -25,8 +25,7 @@ def parse_supports(spec: str) -> list[str] | str:
     faces = [s.strip() for s in spec.split(",") if s.strip()]
     bad = [f for f in faces if f not in FACES]
     if bad or not faces:
-        raise InputError(f"supports {spec!r} is not one of {SUPPORTS} nor a comma-separated list of faces "
-                         f"from {FACES}")
+        raise InputError(f"supports {spec!r} is not one of {SUPPORTS} nor a comma-separated list of faces from {FACES}")
     return faces
 
 
@@ -42,8 +41,12 @@ def three_two_one(nodes: np.ndarray) -> Constraints:
     along = int(np.argmax(np.abs(ab)))
     across = [k for k in range(3) if k != along]
     names = ("ux", "uy", "uz")
-    return (Constraints().fix([a], "translations").fix([b], [names[k] for k in across])
-            .fix([c], names[int(np.argmax(np.abs(normal)))]))
+    return (
+        Constraints()
+        .fix([a], "translations")
+        .fix([b], [names[k] for k in across])
+        .fix([c], names[int(np.argmax(np.abs(normal)))])
+    )
 
 
 def cell_supports(mesh, spec: str) -> tuple[Constraints, bool]:
@@ -87,6 +90,8 @@ def contraction_plane(supports: str) -> tuple[str, str]:
         return ("x", "y")
     free = [a for a in "xyz" if not any(f.startswith(a) for f in kind)]
     if len(free) < 2:
-        raise InputError(f"supports {supports!r} leave fewer than two axes free: %AC (the area change of the "
-                         "cross-section spanned by two free axes) is not defined")
+        raise InputError(
+            f"supports {supports!r} leave fewer than two axes free: %AC (the area change of the "
+            "cross-section spanned by two free axes) is not defined"
+        )
     return tuple(free[:2])

@@ -23,12 +23,10 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from typing import Optional
 
 from pydantic import Field, field_validator, model_validator
 
 from pcslab.configmodel import ConfigModel
-
 from pcslab.studies.cells import CellsConfig
 from pcslab.studies.optimize.derived import DerivedVariable
 
@@ -52,8 +50,8 @@ def numeric_type(key: str):
 
 
 class Bound(ConfigModel):
-    min: Optional[float] = None
-    max: Optional[float] = None
+    min: float | None = None
+    max: float | None = None
 
     @model_validator(mode="after")
     def _some(self):
@@ -65,7 +63,6 @@ class Bound(ConfigModel):
 
 
 class OptimizeSettings(ConfigModel):
-
     trials: int = Field(100, ge=1, le=100_000, description="designs to evaluate")
     replicates: int = Field(3, ge=1, le=10_000, description="cell placements per design (the same for every design)")
     seed: int = Field(1, ge=0)
@@ -75,18 +72,21 @@ class OptimizeSettings(ConfigModel):
     targets: dict[str, float] = Field(default_factory=dict, description="key -> target: minimise |log10(value/target)|")
     variables: dict[str, tuple[float, float]] = Field(default_factory=dict, validate_default=True)
     constraints: dict[str, Bound] = Field(default_factory=dict)
-    scaffold_size_um: Optional[float] = Field(None, gt=0, description="scale cells per axis to this size")
+    scaffold_size_um: float | None = Field(None, gt=0, description="scale cells per axis to this size")
     candidates: int = Field(10, ge=1, description="best feasible designs listed in candidates.csv")
 
-    derived: dict[str, DerivedVariable] = Field(default_factory=dict,
-                                                description="keys that follow a variable by a relation")
+    derived: dict[str, DerivedVariable] = Field(
+        default_factory=dict, description="keys that follow a variable by a relation"
+    )
 
     @field_validator("variables")
     @classmethod
     def _variables(cls, v):
         if not v:
-            raise ValueError("give at least one design variable with bounds, e.g. [optimize.variables] "
-                             "strut_modulus_mpa = [1.0, 10.0]")
+            raise ValueError(
+                "give at least one design variable with bounds, e.g. [optimize.variables] "
+                "strut_modulus_mpa = [1.0, 10.0]"
+            )
         for key, (lo, hi) in v.items():
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
                 raise ValueError(f"bounds of {key!r} must be two finite numbers, low < high, got [{lo}, {hi}]")
@@ -96,20 +96,25 @@ class OptimizeSettings(ConfigModel):
     def _keys(self):
         """Variables are numeric cell-matrix keys, or latent ones that derived keys read; derived
         keys are numeric cell-matrix keys that are not variables themselves."""
+
         def numeric(key):
             return numeric_type(key) is not None and key != "seed"
 
         sources = {r.of for r in self.derived.values()}
         for key in self.variables:
             if not numeric(key) and not (key not in CellsConfig.model_fields and key in sources):
-                raise ValueError(f"{key!r} is not a numeric cell-matrix key that can be a design variable "
-                                 "(or a latent variable that a derived key follows)")
+                raise ValueError(
+                    f"{key!r} is not a numeric cell-matrix key that can be a design variable "
+                    "(or a latent variable that a derived key follows)"
+                )
         for key, relation in self.derived.items():
             if not numeric(key):
                 raise ValueError(f"the derived key {key!r} is not a numeric cell-matrix key")
             if numeric_type(key) is int:
-                raise ValueError(f"the derived key {key!r} takes whole numbers, which a relation does not give: "
-                                 "make it a design variable")
+                raise ValueError(
+                    f"the derived key {key!r} takes whole numbers, which a relation does not give: "
+                    "make it a design variable"
+                )
             if key in self.variables:
                 raise ValueError(f"{key!r} is both a design variable and derived: give it once")
             if relation.of not in self.variables:
@@ -117,7 +122,6 @@ class OptimizeSettings(ConfigModel):
             if relation.relation == "eq11-eq13" and (key, relation.of) != ("strut_thickness_um", "strut_modulus_mpa"):
                 raise ValueError("the eq11-eq13 relation gives strut_thickness_um of strut_modulus_mpa")
         return self
-
 
     @field_validator("sampler")
     @classmethod
@@ -135,13 +139,16 @@ class OptimizeSettings(ConfigModel):
         keys = [*self.minimize, *self.maximize, *self.targets]
         twice = sorted({k for k in keys if keys.count(k) > 1})
         if twice:
-            raise ValueError(f"{', '.join(map(repr, twice))} appear among the objectives more than once "
-                             "(minimize, maximize, targets): give each once")
+            raise ValueError(
+                f"{', '.join(map(repr, twice))} appear among the objectives more than once "
+                "(minimize, maximize, targets): give each once"
+            )
         bad = {k: v for k, v in self.targets.items() if not v > 0}
         if bad:
             raise ValueError(f"targets must be positive (the objective is |log10(value / target)|), got {bad}")
-        named = ([(k, "objective") for k in (*self.minimize, *self.maximize, *self.targets)]
-                 + [(k, "constraint") for k in self.constraints])
+        named = [(k, "objective") for k in (*self.minimize, *self.maximize, *self.targets)] + [
+            (k, "constraint") for k in self.constraints
+        ]
         for key, what in named:
             message = unknown_output_message(key, what)
             if message:
@@ -151,12 +158,14 @@ class OptimizeSettings(ConfigModel):
     @property
     def objectives(self) -> list[tuple[str, str]]:
         """(key, kind) with kind 'min', 'max' or 'target'."""
-        return ([(k, "min") for k in self.minimize] + [(k, "max") for k in self.maximize]
-                + [(k, "target") for k in self.targets])
+        return (
+            [(k, "min") for k in self.minimize]
+            + [(k, "max") for k in self.maximize]
+            + [(k, "target") for k in self.targets]
+        )
 
 
 class OptimizeConfig(ConfigModel):
-
     base: CellsConfig = Field(default_factory=CellsConfig)
     optimize: OptimizeSettings
 
@@ -171,7 +180,6 @@ class OptimizeConfig(ConfigModel):
     def _bounds_are_valid_designs(self):
         from pcslab.errors import InputError
         from pcslab.io.config import build_config
-
         from pcslab.studies.optimize.derived import check, is_latent
 
         base = self.base.model_dump()
@@ -188,15 +196,20 @@ class OptimizeConfig(ConfigModel):
                     check_strut_thickness(lat, strut_thickness(design, lat))
             except InputError as e:
                 shown = value if what == "the bound" else f"{value:.6g}"
-                raise ValueError(f"{what} {shown} of {key!r} is not a valid design: "
-                                 f"{str(e).removeprefix('invalid config: ')}") from None
+                raise ValueError(
+                    f"{what} {shown} of {key!r} is not a valid design: {str(e).removeprefix('invalid config: ')}"
+                ) from None
 
         for key, bounds in self.optimize.variables.items():
             if not is_latent(key):
                 for value in bounds:
                     valid(key, value)
-        check(self.optimize.derived, self.optimize.variables, base,
-              lambda key, value: valid(key, value, "the derived value", geometry=True))
+        check(
+            self.optimize.derived,
+            self.optimize.variables,
+            base,
+            lambda key, value: valid(key, value, "the derived value", geometry=True),
+        )
         return self
 
     def fingerprint(self) -> str:

@@ -39,9 +39,22 @@ def free_port(preferred: int = DEFAULT_PORT) -> int:
 def dashboard(storage_url: str, port: int = DEFAULT_PORT):
     """Serve ``storage_url`` with optuna-dashboard on ``127.0.0.1``; yields its address."""
     port = free_port(port)
-    process = subprocess.Popen([sys.executable, "-c", "from optuna_dashboard._cli import main; main()", storage_url,
-                                "--host", HOST, "--port", str(port), "--quiet"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "from optuna_dashboard._cli import main; main()",
+            storage_url,
+            "--host",
+            HOST,
+            "--port",
+            str(port),
+            "--quiet",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     address = f"http://{HOST}:{port}/dashboard/"
     try:
         _wait_until_serving(process, f"http://{HOST}:{port}/")

@@ -22,7 +22,7 @@ finite and positive, within the key's own ``range`` if given, and give valid des
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal, Optional
+from typing import Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -36,19 +36,20 @@ CHECK_POINTS = 201
 class DerivedVariable(ConfigModel):
     of: str = Field(description="the design variable this key follows")
     relation: Literal["power", "table", "eq11-eq13"]
-    coefficient: Optional[float] = Field(None, description="power: y = coefficient * x ** exponent")
-    exponent: Optional[float] = None
-    table_csv: Optional[str] = Field(None, description="table: CSV with a column per key")
-    target_E_star_Pa: Optional[float] = Field(None, gt=0, description="eq11-eq13: the macroscopic E* kept")
+    coefficient: float | None = Field(None, description="power: y = coefficient * x ** exponent")
+    exponent: float | None = None
+    table_csv: str | None = Field(None, description="table: CSV with a column per key")
+    target_E_star_Pa: float | None = Field(None, gt=0, description="eq11-eq13: the macroscopic E* kept")
     constants: str = Field("Harley 2007a", description="eq11-eq13: Table 1.2's row for C1 and n")
-    range: Optional[tuple[float, float]] = Field(None, description="the values the key may take")
+    range: tuple[float, float] | None = Field(None, description="the values the key may take")
 
     @model_validator(mode="after")
     def _complete(self):
         from pcslab.reference import FOAM_CONSTANTS
 
-        needs = {"power": ("coefficient", "exponent"), "table": ("table_csv",),
-                 "eq11-eq13": ("target_E_star_Pa",)}[self.relation]
+        needs = {"power": ("coefficient", "exponent"), "table": ("table_csv",), "eq11-eq13": ("target_E_star_Pa",)}[
+            self.relation
+        ]
         missing = [k for k in needs if getattr(self, k) is None]
         if missing:
             raise ValueError(f"the {self.relation} relation needs {', '.join(missing)}")
@@ -74,8 +75,10 @@ def _table(relation: DerivedVariable, key: str) -> tuple[np.ndarray, np.ndarray]
     x, y = frame[relation.of].to_numpy(float), frame[key].to_numpy(float)
     step = np.diff(x)
     if len(x) < 2 or not (np.all(step > 0) or np.all(step < 0)):
-        raise ValueError(f"the table {str(path)!r} is not strictly monotone in {relation.of!r}, so {key!r} "
-                         "cannot be read from it as a function of it")
+        raise ValueError(
+            f"the table {str(path)!r} is not strictly monotone in {relation.of!r}, so {key!r} "
+            "cannot be read from it as a function of it"
+        )
     order = np.argsort(x)
     return x[order], y[order]
 
@@ -84,12 +87,13 @@ def evaluate(key: str, relation: DerivedVariable, x, base: dict) -> np.ndarray:
     """The derived key's values at the variable's values ``x`` (``base``: the other keys)."""
     x = np.asarray(x, dtype=float)
     if relation.relation == "power":
-        return relation.coefficient * x ** relation.exponent
+        return relation.coefficient * x**relation.exponent
     if relation.relation == "table":
         xs, ys = _table(relation, key)
         if x.min() < xs[0] or x.max() > xs[-1]:
-            raise ValueError(f"{relation.of} = {x.min():g}..{x.max():g} leaves the table of {key!r} "
-                             f"({xs[0]:g}..{xs[-1]:g})")
+            raise ValueError(
+                f"{relation.of} = {x.min():g}..{x.max():g} leaves the table of {key!r} ({xs[0]:g}..{xs[-1]:g})"
+            )
         return np.interp(x, xs, ys)
     from pcslab.geometry.density import EQ13_COEFFICIENT
     from pcslab.reference import FOAM_CONSTANTS
@@ -113,14 +117,18 @@ def check(derived: dict, variables: dict, base: dict, valid) -> None:
         y = evaluate(key, relation, x, base)
         if not np.all(np.isfinite(y)) or np.any(y <= 0):
             bad = x[~(np.isfinite(y) & (y > 0))][0]
-            raise ValueError(f"the {relation.relation} relation of {key!r} gives {evaluate(key, relation, [bad], base)[0]:g} "
-                             f"at {relation.of} = {bad:g}: it must stay finite and positive over [{lo:g}, {hi:g}]")
+            raise ValueError(
+                f"the {relation.relation} relation of {key!r} gives {evaluate(key, relation, [bad], base)[0]:g} "
+                f"at {relation.of} = {bad:g}: it must stay finite and positive over [{lo:g}, {hi:g}]"
+            )
         if relation.range is not None:
             outside = (y < relation.range[0]) | (y > relation.range[1])
             if outside.any():
                 i = int(np.flatnonzero(outside)[0])
-                raise ValueError(f"the {relation.relation} relation of {key!r} gives {y[i]:.4g} at {relation.of} = "
-                                 f"{x[i]:g}, outside its range {list(relation.range)}")
+                raise ValueError(
+                    f"the {relation.relation} relation of {key!r} gives {y[i]:.4g} at {relation.of} = "
+                    f"{x[i]:g}, outside its range {list(relation.range)}"
+                )
         for value in (float(y.min()), float(y.max())):
             valid(key, value)
 
@@ -130,4 +138,3 @@ def is_latent(key: str) -> bool:
     from pcslab.studies.cells import CellsConfig
 
     return key not in CellsConfig.model_fields
-

@@ -65,20 +65,28 @@ def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):
     directions = ["maximize" if kind == "max" else "minimize" for _, kind in cfg.optimize.objectives]
     try:
         study = optuna.create_study(study_name=STUDY_NAME, storage=url, directions=directions, load_if_exists=True)
-    except Exception as e:  # sqlalchemy's many errors for a bad URL, driver or server, in one message
+    except Exception as e:  # noqa: BLE001 - sqlalchemy's many errors for a bad URL, driver or server, in one message
         raise InputError(f"cannot open the optuna storage {url!r}: {type(e).__name__}: {e}".split("\n")[0]) from None
     stored = study.user_attrs.get("fingerprint")
     if stored is None:
         study.set_user_attr("fingerprint", cfg.fingerprint())
         study.set_user_attr("config", cfg.model_dump(mode="json"))
     elif stored != cfg.fingerprint():
-        raise InputError(f"the study in {url} was made with another config (fingerprint {stored}, this one "
-                         f"{cfg.fingerprint()}); choose another --out or --storage")
+        raise InputError(
+            f"the study in {url} was made with another config (fingerprint {stored}, this one "
+            f"{cfg.fingerprint()}); choose another --out or --storage"
+        )
     return study
 
 
-def run_optimization(cfg: OptimizeConfig, out: str | Path, storage: str | None = None, workers: int = 1,
-                     scheduler: str | None = None, progress=None):
+def run_optimization(
+    cfg: OptimizeConfig,
+    out: str | Path,
+    storage: str | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress=None,
+):
     """Run (or resume) the optimisation to ``cfg.optimize.trials`` finished trials."""
     import optuna
     from optuna.trial import TrialState
@@ -101,8 +109,9 @@ def run_optimization(cfg: OptimizeConfig, out: str | Path, storage: str | None =
 
     def finish(number, params, result):
         # the Trial by number: also for trials left running by an interrupted run
-        trial = optuna.trial.Trial(study, study._storage.get_trial_id_from_study_id_trial_number(
-            study._study_id, number))
+        trial = optuna.trial.Trial(
+            study, study._storage.get_trial_id_from_study_id_trial_number(study._study_id, number)
+        )
         derived = derive(s.derived, params, base)
         for key, value in derived.items():  # reported, and constrainable like any result
             trial.set_user_attr(key, value)
@@ -114,8 +123,15 @@ def run_optimization(cfg: OptimizeConfig, out: str | Path, storage: str | None =
                 trial.set_constraint(f"c{i}", c)
         trial.set_user_attr("constraints", constraints)
         trial.set_user_attr("feasible", bool(all(c <= 0 for c in constraints)))
-        for key in ("percent_area_contraction", "k_ce_median_N_per_m", "k_ce_geomean_N_per_m",
-                    "k_ce_abs_mean_N_per_m", "porosity_percent", "porosity_percent_eq13", "relative_density"):
+        for key in (
+            "percent_area_contraction",
+            "k_ce_median_N_per_m",
+            "k_ce_geomean_N_per_m",
+            "k_ce_abs_mean_N_per_m",
+            "porosity_percent",
+            "porosity_percent_eq13",
+            "relative_density",
+        ):
             if key in mean:
                 trial.set_user_attr(key, mean[key])
         if result.get("ok"):
@@ -142,8 +158,9 @@ def run_optimization(cfg: OptimizeConfig, out: str | Path, storage: str | None =
             log.info("resuming %d interrupted trials", len(stale))
             run_batch(stale)
         while True:
-            done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL,
-                                                                 TrialState.PRUNED)))
+            done = len(
+                study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL, TrialState.PRUNED))
+            )
             if progress:
                 progress(done, s.trials)
             if done >= s.trials:

@@ -28,7 +28,7 @@ def design_config(base: dict, params: dict, scaffold_size_um: float | None, deri
         generator = LATTICE_GENERATORS.get(cfg["cell"])
         size = cfg[generator.size_key] if generator is not None else cfg["pore_size_um"]
         pitch = cell_pitch(cfg["cell"], size, cfg["aspect_ratio"])
-        cfg["cells"] = tuple(max(1, int(round(scaffold_size_um / p))) for p in pitch)
+        cfg["cells"] = tuple(max(1, round(scaffold_size_um / p)) for p in pitch)
     return cfg
 
 
@@ -41,8 +41,13 @@ def common_placements(base_config, replicates: int, seed: int) -> list[dict]:
     out = []
     for s in seeds:
         p = study.place(int(s))
-        out.append({"xa": study.mesh.nodes[p.a].tolist(), "xb": study.mesh.nodes[p.b].tolist(),
-                    "force_uN": p.force_uN.tolist()})
+        out.append(
+            {
+                "xa": study.mesh.nodes[p.a].tolist(),
+                "xb": study.mesh.nodes[p.b].tolist(),
+                "force_uN": p.force_uN.tolist(),
+            }
+        )
     return out
 
 
@@ -57,15 +62,16 @@ def evaluate_design(task: dict) -> dict:
         study = CellStudy(cfg)
         summaries, dropped = [], 0
         for p in task["placements"]:
-            pairs, lost = snap_pairs(study.mesh.nodes, np.asarray(p["xa"]), np.asarray(p["xb"]),
-                                     np.asarray(p["force_uN"]))
+            pairs, lost = snap_pairs(
+                study.mesh.nodes, np.asarray(p["xa"]), np.asarray(p["xb"]), np.asarray(p["force_uN"])
+            )
             dropped += lost
             summaries.append(study.run_one(pairs=pairs).summary)
         keys = [k for k, v in summaries[0].items() if isinstance(v, (int, float)) and not isinstance(v, bool)]
         mean = {k: float(np.mean([s[k] for s in summaries])) for k in keys}
         sd = {k: float(np.std([s[k] for s in summaries], ddof=1)) if len(summaries) > 1 else 0.0 for k in keys}
         return {"ok": True, "mean": mean, "sd": sd, "dropped_cells": dropped}
-    except Exception as e:  # recorded on the trial, the study goes on
+    except Exception as e:  # noqa: BLE001 - recorded on the trial, the study goes on
         geometric = {}
         try:
             from pcslab.geometry.density import density_summary
@@ -74,9 +80,12 @@ def evaluate_design(task: dict) -> dict:
 
             c = CellsConfig(**task["config"])
             lat = build_lattice(c)
-            geometric = {k: v for k, v in density_summary(lat, strut_thickness(c, lat)).items()
-                         if k in GEOMETRIC_KEYS}
-        except Exception:
+            geometric = {k: v for k, v in density_summary(lat, strut_thickness(c, lat)).items() if k in GEOMETRIC_KEYS}
+        except Exception:  # noqa: BLE001, S110 - only the failure's message matters here
             pass
-        return {"ok": False, "error": f"{type(e).__name__}: {e}", "traceback": traceback.format_exc(limit=3),
-                "mean": geometric}
+        return {
+            "ok": False,
+            "error": f"{type(e).__name__}: {e}",
+            "traceback": traceback.format_exc(limit=3),
+            "mean": geometric,
+        }

@@ -12,9 +12,17 @@ from pcslab.io.tables import write_table
 
 log = logging.getLogger(__name__)
 
-CANDIDATE_COLUMNS = ("strut_thickness_um", "strut_modulus_mpa", "pore_size_um", "percent_area_contraction",
-                     "porosity_percent_eq13", "porosity_percent", "k_ce_median_N_per_m", "k_ce_geomean_N_per_m",
-                     "k_ce_abs_mean_N_per_m")
+CANDIDATE_COLUMNS = (
+    "strut_thickness_um",
+    "strut_modulus_mpa",
+    "pore_size_um",
+    "percent_area_contraction",
+    "porosity_percent_eq13",
+    "porosity_percent",
+    "k_ce_median_N_per_m",
+    "k_ce_geomean_N_per_m",
+    "k_ce_abs_mean_N_per_m",
+)
 
 
 def trials_table(study, cfg):
@@ -22,8 +30,9 @@ def trials_table(study, cfg):
     import pandas as pd
 
     rows = []
-    names = [f"objective_{k}" if kind != "target" else f"objective_log10_distance_{k}"
-             for k, kind in cfg.optimize.objectives]
+    names = [
+        f"objective_{k}" if kind != "target" else f"objective_log10_distance_{k}" for k, kind in cfg.optimize.objectives
+    ]
     for t in study.get_trials(deepcopy=False):
         row = {"number": t.number, "state": t.state.name, **t.params}
         values = t.values or [np.nan] * len(names)
@@ -62,21 +71,45 @@ def write_outputs(out: Path, study, cfg, elapsed_s: float) -> dict:
     if len(ranked):
         top = ranked.iloc[0]
         params = {k: float(top[k]) for k in cfg.optimize.variables}
-        best = {"params": params, "trial": int(top["number"]), "feasible": True,
-                "derived": {k: float(top[k]) for k in cfg.optimize.derived if k in top},
-                **{k: float(top[k]) for k in ("percent_area_contraction", "porosity_percent", "porosity_percent_eq13",
-                                               "k_ce_median_N_per_m", "k_ce_geomean_N_per_m") if k in top},
-                "objectives": {n: float(top[n]) for n in names}}
+        best = {
+            "params": params,
+            "trial": int(top["number"]),
+            "feasible": True,
+            "derived": {k: float(top[k]) for k in cfg.optimize.derived if k in top},
+            **{
+                k: float(top[k])
+                for k in (
+                    "percent_area_contraction",
+                    "porosity_percent",
+                    "porosity_percent_eq13",
+                    "k_ce_median_N_per_m",
+                    "k_ce_geomean_N_per_m",
+                )
+                if k in top
+            },
+            "objectives": {n: float(top[n]) for n in names},
+        }
         if not single:
-            best["pareto_front"] = [{"trial": int(r["number"]), **{k: float(r[k]) for k in cfg.optimize.variables},
-                                     **{n: float(r[n]) for n in names}} for _, r in ranked.iterrows()]
+            best["pareto_front"] = [
+                {
+                    "trial": int(r["number"]),
+                    **{k: float(r[k]) for k in cfg.optimize.variables},
+                    **{n: float(r[n]) for n in names},
+                }
+                for _, r in ranked.iterrows()
+            ]
     else:
         best = {"params": None, "feasible": False, "reason": "no feasible trial"}
     errors = trials.loc[trials["state"] == "FAIL", "error"] if "error" in trials else []
-    summary = {**best, "first_error": str(errors.iloc[0]) if len(errors) else "",
-               "trials": int(len(trials)), "complete": int((trials["state"] == "COMPLETE").sum()),
-               "failed": int((trials["state"] == "FAIL").sum()), "feasible_trials": int(len(feasible)),
-               "elapsed_s": elapsed_s}
+    summary = {
+        **best,
+        "first_error": str(errors.iloc[0]) if len(errors) else "",
+        "trials": len(trials),
+        "complete": int((trials["state"] == "COMPLETE").sum()),
+        "failed": int((trials["state"] == "FAIL").sum()),
+        "feasible_trials": len(feasible),
+        "elapsed_s": elapsed_s,
+    }
     files = [out / "trials.csv", out / "candidates.csv", write_json(out / "best.json", summary)]
     files += _plots(out, study, trials, names, cfg)
     return {**summary, "files": files}
@@ -129,23 +162,25 @@ def _plots(out: Path, study, trials, names, cfg) -> list[Path]:
 
     if len(cfg.optimize.variables) > 1 and len(ok) >= 4:
         try:
-            import optuna
-
             import warnings
+
+            import optuna
 
             sign = -1.0 if cfg.optimize.objectives[0][1] == "max" else 1.0  # PED-ANOVA ranks low targets
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)  # its reminder of exactly that
                 imp = optuna.importance.get_param_importances(
-                    study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(),
-                    target=lambda t: sign * t.values[0])
+                    study,
+                    evaluator=optuna.importance.PedAnovaImportanceEvaluator(),
+                    target=lambda t: sign * t.values[0],
+                )
             fig, ax = plt.subplots(figsize=(5.6, 3.2), dpi=110)
             ax.barh([label(k) for k in imp], list(imp.values()))
             ax.set_xlabel(f"{words('importance')} for {words(y)} ({unit('importance')})")
             fig.savefig(out / "importance.png", bbox_inches="tight")
             plt.close(fig)
             written.append(out / "importance.png")
-        except Exception as e:  # importance needs enough distinct trials; not worth failing the run
+        except Exception as e:  # noqa: BLE001 - importance needs enough distinct trials; not worth failing the run
             log.warning("parameter importance not computed: %s", e)
 
     if len(names) > 1 and len(ok):

@@ -83,7 +83,7 @@ def distributions(cfg):
     out = {}
     for key, (lo, hi) in cfg.optimize.variables.items():
         if numeric_type(key) is int:  # None: a latent variable, read by derived keys
-            out[key] = IntDistribution(int(math.ceil(lo)), int(math.floor(hi)))
+            out[key] = IntDistribution(math.ceil(lo), math.floor(hi))
         else:
             out[key] = FloatDistribution(float(lo), float(hi))
     return out

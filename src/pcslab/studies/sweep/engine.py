@@ -28,13 +28,23 @@ def plan_tasks(cfg: SweepConfig, done: set, chunk: int = CHUNK) -> list[dict]:
     s = cfg.sweep
     tasks = []
     for case in sorted(cases, key=lambda c: (scaffold_key(c.config), c.index)):
-        todo = [(r, simulation_seed(s.seed, case, r, s.common_random_numbers)) for r in range(s.replicates)
-                if (case.case_id, r) not in done]
+        todo = [
+            (r, simulation_seed(s.seed, case, r, s.common_random_numbers))
+            for r in range(s.replicates)
+            if (case.case_id, r) not in done
+        ]
         for i in range(0, len(todo), chunk):
-            tasks.append({"case_id": case.case_id, "case_index": case.index, "variable": case.variable,
-                          "value_label": "" if case.value is None else str(case.value),
-                          "value_numeric": numeric(case.value), "config": case.config.model_dump(),
-                          "replicates": todo[i:i + chunk]})
+            tasks.append(
+                {
+                    "case_id": case.case_id,
+                    "case_index": case.index,
+                    "variable": case.variable,
+                    "value_label": "" if case.value is None else str(case.value),
+                    "value_numeric": numeric(case.value),
+                    "config": case.config.model_dump(),
+                    "replicates": todo[i : i + chunk],
+                }
+            )
     return tasks
 
 
@@ -86,18 +96,19 @@ def _local_executor(workers: int):
     if workers <= 1:
         return SerialExecutor(), _in_order
     ctx = multiprocessing.get_context("spawn")  # no fork after MKL / OpenMP threads exist
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_exit_with_parent,
-                               initargs=(os.getpid(),))
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=_exit_with_parent, initargs=(os.getpid(),)
+    )
     return pool, as_completed
 
 
 def _dask_executor(scheduler: str):
+    from urllib.parse import urlsplit
+
     from distributed import Client
     from distributed import as_completed as dask_as_completed
 
     from pcslab.errors import InputError
-
-    from urllib.parse import urlsplit
 
     if "://" not in scheduler:
         raise InputError(f"--scheduler {scheduler!r} is not an address; give one like tcp://HOST:8786")
@@ -132,12 +143,20 @@ def require_cases_fit(cfg: SweepConfig) -> None:
         if key not in seen:
             seen.add(key)
             c = case.config
-            require_config_fits(c, solve=c.formulation, extra_solved_nodes=2 * c.cell_count,
-                                what=f"sweep case {case.case_id!r}")
+            require_config_fits(
+                c, solve=c.formulation, extra_solved_nodes=2 * c.cell_count, what=f"sweep case {case.case_id!r}"
+            )
 
 
-def run_sweep(cfg: SweepConfig, out: str | Path, workers: int | None = None, scheduler: str | None = None,
-              retry_failed: bool = False, progress=None, chunk: int = CHUNK) -> dict:
+def run_sweep(
+    cfg: SweepConfig,
+    out: str | Path,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    retry_failed: bool = False,
+    progress=None,
+    chunk: int = CHUNK,
+) -> dict:
     """Run (or resume) the sweep into ``out``; returns counts and timings.
 
     ``progress(done, total)`` is called as rows arrive.
@@ -170,5 +189,11 @@ def run_sweep(cfg: SweepConfig, out: str | Path, workers: int | None = None, sch
         executor.shutdown()
     elapsed = time.perf_counter() - t0
     ran = finished - already
-    return {"simulations": total, "ran": ran, "resumed_from": already, "failed_now": failed, "total_s": elapsed,
-            "simulations_per_s": ran / elapsed if elapsed > 0 else float("nan")}
+    return {
+        "simulations": total,
+        "ran": ran,
+        "resumed_from": already,
+        "failed_now": failed,
+        "total_s": elapsed,
+        "simulations_per_s": ran / elapsed if elapsed > 0 else float("nan"),
+    }

@@ -22,24 +22,23 @@ import hashlib
 import itertools
 import json
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from pcslab.configmodel import ConfigModel
-
 from pcslab.errors import InputError
 from pcslab.io.config import build_config
 from pcslab.studies.cells import CellsConfig
 
 
 class SweepSettings(ConfigModel):
-
     replicates: int = Field(20, ge=1, le=100_000, description="simulations per value")
     seed: int = Field(1, ge=0, description="seed of the whole sweep; each simulation's seed derives from it")
     common_random_numbers: bool = Field(
-        False, description="the same cell placements (seeds) for every value of a variable")
+        False, description="the same cell placements (seeds) for every value of a variable"
+    )
     variables: dict[str, list[Any]] = Field(default_factory=dict)
     grid: dict[str, list[Any]] = Field(default_factory=dict)
     include_base: bool = Field(True, description="also run the base case")
@@ -105,8 +104,10 @@ def build_cases(base: CellsConfig, settings: SweepSettings) -> list[Case]:
         raise InputError("the sweep has no cases: give [sweep.variables], [sweep.grid] or include_base = true")
     total = len(cases) * settings.replicates
     if total > MAX_SIMULATIONS:
-        raise InputError(f"the sweep has {len(cases)} cases x {settings.replicates} replicates = {total:,} "
-                         f"simulations, more than {MAX_SIMULATIONS:,}; give fewer values or replicates")
+        raise InputError(
+            f"the sweep has {len(cases)} cases x {settings.replicates} replicates = {total:,} "
+            f"simulations, more than {MAX_SIMULATIONS:,}; give fewer values or replicates"
+        )
     return cases
 
 
@@ -137,10 +138,9 @@ def scaffold_key(cfg: CellsConfig) -> str:
 class SweepConfig(ConfigModel):
     """The whole sweep file: ``[base]`` and ``[sweep]``."""
 
-
     base: CellsConfig = Field(default_factory=CellsConfig)
     sweep: SweepSettings = Field(default_factory=SweepSettings)
-    label: Optional[str] = None
+    label: str | None = None
 
     @model_validator(mode="before")
     @classmethod

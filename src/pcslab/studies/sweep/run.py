@@ -12,8 +12,15 @@ from pcslab.studies.sweep.report import plot_boxes, results_table, summary_table
 from pcslab.studies.sweep.store import ResultStore
 
 
-def sweep(cfg: SweepConfig, out: str | Path, workers: int | None = None, scheduler: str | None = None,
-          retry_failed: bool = False, progress=None, plots: bool = True) -> dict:
+def sweep(
+    cfg: SweepConfig,
+    out: str | Path,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    retry_failed: bool = False,
+    progress=None,
+    plots: bool = True,
+) -> dict:
     """Run (or resume) ``cfg`` into ``out``: results.parquet/csv, summary.csv, figures, report.md.
 
     Returns the tables, the run's statistics and the ``files`` in ``out`` (the store, sweep.json
@@ -29,10 +36,18 @@ def sweep(cfg: SweepConfig, out: str | Path, workers: int | None = None, schedul
     summary = summary_table(results)
     write_table(summary, out / "summary.csv", parquet=False)
     failed = int((results["status"] != "ok").sum())
-    invalid = int(((results["status"] == "ok") & (results["valid"] == False)).sum()) if "valid" in results else 0  # noqa: E712
+    invalid = int(((results["status"] == "ok") & (results["valid"] == False)).sum()) if "valid" in results else 0
     errors = results.loc[results["status"] != "ok", "error"] if "error" in results else []
-    meta = {**stats, "failed": failed, "invalid": invalid, "first_error": str(errors.iloc[0]) if len(errors) else "", "replicates": cfg.sweep.replicates, "seed": cfg.sweep.seed,
-            "cases": len(cases), "config": cfg.model_dump()}
+    meta = {
+        **stats,
+        "failed": failed,
+        "invalid": invalid,
+        "first_error": str(errors.iloc[0]) if len(errors) else "",
+        "replicates": cfg.sweep.replicates,
+        "seed": cfg.sweep.seed,
+        "cases": len(cases),
+        "config": cfg.model_dump(),
+    }
     files = [out / "sweep.json", out / "rows", *table_paths(out / "results.csv"), out / "summary.csv"]
     if plots:
         figures = plot_boxes(out, results, thesis=thesis_applies(meta["config"]))

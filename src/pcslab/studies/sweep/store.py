@@ -30,8 +30,10 @@ class ResultStore:
         if meta.exists():
             previous = json.loads(meta.read_text()).get("fingerprint")
             if previous != fingerprint:
-                raise InputError(f"{self.out} holds the results of a different sweep (fingerprint {previous}, "
-                                 f"this config {fingerprint}); choose another --out")
+                raise InputError(
+                    f"{self.out} holds the results of a different sweep (fingerprint {previous}, "
+                    f"this config {fingerprint}); choose another --out"
+                )
         else:
             write_json(meta, {"fingerprint": fingerprint})
 

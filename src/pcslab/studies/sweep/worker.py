@@ -66,14 +66,19 @@ def run_task(task: dict) -> list[dict]:
     from pcslab.studies.cells import CellsConfig
 
     cfg = CellsConfig(**task["config"])
-    head = {"case_id": task["case_id"], "case_index": task["case_index"], "variable": task["variable"],
-            "value": task["value_label"], "value_numeric": task["value_numeric"]}
+    head = {
+        "case_id": task["case_id"],
+        "case_index": task["case_index"],
+        "variable": task["variable"],
+        "value": task["value_label"],
+        "value_numeric": task["value_numeric"],
+    }
     inputs = flat_inputs(cfg)
     rows = []
     try:
         study = _study(cfg)
         error = None
-    except Exception as e:  # the whole case fails: record it for each replicate
+    except Exception as e:  # noqa: BLE001 - the whole case fails: record it for each replicate
         study, error = None, f"{type(e).__name__}: {e}"
     for replicate, seed in task["replicates"]:
         t0 = time.perf_counter()
@@ -84,9 +89,16 @@ def run_task(task: dict) -> list[dict]:
         try:
             result = study.run([seed])[0]
             rows.append({**row, "status": "ok", "error": "", **inputs, **flat_outputs(result.summary)})
-        except Exception as e:
-            rows.append({**row, "status": "failed", "error": f"{type(e).__name__}: {e}", **inputs,
-                         "traceback": traceback.format_exc(limit=3)})
+        except Exception as e:  # noqa: BLE001 - a failed replicate is recorded as failed; the sweep goes on
+            rows.append(
+                {
+                    **row,
+                    "status": "failed",
+                    "error": f"{type(e).__name__}: {e}",
+                    **inputs,
+                    "traceback": traceback.format_exc(limit=3),
+                }
+            )
         rows[-1]["seed"] = seed  # the simulation's seed, not the config's
         rows[-1]["elapsed_s"] = time.perf_counter() - t0
     return rows
