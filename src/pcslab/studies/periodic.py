@@ -70,6 +70,7 @@ class PeriodicCell:
         self.volume = float(np.prod(self.size))
 
         node_class, shift = periodic_classes(mesh.nodes, period, lattice.box_um[0], tol)
+        self.node_class, self.shift = node_class, shift  # each node's periodic master and its shift from it (um)
         n_nodes, n_masters = mesh.n_nodes, int(node_class.max()) + 1
         rows, cols, vals = [], [], []
         rows.append(node_dofs(np.arange(n_nodes)))
@@ -89,15 +90,27 @@ class PeriodicCell:
         self.strain_dofs = base + np.arange(len(STRAIN_COMPONENTS))
         self.anchor = node_dofs(node_class[:1], "translations")  # one node's translations: no rigid motion
 
-    def solve_strain(self, component: int, value: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
-        """Macro strain (6,) and macro stress (6, MPa) with strain ``component`` held at ``value``."""
+    def held_dofs(self, component: int) -> np.ndarray:
+        """The reduced unknowns held under uniaxial stress along strain ``component``: the anchor's
+        translations and that strain."""
+        return np.concatenate([self.anchor, [self.strain_dofs[component]]])
+
+    def solve_state(self, component: int, value: float = 1e-3) -> np.ndarray:
+        """The reduced unknowns ``q`` (the independent nodes' dofs, then the six strains) with strain
+        ``component`` held at ``value`` and the other five free (zero stress); ``T @ q`` is every
+        node's displacement."""
         n = self.K.shape[0]
-        fixed = np.concatenate([self.anchor, [self.strain_dofs[component]]])
+        fixed = self.held_dofs(component)
         free = np.setdiff1d(np.arange(n), fixed)
         q = np.zeros(n)
         q[self.strain_dofs[component]] = value
         rhs = -self.K[free][:, fixed] @ q[fixed]
         q[free] = factorize(self.K[free][:, free]).solve(rhs)
+        return q
+
+    def solve_strain(self, component: int, value: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+        """Macro strain (6,) and macro stress (6, MPa) with strain ``component`` held at ``value``."""
+        q = self.solve_state(component, value)
         reaction = self.K @ q
         strain = q[self.strain_dofs]
         conjugate = reaction[self.strain_dofs]
