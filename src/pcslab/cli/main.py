@@ -12,7 +12,7 @@ import sys
 from pcslab import __version__
 
 #: subcommand -> module with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``
-COMMANDS = {"lattice": "pcslab.cli.lattice", "compress": "pcslab.cli.compress", "size-effect": "pcslab.cli.size_effect", "cells": "pcslab.cli.cells", "sweep": "pcslab.cli.sweep", "optimize": "pcslab.cli.optimize", "demo": "pcslab.cli.demo", "import": "pcslab.cli.importer"}
+COMMANDS = {"lattice": "pcslab.cli.lattice", "compress": "pcslab.cli.compress", "size-effect": "pcslab.cli.size_effect", "cells": "pcslab.cli.cells", "sweep": "pcslab.cli.sweep", "optimize": "pcslab.cli.optimize", "calibrate": "pcslab.cli.calibrate", "demo": "pcslab.cli.demo", "import": "pcslab.cli.importer"}
 
 
 class OneLineParser(argparse.ArgumentParser):

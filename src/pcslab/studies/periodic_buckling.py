@@ -51,16 +51,15 @@ DENSE_UP_TO = 300
 def wave_vectors(scan: str = "fit") -> np.ndarray:
     """Fractional wave vectors ``(m, 3)``, the zero wave not among them (it is always solved).
 
-    ``fit``: the long-wave limit along each lattice vector, the zone boundary along each, on each
-    face diagonal and at the corner: where the first bifurcation of Kelvin lattices was found
-    (the long-wave limit along the load axis, at node-area ratios 0.5 to 10; docs/validation.md).
+    ``fit``: the long-wave limit along each lattice vector, the zone boundary along each and at its
+    corner: among them the first bifurcation of Kelvin lattices (the long-wave limit along the load
+    axis, at node-area ratios 0.5 to 10, on a 6^3 grid; docs/validation.md).
     ``grid``: every point of ``{0, 1/4, 1/2}^3`` and the long-wave limit along the 13 directions
     of a cube's axes, face and body diagonals, to check that choice.
     """
     axes = np.eye(3)
     if scan == "fit":
-        faces = [np.array(v, float) for v in ((0.5, 0.5, 0.0), (0.5, 0.0, 0.5), (0.0, 0.5, 0.5))]
-        return np.array([*(LONG_WAVE * axes), *(0.5 * axes), *faces, (0.5, 0.5, 0.5)])
+        return np.array([*(LONG_WAVE * axes), *(0.5 * axes), (0.5, 0.5, 0.5)])
     if scan == "grid":
         grid = [np.array(f) for f in itertools.product((0.0, 0.25, 0.5), repeat=3) if any(f)]
         directions = [np.array(d, float) for d in itertools.product((0, 1), repeat=3) if any(d)]
