@@ -44,8 +44,9 @@ from pcslab.studies.periodic import PeriodicCell
 REFERENCE_STRAIN = 1e-3
 #: the long-wave limit: a wave of 100 periods (Harley's 3.4 mm discs are 22-35 cells thick)
 LONG_WAVE = 0.01
-#: problems this small are solved dense (every eigenvalue); larger ones by ARPACK
-DENSE_UP_TO = 300
+#: problems this small are solved dense; larger ones by ARPACK (a dense solve of a few hundred
+#: unknowns is fast alone, but threaded LAPACK slows 30-fold on cores shared with other work)
+DENSE_UP_TO = 24
 
 
 def wave_vectors(scan: str = "fit") -> np.ndarray:
@@ -112,14 +113,14 @@ def _hermitian(X):
     return 0.5 * (X + X.conj().T)
 
 
-def periodic_buckling(model: Model, axis: str = "y", scan: str | np.ndarray = "fit") -> PeriodicBuckling:
+def periodic_buckling(model: Model, axis: str = "y", scan: str | np.ndarray = "fit", cells=1) -> PeriodicBuckling:
     """The first bifurcation of ``model``'s infinite periodic lattice in uniaxial compression along
     ``axis``, over the zero wave and the wave vectors of ``scan`` (:func:`wave_vectors`, or a
-    ``(m, 3)`` array of fractional wave vectors)."""
+    ``(m, 3)`` array of fractional wave vectors) of a volume of ``cells`` periods."""
     if axis not in AXES:
         raise KeyError(axis)
     a = AXES[axis]
-    cell = PeriodicCell(model, 1)
+    cell = PeriodicCell(model, cells)
     q = cell.solve_state(a, -REFERENCE_STRAIN)
     stress = (cell.K @ q)[cell.strain_dofs[a]] / cell.volume  # MPa, compression < 0
     E_star = float(stress / -REFERENCE_STRAIN) * 1e6
