@@ -76,6 +76,20 @@ def test_long_wave_limit_of_the_cubic_lattice_is_loss_of_ellipticity():
     np.testing.assert_allclose(b.strain, c["G_xy_Pa"] / c["E_y_Pa"], rtol=1e-4)  # O(f^2) off the limit
 
 
+def test_small_specimen_route_gives_the_spring_model_modulus():
+    # a cubic cube between rough plates is its vertical struts as springs (thesis Eq. 2.6-2.9, exact
+    # for uniform struts: docs/validation.md); the 1/8 corner of 2^3 cells is that cube
+    from pcslab.reference import cubic_spring_modulus_Pa
+
+    cfg = CalibrationConfig(cell="cubic", divisions=4, parameters=["strut_modulus_mpa"], specimen="eighth",
+                            specimen_cells=2, crush=False)
+    o = model_observables(cfg, 100.0, 0.006, 5.0, 1.0)
+    E = cubic_spring_modulus_Pa(5.0, o["strut_thickness_um"], 100.0, (2, 2, 2))
+    np.testing.assert_allclose(o["E_star_Pa"], E, rtol=1e-6)
+    assert 0 < o["buckling_strain"] < 0.1
+    np.testing.assert_allclose(o["buckling_stress_Pa"], o["E_star_Pa"] * o["buckling_strain"], rtol=1e-12)
+
+
 # --- the fit ---------------------------------------------------------------------------------------
 
 def test_recovers_known_parameters_from_a_different_start():

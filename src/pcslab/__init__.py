@@ -46,6 +46,8 @@ _EXPORTS = {
     "pcslab.studies.compression": ["CompressionConfig", "CompressionResult", "compression"],
     "pcslab.studies.periodic": ["PeriodicCell", "periodic_properties"],
     "pcslab.studies.size_effect": ["size_effect"],
+    "pcslab.studies.periodic_buckling": ["periodic_buckling"],
+    "pcslab.studies.calibrate": ["CalibrationConfig", "calibrate"],
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 

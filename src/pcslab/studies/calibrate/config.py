@@ -51,7 +51,8 @@ class CalibrationConfig(ConfigModel):
     node_area_ratio_bounds: tuple[float, float] = Field(PARAMETERS["node_area_ratio"][1],
                                                         description="bounds of the node-area ratio")
     cell: Literal["kelvin", "cubic"] = Field("kelvin", description="unit cell of the lattice")
-    divisions: int = Field(8, ge=1, le=64, description="elements per strut")
+    divisions: int = Field(12, ge=1, le=64, description="elements per strut (graded struts: each element takes "
+                           "its stretch's mean area, which converges as 1 / divisions^2; docs/validation.md)")
     beam: Literal["timoshenko", "euler-bernoulli"] = Field("timoshenko", description="beam theory")
     poisson_ratio: float = Field(0.3, gt=-1.0, lt=0.5, description="strut Poisson's ratio")
     axis: Literal["x", "y", "z"] = Field("y", description="loading direction")

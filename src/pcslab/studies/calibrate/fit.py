@@ -138,9 +138,7 @@ def fit(cfg: CalibrationConfig, measured: MeasuredSet, model: ModelObservables, 
         r = (predict(params_of(x)) - means) / sd
         message = (f"evaluation {count['n']}: " + ", ".join(f"{n} {v:.6g}" for n, v in zip(names, x))
                    + f": chi2 {float(r @ r):.5g}")
-        log.info(message)
-        if progress:
-            progress(message)
+        (progress or log.info)(message)
         return r
 
     def jacobian(x, sd):

@@ -113,9 +113,7 @@ class ModelObservables:
             message = (f"solve {self.solves}: Ps {s.pore_size_um:g} um, rho {s.relative_density * density_factor:.5g}, "
                        f"node-area ratio {node_area_ratio:.6g}: E*/Es {o['E_star_Pa'] / REFERENCE_MODULUS_MPA:.5g} "
                        f"Pa/MPa, buckling strain {o['buckling_strain']:.5g} ({dt:.1f} s)")
-            log.info(message)
-            if self.progress:
-                self.progress(message)
+            (self.progress or log.info)(message)
         return self._cache[key]
 
     def scaffold(self, index: int, strut_modulus_mpa: float, node_area_ratio: float,

@@ -103,7 +103,10 @@ def plot_calibration(path, cal: Calibration):
         ax.set_ylabel(label(LABEL_KEYS[obs]))
         ax.grid(alpha=0.3)
         ax.legend(frameon=False, fontsize=7)
-    params = ", ".join(f"{k} {v:.3g}" for k, v in cal.parameters.items())
+    short = {"strut_modulus_mpa": ("Es", " MPa"), "node_area_ratio": ("node-area ratio", "")}
+    r = cal.result
+    params = ", ".join(f"{short[k][0]} {v:.3g}" + (f" +- {r.sd[k]:.2g}" if k in r.sd else " (held)") + short[k][1]
+                       for k, v in cal.parameters.items())
     fig.suptitle(f"Calibration to {cal.measured.source.split(' (')[0]}: {params}; chi2 {cal.result.chi2:.3g}",
                  fontsize=9)
     fig.tight_layout()

@@ -119,9 +119,7 @@ def crush_at_fit(cfg: CalibrationConfig, measured: MeasuredSet, params: dict, pr
         runs.append(run)
         message = (f"crush Ps {s.pore_size_um:g} um: E* {c.E_star_Pa:.4g} Pa, plateau {run['plateau_modulus_Pa']:.4g} "
                    f"Pa, buckling at {run['buckling_strain']:.3g} ({run['elapsed_s']:.0f} s; {c.message})")
-        log.info(message)
-        if progress:
-            progress(message)
+        (progress or log.info)(message)
         for obs, (mean, sd) in s.values.items():
             key, _, unit = OBSERVABLES[obs]
             value = lm.get(key)
