@@ -19,6 +19,7 @@ COMMANDS = {
     "cells": "pcslab.cli.cells",
     "sweep": "pcslab.cli.sweep",
     "optimize": "pcslab.cli.optimize",
+    "calibrate": "pcslab.cli.calibrate",
     "demo": "pcslab.cli.demo",
     "import": "pcslab.cli.importer",
     "report": "pcslab.cli.report",
