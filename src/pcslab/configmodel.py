@@ -7,6 +7,7 @@ with the key and the value.
 
 from __future__ import annotations
 
+import types
 import typing
 
 from pydantic import BaseModel, ConfigDict, model_validator
@@ -27,7 +28,7 @@ def type_mistake(annotation, value, name: str) -> str | None:
     ``true`` or ``"10"`` for a number, ``1`` or ``"no"`` for a switch (None if nothing)."""
     origin = typing.get_origin(annotation)
     args = [a for a in typing.get_args(annotation) if a is not type(None) and a is not Ellipsis]
-    if origin is typing.Union or (origin is not None and str(origin) == "types.UnionType"):
+    if origin in (typing.Union, types.UnionType):  # Optional[X] and X | None
         if value is None:
             return None
         problems = [type_mistake(a, value, name) for a in args]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import tomllib
+import types
 import typing
 from pathlib import Path
 
@@ -22,7 +23,7 @@ def flag(name: str) -> str:
 
 
 def _unwrap_optional(ann):
-    if typing.get_origin(ann) is typing.Union:
+    if typing.get_origin(ann) in (typing.Union, types.UnionType):  # Optional[X] and X | None
         args = [a for a in typing.get_args(ann) if a is not type(None)]
         if len(args) == 1:
             return args[0]
