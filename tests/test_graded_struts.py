@@ -80,13 +80,16 @@ def test_thickened_nodes_stiffen_the_kelvin_lattice():
 
 
 def test_graded_struts_need_elements_along_them(tmp_path, capsys):
-    with pytest.raises(InputError, match="need at least 2 elements per strut"):
-        strut(2.0, 1)
+    # one element cannot vary along the strut, and two take the uniform strut's mean area each
+    # (the mean of 1 + a u^2 over either half is 1 + a / 3): both refused
+    for divisions in (1, 2):
+        with pytest.raises(InputError, match="need at least 3 elements per strut"):
+            strut(2.0, divisions)
     from pcslab.cli.main import main
 
     out = tmp_path / "graded"
     assert main(["compress", "--node-area-ratio", "2", "--cells", "2", "--no-plot", "--out", str(out)]) == 2
-    assert "need at least 2 elements per strut" in capsys.readouterr().err and not out.exists()
+    assert "need at least 3 elements per strut" in capsys.readouterr().err and not out.exists()
 
 
 def test_grading_follows_the_elements_of_a_reduced_mesh_and_refuses_cut_foams():

@@ -60,10 +60,12 @@ class Model:
                 f"graded struts (node_area_ratio {r}) are not defined for a {self.mesh.lattice.cell} foam: "
                 "its box cut splits struts, whose pieces would be thickened where they were cut"
             )
-        if r != 1.0 and self.mesh.strut_divisions.min() < 2:
+        if r != 1.0 and self.mesh.strut_divisions.min() < 3:
+            # with 2, each half strut's mean area is the uniform strut's: the grading would vanish
             raise InputError(
-                f"graded struts (node_area_ratio {r}) need at least 2 elements per strut (divisions); "
-                f"some struts have {int(self.mesh.strut_divisions.min())}"
+                f"graded struts (node_area_ratio {r}) need at least 3 elements per strut (divisions; with 2, "
+                f"each half takes the uniform strut's mean area); some struts have "
+                f"{int(self.mesh.strut_divisions.min())}"
             )
 
     @property
