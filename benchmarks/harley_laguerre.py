@@ -21,10 +21,16 @@ there), ``OUT/harley_laguerre_summary.csv`` holds mean and SD per size and CV, a
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
 import argparse
 import json
 import time
-from pathlib import Path
+
+from _report import ResumableRows, mean_sd
 
 CVS = (0.0, 0.1, 0.2, 0.3)
 ES, NU, CELLS = 5.28, 0.3, 10
@@ -129,8 +135,6 @@ def plot(summary, path: Path) -> None:
 
 
 def main(argv=None) -> dict:
-    import pandas as pd
-
     from pcslab.io.tables import write_table
     from pcslab.reference import HARLEY_2007A
 
@@ -141,17 +145,14 @@ def main(argv=None) -> dict:
     parser.add_argument("--out", type=Path, default=Path("results/harley_laguerre"))
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    csv = args.out / "harley_laguerre.csv"
-    done = pd.read_csv(csv) if csv.exists() else pd.DataFrame()
-    have = set(zip(done.pore_size_um, done.cv, done.seed)) if len(done) else set()
+    rows = ResumableRows(args.out / "harley_laguerre.csv", ("pore_size_um", "cv", "seed"))
     for size in args.pore_sizes_um:
         for cv in args.cvs:
             for seed in range(1 if cv == 0.0 else args.seeds):
-                if (size, cv, seed) in have:
+                if (size, cv, seed) in rows:
                     continue
                 row = case(size, cv, seed)
-                done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
-                write_table(done, csv, parquet=False)
+                rows.add(row)
                 print(
                     f"{size} um, CV {cv:g}, seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, "
                     f"G {row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, achieved CV "
@@ -159,11 +160,8 @@ def main(argv=None) -> dict:
                     f"({row['elapsed_s']:.1f} s)",
                     flush=True,
                 )
-    columns = [*COLUMNS, "measured_E_star_Pa"]
-    grouped = done.groupby(["pore_size_um", "cv"])[columns]
-    summary = grouped.mean().add_suffix("_mean").join(grouped.std(ddof=1).fillna(0.0).add_suffix("_sd"))
-    summary["foams"] = done.groupby(["pore_size_um", "cv"]).size()
-    summary = summary.reset_index()
+    done = rows.table
+    summary = mean_sd(done, ["pore_size_um", "cv"], [*COLUMNS, "measured_E_star_Pa"])
     write_table(summary, args.out / "harley_laguerre_summary.csv", parquet=False)
     if (summary.cv == 0.0).any():
         plot(summary, args.out / "harley_laguerre.png")

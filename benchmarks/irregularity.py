@@ -28,10 +28,16 @@ plot. The last line printed is a JSON object of the figures.
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
 import argparse
 import json
 import time
-from pathlib import Path
+
+from _report import ResumableRows, mean_sd
 
 REGULARITIES = (1.0, 0.8, 0.6, 0.4, 0.2)
 RHO, ES, NU = 0.00479, 5.28, 0.3
@@ -179,8 +185,6 @@ def plot(summary, path: Path) -> None:
 
 
 def main(argv=None) -> dict:
-    import pandas as pd
-
     from pcslab.io.tables import write_table
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -190,16 +194,13 @@ def main(argv=None) -> dict:
     parser.add_argument("--out", type=Path, default=Path("results/irregularity"))
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    csv = args.out / "irregularity.csv"
-    done = pd.read_csv(csv) if csv.exists() else pd.DataFrame()
-    have = set(zip(done.regularity, done.seed)) if len(done) else set()
+    rows = ResumableRows(args.out / "irregularity.csv", ("regularity", "seed"))
     for a in args.regularities:
         for seed in range(1 if a == 1.0 else args.seeds):
-            if (a, seed) in have:
+            if (a, seed) in rows:
                 continue
             row = case(a, seed, args.crush_strain)
-            done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
-            write_table(done, csv, parquet=False)
+            rows.add(row)
             print(
                 f"A {a:g} seed {seed}: E {row['E_mean_Pa']:.4g} Pa, nu {row['nu_mean']:.3f}, G "
                 f"{row['G_mean_Pa']:.4g} Pa, K {row['K_Pa']:.4g} Pa, first bifurcation "
@@ -208,10 +209,8 @@ def main(argv=None) -> dict:
                 f"({row['elapsed_s']:.0f} s)",
                 flush=True,
             )
-    grouped = done.groupby("regularity")[[c for c in COLUMNS if c in done]]
-    summary = grouped.mean().add_suffix("_mean").join(grouped.std(ddof=1).fillna(0.0).add_suffix("_sd"))
-    summary["foams"] = done.groupby("regularity").size()
-    summary = summary.reset_index().sort_values("regularity", ascending=False)
+    done = rows.table
+    summary = mean_sd(done, "regularity", COLUMNS).sort_values("regularity", ascending=False)
     write_table(summary, args.out / "irregularity_summary.csv", parquet=False)
     if 1.0 in set(summary.regularity):
         plot(summary, args.out / "irregularity.png")
