@@ -231,3 +231,17 @@ def test_reduced_mesh_of_the_corotational_cells_changes_little():
     assert full["buckled_struts"] > 0
     for key in ("k_ce_median_N_per_m", "percent_area_contraction"):
         np.testing.assert_allclose(reduced[key], full[key], rtol=0.05)
+
+
+def test_hosts_are_the_nodes_the_partner_search_can_pair():
+    # node 1 lies a hair beyond the separation from node 0 (its squared distance one ulp above
+    # 100^2), nodes 2 and 3 are 1 um apart: only node 2 may host a cell, whose partner is node 3;
+    # the host test and the partner search use one comparison (d <= r), so node 0 is no host
+    beyond = [31.638940957447787, 30.661105421141166, 89.77123163600243]
+    nodes = np.array([[0.0, 0, 0], beyond, [500.0, 0, 0], [501.0, 0, 0]])
+    assert np.linalg.norm(nodes[1]) > 100.0 or np.sum(nodes[1] ** 2) > 100.0**2
+    search = PartnerSearch(nodes, [CellSpace((0.0, 0.0, 0.0), 1.0), CellSpace((500.0, 0.0, 0.0), 0.5)], 100.0)
+    np.testing.assert_array_equal(search.hosts, [2])
+    np.testing.assert_array_equal(search.partners(np.array([2]), np.random.default_rng(0)), [3])
+    with pytest.raises(ValueError, match="no partner node within 100.0 um of node 0"):
+        search.partners(np.array([0]), np.random.default_rng(0))

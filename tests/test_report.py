@@ -117,3 +117,28 @@ def test_the_report_renders_in_a_browser_with_its_figures_and_no_console_error(c
     broken.write_text(_page(cells_run).replace("base64,", "base64,AAAA", 1))
     _, console = _render(browser, broken, tmp_path)
     assert any("figure did not load" in line for line in console)
+
+
+def test_a_foreign_cell_table_costs_its_figure_not_the_page(tmp_path, capsys):
+    (tmp_path / "summary.json").write_text("{}")
+    for text in ("", "k_ce_N_per_m\nabc\n"):
+        (tmp_path / "cells.csv").write_text(text)
+        assert main(["report", str(tmp_path)]) == 0
+        page = (tmp_path / "report.html").read_text()
+        assert "k_ce distribution not drawn" in page or "not shown" in page
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_the_report_keeps_the_users_matplotlib_backend(cells_run):
+    import matplotlib
+    import matplotlib.pyplot as plt  # a session that has chosen its backend, as a notebook has
+
+    from pcslab.io.report import write_report
+
+    before = matplotlib.get_backend()
+    plt.switch_backend("pdf")
+    try:
+        write_report(cells_run)
+        assert matplotlib.get_backend() == "pdf"
+    finally:
+        plt.switch_backend(before)

@@ -160,6 +160,10 @@ def test_the_cell_study_reports_the_resolved_thickness():
             ],
             "a disc is not: use 'periodic'",
         ),
+        (
+            ["--relative-density-target", "0.01", "--section", "pipe", "--inner-diameter-um", "1"],
+            "gives the diameter of solid struts; for section 'pipe'",
+        ),
     ],
 )
 def test_bad_density_keys_are_refused_in_one_line(tmp_path, capsys, argv, message):

@@ -42,6 +42,11 @@ def check_density_keys(cfg, default_thickness_um: float) -> None:
                 "met; give relative_density_target too, or leave it out"
             )
         return
+    if getattr(cfg, "section", "solid") == "pipe":
+        raise ValueError(
+            f"relative_density_target ({target}) gives the diameter of solid struts; for section 'pipe' give "
+            "strut_thickness_um and inner_diameter_um"
+        )
     if cfg.strut_thickness_um != default_thickness_um:
         raise ValueError(
             f"give strut_thickness_um ({cfg.strut_thickness_um}) or relative_density_target "

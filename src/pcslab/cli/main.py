@@ -81,6 +81,10 @@ def main(argv: list[str] | None = None) -> int:
     from pcslab.io.progress import set_quiet
 
     set_quiet(args.quiet)
+    if not root:
+        from pcslab.io.progress import silence
+
+        silence()
     logging.basicConfig(level=level, format="%(name)s: %(message)s")
 
     def say(message: str) -> None:

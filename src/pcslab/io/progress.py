@@ -17,12 +17,19 @@ from contextlib import contextmanager
 PLAIN_EVERY_S = 30.0
 
 _plain_only = False
+_silent = False
 
 
 def set_quiet(quiet: bool) -> None:
     """``-q/--quiet``: plain progress lines instead of bars, even on a terminal."""
     global _plain_only
     _plain_only = bool(quiet)
+
+
+def silence() -> None:
+    """No progress at all: the ranks of a parallel run other than rank 0, which speaks for them."""
+    global _silent
+    _silent = True
 
 
 def plain() -> bool:
@@ -39,6 +46,9 @@ def progress(label: str, total: float | None = None, unit: str = "", transient: 
     shown in percent. ``transient``: a bar that goes when the work ends, and no plain lines (the
     stages of a short job, which would only clutter a log).
     """
+    if _silent:
+        yield lambda done, total=None, note="": None
+        return
     if plain():
         yield (lambda done, total=None, note="": None) if transient else _PlainLines(label, total, unit)
         return

@@ -187,16 +187,17 @@ def _k_ce_distribution(csv: Path) -> str:
     import io
 
     import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
     import pandas as pd
 
-    table = pd.read_csv(csv)
-    if "k_ce_N_per_m" not in table:
-        return ""
-    k = np.abs(table["k_ce_N_per_m"].to_numpy(float))
+    from pcslab.io.plots import _pyplot
+
+    try:
+        table = pd.read_csv(csv)
+        k = np.abs(table["k_ce_N_per_m"].to_numpy(float)) if "k_ce_N_per_m" in table else np.zeros(0)
+    except (ValueError, OSError) as e:  # an empty or foreign table: no figure, the page still written
+        return f"<p class='note'>k_ce distribution not drawn: {_e(e)}</p>"
+    plt = _pyplot()  # the user's backend kept (a notebook's), Agg otherwise
     k = k[np.isfinite(k) & (k > 0)]
     if not len(k):
         return ""

@@ -85,11 +85,18 @@ class PartnerSearch:
         self.tree = cKDTree(nodes)
         candidates = nodes_in_spaces(nodes, spaces)
         # a host needs a partner other than itself: its second-nearest node within the separation
-        # (k = 2 stops at that node, where counting every node within it cost a foam 0.3 s; the bound is
-        # strict, so one ulp above the separation keeps the nodes exactly at it, as the partner search does)
-        bound = np.nextafter(self.max_separation_um, np.inf)
-        second, _ = self.tree.query(nodes[candidates], k=2, distance_upper_bound=bound)
-        self.hosts = candidates[np.isfinite(second[:, 1])]
+        # (k = 2 stops at that node, where counting every node within it cost a foam 0.3 s). The
+        # k-query's bound is strict and compares squared distances with its own rounding, so the
+        # nodes whose second neighbour lies within a hair of the separation are decided by the
+        # partner search's own test (d <= r, query_ball_point), not by it
+        r = self.max_separation_um
+        second, _ = self.tree.query(nodes[candidates], k=2, distance_upper_bound=r * (1 + 1e-9))
+        d = second[:, 1]
+        host = d < r * (1 - 1e-9)
+        edge = np.flatnonzero(np.isfinite(d) & ~host)
+        if len(edge):
+            host[edge] = self.tree.query_ball_point(nodes[candidates[edge]], r, return_length=True) > 1
+        self.hosts = candidates[host]
         self._warned = False
         if not len(self.hosts):
             raise InputError(
@@ -106,6 +113,8 @@ class PartnerSearch:
         order = np.lexsort((cols, rows))
         rows, cols = rows[order], cols[order]
         n = np.bincount(rows, minlength=len(a))
+        if np.any(n == 0):  # a node without a partner is never a host (__init__); say so if it is
+            raise ValueError(f"no partner node within {self.max_separation_um} um of node {a[n == 0][0]}")
         start = np.concatenate([[0], np.cumsum(n)[:-1]])
         return cols[start + np.floor(rng.random(len(a)) * n).astype(np.int64)]
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 from contextlib import contextmanager
@@ -39,40 +40,32 @@ def free_port(preferred: int = DEFAULT_PORT) -> int:
 def dashboard(storage_url: str, port: int = DEFAULT_PORT):
     """Serve ``storage_url`` with optuna-dashboard on ``127.0.0.1``; yields its address."""
     port = free_port(port)
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "from optuna_dashboard._cli import main; main()",
-            storage_url,
-            "--host",
-            HOST,
-            "--port",
-            str(port),
-            "--quiet",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    address = f"http://{HOST}:{port}/dashboard/"
-    try:
-        _wait_until_serving(process, f"http://{HOST}:{port}/")
-        yield address
-    finally:
-        process.terminate()
+    # its log (one line per request: wsgiref ignores --quiet) goes to a file, never to a pipe that
+    # nobody reads once it has started, and whose filling would block the server's threads
+    command = [sys.executable, "-c", "from optuna_dashboard._cli import main; main()", storage_url]
+    with tempfile.TemporaryFile(mode="w+") as log:
+        process = subprocess.Popen(
+            [*command, "--host", HOST, "--port", str(port), "--quiet"], stdout=subprocess.DEVNULL, stderr=log, text=True
+        )
+        address = f"http://{HOST}:{port}/dashboard/"
         try:
-            process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
+            _wait_until_serving(process, f"http://{HOST}:{port}/", log)
+            yield address
+        finally:
+            process.terminate()
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
 
 
-def _wait_until_serving(process: subprocess.Popen, url: str) -> None:
+def _wait_until_serving(process: subprocess.Popen, url: str, log) -> None:
     deadline = time.monotonic() + START_TIMEOUT_S
     while time.monotonic() < deadline:
         if process.poll() is not None:
-            reason = (process.stderr.read() or "").strip().splitlines()
+            log.seek(0)
+            reason = log.read().strip().splitlines()
             raise InputError(f"optuna-dashboard stopped at start: {reason[-1] if reason else 'no message'}")
         try:
             with urllib.request.urlopen(url, timeout=1.0):
