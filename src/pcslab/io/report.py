@@ -203,7 +203,7 @@ def _k_ce_distribution(csv: Path) -> str:
         return ""
     fig, ax = plt.subplots(figsize=(6, 3.2))
     ax.hist(np.log10(k), bins=min(40, max(5, len(k) // 10)), color="#4878a8")
-    ax.axvline(np.log10(np.median(k)), color="k", ls="--", lw=1, label=f"median {np.median(k):.3g} N/m")
+    ax.axvline(np.log10(np.median(k)), color="k", ls="--", lw=1, label=f"median |k_ce| {np.median(k):.3g} N/m")
     ax.set_xlabel("log10 |k_ce| (N/m)")
     ax.set_ylabel("cells")
     ax.legend(fontsize=8)
