@@ -1,4 +1,4 @@
-"""``pcslab calibrate``: fit Es and node thickening to a measured set (default Harley 2007a, thesis Table 1.1)."""
+"""``pcslab calibrate``: fit Es, node thickening or foam regularity to a measured set (default Harley 2007a, thesis Table 1.1)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 from pcslab.io.config import add_config_arguments, config_from_args
 
 HELP = (
-    "Calibration: fit Es and node thickening so that the model's E* and buckling point match a measured set "
+    "Calibration: fit Es, node thickening or the foam regularity so that the model's E* and buckling point match a measured set "
     "(default Harley 2007a, thesis Table 1.1), with uncertainties and what the data determine."
 )
 
@@ -31,7 +31,13 @@ def run(args: argparse.Namespace) -> int:
     from pcslab.io.files import write_json
     from pcslab.io.tables import table_paths, write_table
     from pcslab.studies.calibrate import CalibrationConfig, calibrate
-    from pcslab.studies.calibrate.report import calibration_frame, plot_calibration, summary
+    from pcslab.studies.calibrate.report import (
+        calibration_frame,
+        plot_calibration,
+        plot_profile,
+        profile_table,
+        summary,
+    )
     from pcslab.studies.calibrate.study import measured_set
 
     cfg = config_from_args(CalibrationConfig, args, section="calibrate")
@@ -43,8 +49,15 @@ def run(args: argparse.Namespace) -> int:
     frame = calibration_frame(cal)
     write_table(frame, out / "calibration.csv")
     files = table_paths(out / "calibration.csv")
+    if cal.profile is not None:
+        import pandas as pd
+
+        write_table(pd.DataFrame(profile_table(cal)), out / "regularity_profile.csv")
+        files += table_paths(out / "regularity_profile.csv")
     if not args.no_plot:
         files.append(plot_calibration(out / "calibration.png", cal))
+        if cal.profile is not None and len(cal.profile.points) > 1:
+            files.append(plot_profile(out / "regularity_profile.png", cal))
     files.append(write_json(out / "summary.json", summary(cal)))
 
     r = cal.result

@@ -9,7 +9,11 @@ from pydantic import Field, field_validator, model_validator
 from pcslab.configmodel import ConfigModel
 
 #: parameter -> (its default start, or the value held when it is not fitted; its default bounds)
-PARAMETERS = {"strut_modulus_mpa": (5.28, (0.01, 1000.0)), "node_area_ratio": (1.0, (0.5, 12.0))}
+PARAMETERS = {
+    "strut_modulus_mpa": (5.28, (0.01, 1000.0)),
+    "node_area_ratio": (1.0, (0.5, 12.0)),
+    "regularity": (1.0, (0.2, 1.0)),  # fitted over regularity_grid (its bounds are the grid's ends)
+}
 #: what the fast model of the loop computes, so what can be fitted
 FITTABLE = ("E_star", "buckling_stress", "buckling_strain")
 #: graded struts need this many elements per strut to be graded at all: with 2 each element takes
@@ -67,6 +71,28 @@ class CalibrationConfig(ConfigModel):
     node_area_ratio_bounds: tuple[float, float] = Field(
         PARAMETERS["node_area_ratio"][1], description="bounds of the node-area ratio"
     )
+    regularity: float = Field(
+        PARAMETERS["regularity"][0],
+        gt=0,
+        le=1,
+        description="foam regularity A (Zhu, Hobdell & Windle 2000; 1: the Kelvin lattice): the value held if "
+        "not fitted; below 1, the scaffolds are periodic Voronoi foams (pcslab.studies.calibrate.regularity)",
+    )
+    regularity_grid: list[float] = Field(
+        [1.0, 0.8, 0.6, 0.4, 0.2],
+        description="regularity fitted: the A of the chi2 profile (at least 3, each in (0, 1])",
+    )
+    foams: int = Field(3, ge=1, le=100, description="foams: Voronoi foams per A (seeds seed to seed + foams - 1)")
+    foam_cells: int = Field(
+        6, ge=2, le=16, description="foams: Kelvin-sized cells per side of the periodic foam homogenised for E*"
+    )
+    regularity_crush_strain: float = Field(
+        0.3,
+        gt=0.2,
+        lt=1,
+        description="foams: nominal strain of each foam's crush (crush_cells^3 full specimen; the plateau "
+        "line is fitted from 0.2 on, the buckling point where it meets the initial line)",
+    )
     cell: Literal["kelvin", "cubic"] = Field("kelvin", description="unit cell of the lattice")
     divisions: int = Field(
         12,
@@ -97,7 +123,12 @@ class CalibrationConfig(ConfigModel):
         description="crush each scaffold once at the fit (corotational, 1/8 corner) to "
         "report the plateau and the nonlinear buckling point",
     )
-    crush_cells: int = Field(4, ge=2, le=20, description="crush: cells per side (even; its 1/8 corner is solved)")
+    crush_cells: int = Field(
+        4,
+        ge=2,
+        le=20,
+        description="crush: cells per side (Kelvin: even, its 1/8 corner is solved; foams: the whole cube)",
+    )
     crush_strain: float = Field(0.6, gt=0, lt=1, description="crush: final nominal strain")
     crush_steps: int = Field(60, ge=1, le=100_000, description="crush: sets the adaptive steps")
     crush_imperfection_um: float = Field(0.5, ge=0, description="crush: random vertex perturbation, um (seeded)")
@@ -121,7 +152,7 @@ class CalibrationConfig(ConfigModel):
 
     @model_validator(mode="after")
     def _consistent(self):
-        for name in PARAMETERS:
+        for name in ("strut_modulus_mpa", "node_area_ratio"):
             lo, hi = self.bounds(name)
             start = getattr(self, name)
             if not 0 < lo < hi:
@@ -142,9 +173,50 @@ class CalibrationConfig(ConfigModel):
             )
         if self.specimen == "eighth" and self.specimen_cells % 2:
             raise ValueError(f"specimen 'eighth' needs an even specimen_cells, got {self.specimen_cells}")
-        if self.crush and self.crush_cells % 2:
+        if self.crush and self.crush_cells % 2 and not self.foams_modelled:
             raise ValueError(f"crush_cells must be even (its 1/8 corner is crushed), got {self.crush_cells}")
+        self._foam_route_consistent()
         return self
 
+    @property
+    def foams_modelled(self) -> bool:
+        """Whether the scaffolds are Voronoi foams (regularity fitted or held below 1)."""
+        return "regularity" in self.parameters or self.regularity < 1.0
+
+    def _foam_route_consistent(self) -> None:
+        grid = self.regularity_grid
+        bad = [a for a in grid if not 0 < a <= 1]
+        if bad:
+            raise ValueError(f"regularity_grid values must lie in (0, 1], got {bad[0]}")
+        if len(set(grid)) != len(grid):
+            raise ValueError(f"regularity_grid lists a value more than once: {grid}")
+        if "regularity" in self.parameters and len(grid) < 3:
+            raise ValueError(
+                f"fitting regularity needs a regularity_grid of at least 3 values (a parabola through the lowest "
+                f"chi2 and its neighbours), got {grid}"
+            )
+        if not self.foams_modelled:
+            return
+        if self.cell != "kelvin":
+            raise ValueError(
+                f"regularity applies to Voronoi foams of Kelvin-sized cells (A = 1 is the Kelvin lattice), "
+                f"not to cell {self.cell!r}"
+            )
+        if "node_area_ratio" in self.parameters:
+            raise ValueError(
+                "regularity and node_area_ratio cannot both be fitted: a foam's buckling point needs a "
+                "corotational crush per evaluation, too slow for a gradient fit of the node-area ratio; "
+                "hold node_area_ratio (give its value) and fit regularity, or fit node_area_ratio on Kelvin cells"
+            )
+        if self.specimen != "periodic":
+            raise ValueError(
+                f"foams are fitted with specimen 'periodic' (E* from periodic homogenisation, the buckling "
+                f"point from a crush of a crush_cells^3 foam), got specimen {self.specimen!r}"
+            )
+        if self.node_area_ratio != 1.0 and self.divisions < GRADED_DIVISIONS_MIN:
+            raise ValueError(f"graded struts need divisions >= {GRADED_DIVISIONS_MIN}, got {self.divisions}")
+
     def bounds(self, name: str) -> tuple[float, float]:
+        if name == "regularity":
+            return (min(self.regularity_grid), max(self.regularity_grid))
         return self.strut_modulus_bounds_mpa if name == "strut_modulus_mpa" else self.node_area_ratio_bounds

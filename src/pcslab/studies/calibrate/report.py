@@ -19,6 +19,13 @@ def calibration_frame(cal: Calibration):
 
 
 def buckling_description(cfg) -> str:
+    if cfg.foams_modelled:
+        return (
+            f"macroscopic buckling point of a corotational crush of a {cfg.crush_cells}^3 full foam specimen between "
+            f"rough plates to {cfg.regularity_crush_strain:g}: where the initial line meets the plateau line "
+            "fitted from 0.2 on (thesis Fig. 1.2B), one crush per foam at the set's mean relative density; "
+            "sigma_el = E* eps_el"
+        )
     if cfg.specimen == "periodic":
         return (
             "first bifurcation of the perfect infinite lattice under uniaxial stress, linearised prebuckling, the "
@@ -56,6 +63,12 @@ def summary(cal: Calibration) -> dict:
             "strut_thickness": "from the measured relative density, periodic definition "
             "(pcslab.geometry.density.thickness_for_relative_density)",
             "E_star": "periodic homogenisation (pcslab.studies.periodic)"
+            + (
+                f" of {cfg.foam_cells}^3-cell Voronoi foams, the mean of the three Young's moduli, {cfg.foams} "
+                "foams per regularity"
+                if cfg.foams_modelled
+                else ""
+            )
             if cfg.specimen == "periodic"
             else f"linear compression of the {cfg.specimen} cube of {cfg.specimen_cells}^3 cells, {cfg.plate} plates",
             "buckling": buckling_description(cfg),
@@ -76,7 +89,8 @@ def summary(cal: Calibration) -> dict:
                 " with the relative density's SD carried through the model (effective variance)"
                 if cfg.propagate_density_sd
                 else ""
-            ),
+            )
+            + (", and the model's foam-to-foam standard error" if cal.profile is not None else ""),
         },
         "density_sensitivity_dlny_dlnrho": r.density_sensitivity,
         "identifiability": {
@@ -85,11 +99,17 @@ def summary(cal: Calibration) -> dict:
             "correlation": {a: {b: r.correlation[i, j] for j, b in enumerate(r.names)} for i, a in enumerate(r.names)},
             "least_determined_direction_dlnp": r.weakest,
             "determined_rsd": cfg.determined_rsd,
-            "sd": "sqrt(diag((J^T J)^-1)), J the Jacobian of the weighted residuals at the optimum, "
-            "times max(1, Birge ratio) when dof > 0",
+            "sd": (
+                "regularity: where the profile's parabola rises by 1 in chi2; Es: its closed-form SD at fixed A, "
+                "plus dEs/dA times A's SD; both times max(1, Birge ratio) when dof > 0"
+                if cal.profile is not None
+                else "sqrt(diag((J^T J)^-1)), J the Jacobian of the weighted residuals at the optimum, "
+                "times max(1, Birge ratio) when dof > 0"
+            ),
         },
         "buckling_check": cal.buckling_check or None,
-        "crush": {"runs": cal.crushes, "rows": cal.crush_rows} if cfg.crush else None,
+        "crush": {"runs": cal.crushes, "rows": cal.crush_rows} if cfg.crush or cal.crushes else None,
+        "regularity_profile": profile_table(cal) if cal.profile is not None else None,
         "success": r.success,
         "message": r.message,
         "starts": r.starts,
@@ -100,6 +120,60 @@ def summary(cal: Calibration) -> dict:
         "seed": cfg.seed,
         "config": cfg.model_dump(),
     }
+
+
+def profile_table(cal: Calibration) -> list[dict]:
+    """One row per regularity of the profile: closed-form Es, chi2 and the model's observables at Es = 1 MPa."""
+    rows = []
+    for p in cal.profile.points:
+        row = {
+            "regularity": p.regularity,
+            "strut_modulus_mpa": p.strut_modulus_mpa,
+            "strut_modulus_sd_mpa": p.strut_modulus_sd_mpa,
+            "chi2": p.chi2,
+            "buckling_strain": p.buckling_strain,
+            "buckling_strain_se": p.buckling_strain_se,
+            "plateau_modulus_per_MPa_Pa": p.plateau_modulus_Pa,
+            "foams": len(p.crushes),
+        }
+        for s, E, se in zip(cal.measured.scaffolds, p.E_star_Pa, p.E_star_se_Pa):
+            row[f"E_star_per_MPa_Pa_{s.pore_size_um:g}um"] = float(E)
+            row[f"E_star_se_per_MPa_Pa_{s.pore_size_um:g}um"] = float(se)
+        rows.append(row)
+    return rows
+
+
+def plot_profile(path, cal: Calibration):
+    """chi2 and the closed-form Es against the regularity A, with the fitted A and its SD."""
+    from pcslab.io.plots import _pyplot, save_figure
+
+    table = sorted(profile_table(cal), key=lambda row: row["regularity"])
+    a = [row["regularity"] for row in table]
+    plt = _pyplot()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.4), dpi=110)
+    left.plot(a, [row["chi2"] for row in table], "o-", color="tab:blue")
+    left.set_ylabel("chi2 (Es at its best for each A)")
+    right.errorbar(
+        a,
+        [row["strut_modulus_mpa"] for row in table],
+        yerr=[row["strut_modulus_sd_mpa"] for row in table],
+        fmt="s-",
+        color="tab:orange",
+        capsize=3,
+    )
+    right.set_ylabel("Es at its best, MPa")
+    best, sd = cal.profile.best, cal.profile.best_sd
+    for ax in (left, right):
+        ax.axvline(best, color="k", lw=0.8)
+        if np.isfinite(sd):
+            ax.axvspan(best - sd, best + sd, color="k", alpha=0.08)
+        ax.set_xlabel("regularity A")
+        ax.grid(alpha=0.3)
+    fig.suptitle(
+        f"Profile over the regularity: A {best:.3g}" + (f" +- {sd:.2g}" if np.isfinite(sd) else ""), fontsize=9
+    )
+    fig.tight_layout()
+    return save_figure(fig, path)
 
 
 def plot_calibration(path, cal: Calibration):
@@ -119,7 +193,12 @@ def plot_calibration(path, cal: Calibration):
         ax.errorbar(
             ps, [meas[p][0] for p in ps], yerr=[meas[p][1] for p in ps], fmt="ko", capsize=3, label="measured +- SD"
         )
-        for source, marker, colour in ((f"{cal.cfg.specimen} (linear)", "s", "tab:blue"), ("crush", "^", "tab:orange")):
+        sources = (
+            ((("Voronoi foams",), "s", "tab:blue"), (("crush",), "^", "tab:orange"))
+            if cal.profile is not None
+            else (((f"{cal.cfg.specimen} (linear)",), "s", "tab:blue"), (("crush",), "^", "tab:orange"))
+        )
+        for source, marker, colour in sources:
             pts = sorted(
                 (row["pore_size_um"], row["model"], row["fitted"])
                 for row in mine
@@ -129,13 +208,13 @@ def plot_calibration(path, cal: Calibration):
                 continue
             x, y, fitted = zip(*pts)
             name = "model, fitted" if any(fitted) else "model, reported"
-            name = "crush at the fit" if source == "crush" else name
+            name = "crush at the fit" if source == ("crush",) else name
             ax.plot(x, y, marker=marker, ls="-", color=colour, mfc=colour if any(fitted) else "white", label=name)
         ax.set_xlabel(label("pore_size_um"))
         ax.set_ylabel(label(LABEL_KEYS[obs]))
         ax.grid(alpha=0.3)
         ax.legend(frameon=False, fontsize=7)
-    short = {"strut_modulus_mpa": ("Es", " MPa"), "node_area_ratio": ("node-area ratio", "")}
+    short = {"strut_modulus_mpa": ("Es", " MPa"), "node_area_ratio": ("node-area ratio", ""), "regularity": ("A", "")}
     r = cal.result
     params = ", ".join(
         f"{short[k][0]} {v:.3g}" + (f" +- {r.sd[k]:.2g}" if k in r.sd else " (held)") + short[k][1]

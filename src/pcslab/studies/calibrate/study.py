@@ -45,6 +45,7 @@ class Calibration:
     crush_rows: list = field(default_factory=list)
     crushes: list = field(default_factory=list)
     buckling_check: list = field(default_factory=list)
+    profile: object | None = None  # foams: the RegularityProfile the fit comes from
     elapsed_s: float = 0.0
     solves: int = 0
     solve_s: float = 0.0
@@ -191,6 +192,8 @@ def calibrate(cfg: CalibrationConfig, measured: MeasuredSet | None = None, progr
     """Fit ``cfg.parameters`` to ``measured`` (default: ``cfg.measurements``, else Harley 2007a)."""
     t0 = time.perf_counter()
     measured = measured_set(cfg) if measured is None else measured
+    if cfg.foams_modelled:
+        return _calibrate_foams(cfg, measured, progress, t0)
     model = ModelObservables(cfg, measured.scaffolds, progress)
     result = fit(cfg, measured, model, progress)
     params = {**result.held, **result.values}
@@ -208,4 +211,44 @@ def calibrate(cfg: CalibrationConfig, measured: MeasuredSet | None = None, progr
         elapsed_s=time.perf_counter() - t0,
         solves=model.solves,
         solve_s=model.solve_s,
+    )
+
+
+def _calibrate_foams(cfg: CalibrationConfig, measured: MeasuredSet, progress, t0: float) -> Calibration:
+    """The foam route: the profile over regularity (:mod:`pcslab.studies.calibrate.regularity`),
+    its crushes giving the buckling point in the loop and the plateau reported beside it."""
+    from pcslab.studies.calibrate.regularity import ProfilePoint, fit_regularity, mixed_point
+
+    result, prof, plateau_rows = fit_regularity(cfg, measured, progress)
+    point: ProfilePoint = mixed_point(prof, prof.best)
+    rho2 = {f"{s.pore_size_um:g}": s.relative_density**2 for s in measured.scaffolds}
+    at_fit = {k: point.E_star_Pa[i] / 1e6 / v for i, (k, v) in enumerate(rho2.items())}
+    c_fit = sum(at_fit.values()) / len(at_fit)
+    zkm = ", ".join(f"{v:.3f} with {k}" for k, v in ZKM_PREFACTORS.items())
+    pre = {
+        "section": "solid circular struts (I = pi t^4 / 64) of periodic Voronoi foams, "
+        f"{cfg.beam}, node-area ratio {cfg.node_area_ratio:g}",
+        "cell": f"voronoi, regularity {prof.best:.3g}",
+        "E_star_over_Es_rho2_at_fit": at_fit,
+        "mean_at_fit": c_fit,
+        "zhu_knott_mills_1997": ZKM_PREFACTORS,
+        "statement": (
+            f"E* of this model is C Es rho^2 with C = {c_fit:.3f} at the fit (foams of regularity {prof.best:.3g}, "
+            f"the mean of the three Young's moduli; Zhu, Knott & Mills 1997, Kelvin, Euler-Bernoulli dilute limit: "
+            f"{zkm}). The fitted Es rests on it: with a section of prefactor C', the same E* needs Es C / C'. "
+            f"It also stands in for the plates: {NOT_MODELLED}."
+        ),
+    }
+    crushes = [c for p in prof.points for c in p.crushes]
+    return Calibration(
+        cfg=cfg,
+        measured=measured,
+        result=result,
+        prefactor=pre,
+        crush_rows=plateau_rows if cfg.crush else [],
+        crushes=crushes,
+        elapsed_s=time.perf_counter() - t0,
+        solves=sum(len(p.crushes) for p in prof.points) * (1 + 3 * len(measured.scaffolds)),
+        solve_s=sum(c["elapsed_s"] for c in crushes),
+        profile=prof,
     )
