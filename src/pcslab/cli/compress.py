@@ -166,6 +166,9 @@ def run_compression(cfg, out: Path, plot: bool = True, solver_reason: str = "") 
         "beam": cfg.beam,
         "config": cfg.model_dump(),
     }
+    chosen = getattr(cfg, "large_strain_defaults", {})
+    if chosen:  # what a corotational run took where no value was given (pcslab.studies.compression)
+        summary["large_strain_defaults"] = chosen
     if lat.facts:  # what the lattice's generator reports (a foam's seeds, merged vertices, ...)
         summary["lattice"] = lat.facts
     summary.update(compression_validity(cfg, result, lat))
@@ -258,6 +261,16 @@ def plot_curve(path: Path, result, summary: dict) -> Path:
     return plot_stress_strain(path, [curve], lines, points, zoom_strain=zoom, title=title)
 
 
+def large_strain_defaults_line(chosen: dict, seed: int) -> str:
+    """What a corotational run chose where no value was given, and the flags that choose otherwise."""
+    words = {
+        "divisions": lambda v: f"{v} elements per strut (--divisions)",
+        "imperfection_um": lambda v: f"a {v:g} um random vertex imperfection, seed {seed} (--imperfection-um, --seed)",
+        "steps": lambda v: f"{v} initial steps (--steps)",
+    }
+    return "large-strain defaults: " + ", ".join(words[k](v) for k, v in chosen.items())
+
+
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
@@ -280,6 +293,8 @@ def run(args: argparse.Namespace) -> int:
         table.add_row(row.source, f"{row.relative_density:.5f}", f"{row.E_star_Pa:.4g}", f"{row.ratio:.3f}")
     console = Console()
     console.print(table)
+    if s.get("large_strain_defaults"):
+        console.print(large_strain_defaults_line(s["large_strain_defaults"], cfg.seed))
     if "plateau_modulus_Pa" in s:  # large strain
         console.print(
             f"E* = {s['E_star_Pa']:.5g} Pa; plateau {s['plateau_modulus_Pa']:.4g} Pa (R2 {s['plateau_r2']:.4f}); "

@@ -121,11 +121,17 @@ def newton(
         # the full step unless |s(1)| > |s(0)| / 2, then secant steps towards s = 0
         alpha = 1.0
         U1, R1 = move(U, Rn, du)
+        at_full_step = None  # forces and tangent at the full step: the next iteration's if it stands
         if it > 1:
             s0 = float(step_f @ r[free])
             s_prev, a_prev = s0, 0.0
-            for _ in range(4):
-                r1 = residual(eqs.internal(U1, R1, lam_target, tangent=False)[0], travelled + alpha * step_f)
+            for trial in range(4):
+                if trial == 0:  # the full step stands most often, so its tangent comes with its forces
+                    at_full_step = eqs.internal(U1, R1, lam_target)
+                    f_trial = at_full_step[0]
+                else:
+                    f_trial = eqs.internal(U1, R1, lam_target, tangent=False)[0]
+                r1 = residual(f_trial, travelled + alpha * step_f)
                 s1 = float(step_f @ r1[free])
                 if not np.isfinite(s1) or abs(s1) <= 0.5 * abs(s0) or s1 == s_prev:
                     break
@@ -136,7 +142,10 @@ def newton(
                 U1, R1 = move(U, Rn, alpha * du)
         U, Rn = U1, R1
         travelled = travelled + alpha * step_f
-        f_int, K, _ = eqs.internal(U, Rn, lam_target)  # the tangent is the next iteration's
+        if at_full_step is not None and alpha == 1.0:
+            f_int, K, _ = at_full_step
+        else:
+            f_int, K, _ = eqs.internal(U, Rn, lam_target)  # the tangent is the next iteration's
         r_now = residual(f_int, travelled)
         res = float(np.abs(r_now[free]).max() / scale)
         residuals.append(res)

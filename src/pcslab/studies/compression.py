@@ -15,7 +15,7 @@ from dataclasses import replace
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, PrivateAttr, model_validator
 
 from pcslab.configmodel import ConfigModel
 from pcslab.errors import InputError
@@ -138,8 +138,45 @@ class CompressionOptions(SpecimenKeys, StrainPathKeys, AnalysisKeys):
         return self
 
 
+#: large strain without these stops early: the thesis' geometry with 1 element per strut and a
+#: perfect lattice stops at 0.60 strain of 0.8 (10^3 corner, neo-Hookean; issue 16), since a one-element
+#: strut cannot bow and a perfect lattice meets its bifurcations head on (docs/benchmarks.md)
+LARGE_STRAIN_DIVISIONS = 2
+#: the default imperfection over the pore size: 0.5 um at the thesis' Ps = 110 um (docs/benchmarks.md's crush)
+LARGE_STRAIN_IMPERFECTION_PER_PORE = 0.5 / 110.0
+#: initial steps of a corotational run (docs/benchmarks.md's crush)
+LARGE_STRAIN_STEPS = 80
+
+
 class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
     """Scaffold keys plus the compression test's own."""
+
+    _large_strain_defaults: dict = PrivateAttr(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _choose_large_strain_defaults(self):
+        """Corotational runs take, where the user gave none, 2 elements per strut, a seeded imperfection of
+        Ps / 220 (tiled cells only: foams have their own irregularity) and 80 initial steps; what was
+        chosen is in :attr:`large_strain_defaults` and the summary."""
+        if self.formulation != "corotational":
+            return self
+        given, chosen = self.model_fields_set, {}
+        if "divisions" not in given and self.divisions < LARGE_STRAIN_DIVISIONS:
+            chosen["divisions"] = LARGE_STRAIN_DIVISIONS
+        tiled = self.cell in ("kelvin", "cubic") and getattr(self, "lattice_file", None) is None
+        if "imperfection_um" not in given and self.imperfection_um == 0.0 and tiled:
+            chosen["imperfection_um"] = round(LARGE_STRAIN_IMPERFECTION_PER_PORE * self.pore_size_um, 4)
+        if "steps" not in given:
+            chosen["steps"] = LARGE_STRAIN_STEPS
+        for key, value in chosen.items():
+            object.__setattr__(self, key, value)
+        self._large_strain_defaults = chosen
+        return self
+
+    @property
+    def large_strain_defaults(self) -> dict:
+        """The large-strain defaults this config took (key -> value), empty if none."""
+        return dict(self._large_strain_defaults)
 
     specimen: Literal["full", "eighth", "periodic", "disc", "disc-full"] = Field(
         "full", description="specimen modelled (disc: the 1/8 model of a disc)"
