@@ -196,3 +196,43 @@ def test_kelvin_corner_reaches_80_percent_strain():
     for key in ("plateau_modulus_Pa", "buckling_strain", "buckling_stress_Pa"):
         np.testing.assert_allclose(arc.landmarks[key], lm[key], rtol=0.02)
     np.testing.assert_allclose(arc.stress_Pa[-1], r.stress_Pa[-1], rtol=0.02)
+
+
+# --- large-strain defaults (issue 16): what a corotational run takes where no value is given ---------
+
+
+def test_corotational_runs_take_large_strain_defaults_where_none_is_given():
+    from pcslab.studies.compression import LARGE_STRAIN_IMPERFECTION_PER_PORE, CompressionConfig
+
+    cfg = CompressionConfig(formulation="corotational", pore_size_um=110.0)
+    # 0.5 um at Ps 110 um: the imperfection of docs/benchmarks.md's crush
+    assert cfg.large_strain_defaults == {"divisions": 2, "imperfection_um": 0.5, "steps": 80}
+    assert (cfg.divisions, cfg.imperfection_um, cfg.steps) == (2, 0.5, 80)
+    assert LARGE_STRAIN_IMPERFECTION_PER_PORE * 220.0 == pytest.approx(1.0, rel=1e-12)
+    given = CompressionConfig(formulation="corotational", divisions=1, imperfection_um=0.0, steps=10)
+    assert given.large_strain_defaults == {} and (given.divisions, given.imperfection_um, given.steps) == (1, 0.0, 10)
+    foam = CompressionConfig(formulation="corotational", cell="voronoi", regularity=0.5)
+    assert foam.large_strain_defaults == {"divisions": 2, "steps": 80}  # a foam has its own irregularity
+    linear = CompressionConfig()
+    assert linear.large_strain_defaults == {} and (linear.divisions, linear.imperfection_um, linear.steps) == (
+        1,
+        0.0,
+        10,
+    )
+
+
+def test_compress_reports_the_large_strain_defaults(tmp_path, capsys):
+    from pcslab.cli.main import main
+
+    out = tmp_path / "d"
+    argv = ["compress", "--formulation", "corotational", "--cells", "2", "--specimen", "eighth", "--strain", "0.02"]
+    assert main([*argv, "--out", str(out), "--no-plot"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["large_strain_defaults"] == {
+        "divisions": 2,
+        "imperfection_um": pytest.approx(150 / 220, abs=1e-4),
+        "steps": 80,
+    }
+    assert s["config"]["divisions"] == 2 and s["max_strain_reached"] == pytest.approx(0.02)
+    printed = " ".join(capsys.readouterr().out.split())
+    assert "large-strain defaults: 2 elements per strut (--divisions)" in printed and "seed 0" in printed
