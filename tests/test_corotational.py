@@ -133,6 +133,21 @@ def test_neo_hookean_uniaxial_response():
     # compressible: the lateral stress really vanishes
     lt = m.lateral_stretch(lam)
     np.testing.assert_allclose(m.principal_stresses(lam, lt)[1], 0.0, atol=1e-12)
+    # the axial stress of the exact-derivative path is the direct formula's (principal_stresses)
+    np.testing.assert_allclose(m.nominal_stress(lam), m.principal_stresses(lam, lt)[0] * lt**2, rtol=1e-13)
+
+
+@pytest.mark.parametrize("nu", [0.0, 0.3, 0.45])
+def test_neo_hookean_tangent_is_the_derivative_of_its_stress(nu):
+    from pcslab.model.hyperelastic import NeoHookean
+
+    m = NeoHookean(5.28, nu)
+    lam = np.linspace(0.3, 1.8, 31)
+    P, dP = m.axial_response(lam)
+    h = 1e-6  # central differences of the stress, error O(h^2)
+    numeric = (m.nominal_stress(lam + h) - m.nominal_stress(lam - h)) / (2 * h)
+    np.testing.assert_allclose(dP, numeric, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(m.axial_response(np.array([1.0]))[1], 5.28, rtol=1e-12)  # E at zero strain
 
 
 def test_neo_hookean_strut_in_tension_follows_its_law():

@@ -47,28 +47,65 @@ class NeoHookean(LinearElastic):
         vol = (2.0 / self.d_per_MPa) * (J - 1)
         return iso * (lam**2 - b_mean) + vol, iso * (lt**2 - b_mean) + vol  # axial, lateral Cauchy
 
+    def _partials(self, lam, lt):
+        """The axial and lateral Cauchy stresses and their partial derivatives in ``lam`` and ``lt``.
+
+        With ``iso = mu J^-5/3``, ``J = lam lt^2``, ``q = lam^2 - lt^2`` and ``c = 2 / d``: ``s_a = (2/3) iso q
+        + c (J - 1)``, ``s_t = -(1/3) iso q + c (J - 1)``, and ``d iso / d lam = -(5/3) iso / lam``,
+        ``d iso / d lt = -(10/3) iso / lt``."""
+        c = 2.0 / self.d_per_MPa
+        J = lam * lt**2
+        iso = self.mu_MPa * J ** (-5.0 / 3.0)
+        q = lam**2 - lt**2
+        s_a = (2.0 / 3.0) * iso * q + c * (J - 1)
+        s_t = -(1.0 / 3.0) * iso * q + c * (J - 1)
+        da_dlam = (2.0 / 3.0) * (-(5.0 / 3.0) * iso * q / lam + 2 * iso * lam) + c * lt**2
+        da_dlt = (2.0 / 3.0) * (-(10.0 / 3.0) * iso * q / lt - 2 * iso * lt) + 2 * c * lam * lt
+        dt_dlam = (5.0 / 9.0) * iso * q / lam - (2.0 / 3.0) * iso * lam + c * lt**2
+        dt_dlt = (10.0 / 9.0) * iso * q / lt + (2.0 / 3.0) * iso * lt + 2 * c * lam * lt
+        return s_a, s_t, da_dlam, da_dlt, dt_dlam, dt_dlt
+
+    def _lateral(self, lam, lt):
+        """The lateral stress and its derivative in ``lt`` alone (:meth:`_partials`' ``s_t``, ``dt_dlt``)."""
+        c = 2.0 / self.d_per_MPa
+        J = lam * lt**2
+        iso = self.mu_MPa * J ** (-5.0 / 3.0)
+        q = lam**2 - lt**2
+        return -(1.0 / 3.0) * iso * q + c * (J - 1), (10.0 / 9.0) * iso * q / lt + (
+            2.0 / 3.0
+        ) * iso * lt + 2 * c * lam * lt
+
     def lateral_stretch(self, lam: np.ndarray) -> np.ndarray:
-        """``lam_t`` with zero lateral stress (Newton on the lateral stress, batched)."""
+        """``lam_t > 0`` with zero lateral stress, batched. The lateral stress runs from -inf (``lam_t -> 0``)
+        to +inf and has one positive root; Newton with its exact derivative, kept inside a bracket
+        of that root (a step leaving it bisects it instead)."""
         lam = np.asarray(lam, dtype=float)
         lt = lam ** (-self.nu)  # small-strain guess
-        for _ in range(50):
-            _, s = self.principal_stresses(lam, lt)
-            h = 1e-7 * lt
-            ds = (self.principal_stresses(lam, lt + h)[1] - self.principal_stresses(lam, lt - h)[1]) / (2 * h)
-            step = s / ds
-            lt = lt - step
-            if np.all(np.abs(step) < 1e-14 * lt):
+        lo, hi = np.zeros_like(lt), np.full_like(lt, np.inf)
+        for _ in range(100):
+            s_t, dt_dlt = self._lateral(lam, lt)
+            lo = np.where(s_t < 0, lt, lo)
+            hi = np.where(s_t > 0, lt, hi)
+            new = lt - s_t / dt_dlt
+            inside = (new >= lo) & (new <= hi) & (new > 0) & np.isfinite(new)
+            fallback = np.where(np.isfinite(hi), 0.5 * (lo + hi), 2.0 * lt)  # no upper end yet: look higher
+            new = np.where(inside, new, fallback)
+            done = np.abs(new - lt) < 1e-14 * new
+            lt = new
+            if np.all(done):
                 break
         return lt
 
     def nominal_stress(self, lam: np.ndarray) -> np.ndarray:
         """Axial force per initial area (MPa) at axial stretch ``lam``, laterally free."""
-        lam = np.asarray(lam, dtype=float)
-        lt = self.lateral_stretch(lam)
-        return self.principal_stresses(lam, lt)[0] * lt**2
+        return self.axial_response(lam)[0]
 
     def axial_response(self, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Nominal axial stress ``P(lam)`` (MPa) of a laterally free strut and ``dP/dlam``
-        (central differences, step 1e-6): what a beam element needs of this material."""
-        h = 1e-6
-        return (self.nominal_stress(lam), (self.nominal_stress(lam + h) - self.nominal_stress(lam - h)) / (2 * h))
+        """Nominal axial stress ``P(lam) = s_a lt^2`` (MPa) of a laterally free strut and its exact
+        ``dP/dlam``, the lateral stretch following by the implicit function theorem
+        (``d lt / d lam = -(ds_t/dlam) / (ds_t/dlt)``): what a beam element needs of this material."""
+        lam = np.asarray(lam, dtype=float)
+        lt = self.lateral_stretch(lam)
+        s_a, _s_t, da_dlam, da_dlt, dt_dlam, dt_dlt = self._partials(lam, lt)
+        dlt = -dt_dlam / dt_dlt
+        return s_a * lt**2, (da_dlam + da_dlt * dlt) * lt**2 + 2 * s_a * lt * dlt
