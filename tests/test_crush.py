@@ -236,3 +236,26 @@ def test_compress_reports_the_large_strain_defaults(tmp_path, capsys):
     assert s["config"]["divisions"] == 2 and s["max_strain_reached"] == pytest.approx(0.02)
     printed = " ".join(capsys.readouterr().out.split())
     assert "large-strain defaults: 2 elements per strut (--divisions)" in printed and "seed 0" in printed
+
+
+def test_a_run_that_stops_says_what_to_change(tmp_path, capsys):
+    """Found on the way (issue 16): a perfect 4^3 corner of one-element struts without stabilisation stops
+    near 0.77 strain of 0.8; the run keeps its curve and names the flags, with values, that go further."""
+    from pcslab.cli.main import main
+
+    out = tmp_path / "stop"
+    argv = ["compress", "--formulation", "corotational", "--strain", "0.8", "--cells", "4", "--specimen", "eighth"]
+    argv += ["--pore-size-um", "110", "--divisions", "1", "--imperfection-um", "0", "--stabilisation", "0"]
+    assert main([*argv, "--out", str(out), "--no-plot"]) == 0  # the curve so far is a result
+    s = json.loads((out / "summary.json").read_text())
+    assert not s["success"] and 0.5 < s["max_strain_reached"] < 0.8
+    for advice in ("--stabilisation 0.001", "--divisions 2", "--imperfection-um 0.5", "--arc-length"):
+        assert advice in s["message"], advice
+    printed = " ".join(capsys.readouterr().out.split())
+    assert f"stopped at strain {s['max_strain_reached']:.3g} of 0.8" in printed
+    curve = np.loadtxt(out / "curve.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(curve[-1, 0], s["max_strain_reached"], rtol=1e-12)  # kept up to where it stopped
+    # the advice works: with the defaults of a corotational run (2 elements, imperfection, stabilisation) it goes on
+    argv = ["compress", "--formulation", "corotational", "--strain", "0.8", "--cells", "4", "--specimen", "eighth"]
+    assert main([*argv, "--pore-size-um", "110", "--out", str(tmp_path / "go"), "--no-plot"]) == 0
+    assert json.loads((tmp_path / "go" / "summary.json").read_text())["max_strain_reached"] == pytest.approx(0.8)

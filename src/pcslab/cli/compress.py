@@ -299,11 +299,15 @@ def run(args: argparse.Namespace) -> int:
         console.print(
             f"E* = {s['E_star_Pa']:.5g} Pa; plateau {s['plateau_modulus_Pa']:.4g} Pa (R2 {s['plateau_r2']:.4f}); "
             f"buckling at strain {s['buckling_strain']:.3g}, {s['buckling_stress_Pa']:.4g} Pa; strain reached "
-            f"{s['max_strain_reached']:.3g} ({s['message']}); stabilisation work "
+            f"{s['max_strain_reached']:.3g}" + (f" ({s['message']})" if s["success"] else "") + "; stabilisation work "
             f"{100 * (s['stabilisation_energy_ratio'] or 0):.2g} % of the plate's; "
             f"{s['plate_contact_nodes']} nodes in contact with the plates at the end, the deepest "
             f"{s['max_plate_penetration_um']:.2g} um beyond its plane"
         )
+        if not s["success"]:
+            console.print(
+                f"[bold yellow]stopped at strain {s['max_strain_reached']:.3g} of {cfg.strain:g}[/]: {s['message']}"
+            )
     else:
         console.print(f"E* = {s['E_star_Pa']:.5g} Pa, Poisson's ratio {s['poisson_ratio']:.3f}")
     if "diameter_mm" in s:

@@ -350,5 +350,26 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
         progress=progress,
     )
     if not r.success:
+        advice = what_to_change(o, int(model.mesh.strut_divisions.min()), model.mesh.lattice)
+        r = replace(r, message=f"{r.message}. {advice}" if advice else r.message)
         log.warning("compression stopped at strain %.4g of %.4g: %s", r.strain[-1], strain, r.message)
     return r
+
+
+def what_to_change(o: CompressionOptions, divisions: int, lattice) -> str:
+    """The flags, with values, that let a large-strain run that stopped go further, most effective
+    first (docs/benchmarks.md, "Large strain"): viscous steps through snap-throughs, struts that can
+    bow, an imperfection that leaves the perfect path, then arc length for snap-backs."""
+    advice = []
+    if o.stabilisation == 0:
+        advice.append(f"--stabilisation {DEFAULT_STABILISATION:g} (viscous steps through local snap-throughs)")
+    elif o.stabilisation < 1e-2:
+        advice.append(f"--stabilisation {10 * o.stabilisation:g} (now {o.stabilisation:g})")
+    if divisions < LARGE_STRAIN_DIVISIONS:
+        advice.append(f"--divisions {LARGE_STRAIN_DIVISIONS} (a strut of one element cannot bow)")
+    if o.imperfection_um == 0 and not lattice.facts.get("seeds"):
+        amplitude = LARGE_STRAIN_IMPERFECTION_PER_PORE * lattice.pore_size_um
+        advice.append(f"--imperfection-um {amplitude:.2g} (a perfect lattice meets its bifurcations head on)")
+    if not o.arc_length:
+        advice.append("--arc-length (follows snap-backs)")
+    return ("To go further, try " + ", or ".join(advice) + "; the curve up to here is kept") if advice else ""
