@@ -80,20 +80,39 @@ def crush_once(args, seed: int) -> dict:
     }
 
 
+#: the arguments that make a run what it is (with the seed, the key of a row of crush_seeds.csv)
+RUN_SETTINGS = (
+    "cells",
+    "divisions",
+    "strain",
+    "steps",
+    "pore_size_um",
+    "strut_thickness_um",
+    "cell",
+    "stabilisation",
+    "material",
+    "plate_contact",
+)
+
+
 def seeds_mode(args) -> dict:
     """The crush for every seed of ``args.seeds``; the rows, and the worst strain and time."""
     from _report import ResumableRows
 
-    rows = ResumableRows(Path(args.out) / "crush_seeds.csv", ("seed",)) if args.out else None
+    # a case is a seed under these settings: a rerun with other settings into the same DIR adds rows
+    settings = {k: getattr(args, k) for k in RUN_SETTINGS}
+    rows = ResumableRows(Path(args.out) / "crush_seeds.csv", ("seed", *RUN_SETTINGS)) if args.out else None
     if rows is not None:
         Path(args.out).mkdir(parents=True, exist_ok=True)
     done = []
     for seed in args.seeds:
-        if rows is not None and (seed,) in rows:
-            done.append(rows.table[rows.table.seed == seed].iloc[0].to_dict())
+        case = (seed, *settings.values())
+        if rows is not None and case in rows:
+            same = rows.table[(rows.table[["seed", *RUN_SETTINGS]] == list(case)).all(axis=1)]
+            done.append(same.iloc[0].to_dict())
             print(f"seed {seed}: already in {rows.csv}", flush=True)
             continue
-        row = crush_once(args, seed)
+        row = {**crush_once(args, seed), **settings}
         done.append(row)
         if rows is not None:
             rows.add(row)

@@ -213,6 +213,8 @@ def test_corotational_runs_take_large_strain_defaults_where_none_is_given():
     assert given.large_strain_defaults == {} and (given.divisions, given.imperfection_um, given.steps) == (1, 0.0, 10)
     foam = CompressionConfig(formulation="corotational", cell="voronoi", regularity=0.5)
     assert foam.large_strain_defaults == {"divisions": 2, "steps": 80}  # a foam has its own irregularity
+    disc = CompressionConfig(formulation="corotational", specimen="disc-full", diameter_mm=0.5, thickness_mm=0.4)
+    assert disc.large_strain_defaults == {"divisions": 2, "steps": 80}  # a disc takes no imperfection yet
     linear = CompressionConfig()
     assert linear.large_strain_defaults == {} and (linear.divisions, linear.imperfection_um, linear.steps) == (
         1,

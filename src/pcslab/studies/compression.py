@@ -156,15 +156,18 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
     @model_validator(mode="after")
     def _choose_large_strain_defaults(self):
         """Corotational runs take, where the user gave none, 2 elements per strut, a seeded imperfection of
-        Ps / 220 (tiled cells only: foams have their own irregularity) and 80 initial steps; what was
-        chosen is in :attr:`large_strain_defaults` and the summary."""
+        Ps / 220 (tiled cells only: foams have their own irregularity; not on discs, which take none yet)
+        and 80 initial steps; what was chosen is in :attr:`large_strain_defaults` and the summary. The
+        defaults are chosen when the config is validated: ``model_copy(update=...)`` keeps them as
+        they were (as pydantic keeps every value there)."""
         if self.formulation != "corotational":
             return self
         given, chosen = self.model_fields_set, {}
         if "divisions" not in given and self.divisions < LARGE_STRAIN_DIVISIONS:
             chosen["divisions"] = LARGE_STRAIN_DIVISIONS
         tiled = self.cell in ("kelvin", "cubic") and getattr(self, "lattice_file", None) is None
-        if "imperfection_um" not in given and self.imperfection_um == 0.0 and tiled:
+        disc = self.specimen in DISC_SPECIMENS  # a disc takes no imperfection yet (make_specimen)
+        if "imperfection_um" not in given and self.imperfection_um == 0.0 and tiled and not disc:
             chosen["imperfection_um"] = round(LARGE_STRAIN_IMPERFECTION_PER_PORE * self.pore_size_um, 4)
         if "steps" not in given:
             chosen["steps"] = LARGE_STRAIN_STEPS
@@ -350,13 +353,13 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
         progress=progress,
     )
     if not r.success:
-        advice = what_to_change(o, int(model.mesh.strut_divisions.min()), model.mesh.lattice)
+        advice = what_to_change(o, int(model.mesh.strut_divisions.min()), model.mesh.lattice, specimen)
         r = replace(r, message=f"{r.message}. {advice}" if advice else r.message)
         log.warning("compression stopped at strain %.4g of %.4g: %s", r.strain[-1], strain, r.message)
     return r
 
 
-def what_to_change(o: CompressionOptions, divisions: int, lattice) -> str:
+def what_to_change(o: CompressionOptions, divisions: int, lattice, specimen: str) -> str:
     """The flags, with values, that let a large-strain run that stopped go further, most effective
     first (docs/benchmarks.md, "Large strain"): viscous steps through snap-throughs, struts that can
     bow, an imperfection that leaves the perfect path, then arc length for snap-backs."""
@@ -367,7 +370,7 @@ def what_to_change(o: CompressionOptions, divisions: int, lattice) -> str:
         advice.append(f"--stabilisation {10 * o.stabilisation:g} (now {o.stabilisation:g})")
     if divisions < LARGE_STRAIN_DIVISIONS:
         advice.append(f"--divisions {LARGE_STRAIN_DIVISIONS} (a strut of one element cannot bow)")
-    if o.imperfection_um == 0 and not lattice.facts.get("seeds"):
+    if o.imperfection_um == 0 and not lattice.facts.get("seeds") and specimen not in DISC_SPECIMENS:
         amplitude = LARGE_STRAIN_IMPERFECTION_PER_PORE * lattice.pore_size_um
         advice.append(f"--imperfection-um {amplitude:.2g} (a perfect lattice meets its bifurcations head on)")
     if not o.arc_length:
