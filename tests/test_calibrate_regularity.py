@@ -69,14 +69,14 @@ def test_parabola_minimum_and_its_unit_rise():
     assert at_end
 
 
-def test_closed_form_modulus_is_the_least_squares_minimum():
+def test_best_modulus_is_the_least_squares_minimum_without_model_scatter():
     from scipy.optimize import minimize_scalar
 
     cfg = config(fit=["E_star", "buckling_stress", "buckling_strain"])
     point = linear_point(0.6)
     measured = measured_from(linear_point(0.5), 4.0, 0.1, ("E_star", "buckling_stress", "buckling_strain"))
     entries = [(i, o) for i in range(2) for o in cfg.fit]
-    es, es_sd, chi2, _r, _sd = reg.closed_form_modulus(cfg, measured, point, entries)
+    es, es_sd, _deviance, chi2, _r, _sd = reg.best_modulus(cfg, measured, point, entries)
 
     def chi2_of(e):
         model = [point.observables(i, e)[reg.OBSERVABLES[o][0]] for i, o in entries]
@@ -87,8 +87,35 @@ def test_closed_form_modulus_is_the_least_squares_minimum():
     numeric = minimize_scalar(chi2_of, bounds=(0.1, 50), method="bounded", options={"xatol": 1e-10})
     np.testing.assert_allclose(es, numeric.x, rtol=1e-7)  # independent: scipy's bounded search
     np.testing.assert_allclose(chi2, numeric.fun, rtol=1e-9)
-    # chi2 is quadratic in Es, so it rises by 1 at one SD: the closed-form SD is that curvature's
-    np.testing.assert_allclose(chi2_of(es + es_sd) - chi2, 1.0, rtol=1e-9)
+    # chi2 is quadratic in Es, so it rises by 1 at one SD: the SD is that curvature's
+    np.testing.assert_allclose(chi2_of(es + es_sd) - chi2, 1.0, rtol=1e-5)
+
+
+def test_with_model_scatter_the_fit_is_the_gaussian_likelihoods():
+    """The foams' standard error in the SDs: Es is the minimum of chi2 + sum ln sd^2 (the Gaussian
+    -2 ln L, computed here independently), not of chi2 alone, and the profile ranks A by it."""
+    from scipy.optimize import minimize_scalar
+
+    cfg = config(fit=["E_star", "buckling_strain"])
+    point = linear_point(0.6)
+    point.E_star_se_Pa = 0.2 * point.E_star_Pa  # 20 % scatter of the model's E*, scaling with Es
+    measured = measured_from(linear_point(0.5), 4.0, 0.1, ("E_star", "buckling_strain"))
+    entries = [(i, o) for i in range(2) for o in cfg.fit]
+    es, _es_sd, dev, _chi2, _r, _sd = reg.best_modulus(cfg, measured, point, entries)
+
+    def minus_two_log_l(e):
+        total = 0.0
+        for i, o in entries:
+            y, sd_y = measured.scaffolds[i].values[o]
+            key = reg.OBSERVABLES[o][0]
+            model = point.observables(i, e)[key]
+            var = sd_y**2 + point.standard_errors(i, e)[key] ** 2
+            total += (model - y) ** 2 / var + np.log(var)
+        return total
+
+    numeric = minimize_scalar(minus_two_log_l, bounds=(0.1, 50), method="bounded", options={"xatol": 1e-10})
+    np.testing.assert_allclose(es, numeric.x, rtol=1e-6)
+    np.testing.assert_allclose(dev, numeric.fun, rtol=1e-9)
 
 
 def test_recovers_known_regularity_and_modulus(linear_foams):

@@ -143,7 +143,7 @@ def test_neo_hookean_tangent_is_the_derivative_of_its_stress(nu):
 
     m = NeoHookean(5.28, nu)
     lam = np.linspace(0.3, 1.8, 31)
-    P, dP = m.axial_response(lam)
+    _P, dP = m.axial_response(lam)
     h = 1e-6  # central differences of the stress, error O(h^2)
     numeric = (m.nominal_stress(lam + h) - m.nominal_stress(lam - h)) / (2 * h)
     np.testing.assert_allclose(dP, numeric, rtol=1e-7, atol=1e-9)

@@ -1,4 +1,4 @@
-"""Regularity as a calibration parameter: a profile of chi2 over the foam regularity A.
+"""Regularity as a calibration parameter: a profile of the deviance over the foam regularity A.
 
 An irregular foam's observables are random (one foam per seed), and a foam of regularity A is not
 a smooth function of A (random sequential addition places other seeds when A moves), so a
@@ -17,8 +17,12 @@ gradient fit has nothing to differentiate. The fit is a profile instead:
   limit not on rho either (E* and sigma_el both ~ Es rho^2, Gibson & Ashby 1997 ch. 5); Harley's
   densities span 0.0058-0.0062;
 * the model's value is the mean over foams, and its standard error is added to each residual's SD;
-* at each A, Es minimises chi2 in closed form (every Es-dependent residual is linear in Es):
-  ``Es = sum(m y / s^2) / sum(m^2 / s^2)``, with m the model at Es = 1 MPa;
+* the objective is the Gaussian deviance ``-2 ln L = chi2 + sum(ln sd^2)`` (up to a constant): the
+  SDs carry the model's standard error, which differs between A (zero at A = 1, one foam) and
+  grows with Es, so chi2 alone would reward the points with more scatter;
+* at each A, Es minimises the deviance (bounded Brent in ln Es from the weighted least squares
+  ``sum(w m y) / sum(w m^2)``, m the model at Es = 1 MPa, which is the answer when the model has
+  no scatter), its SD at fixed A from the deviance's curvature ``sqrt(2 / D'')``;
 * the fitted A is the minimum of the parabola through the lowest grid point and its neighbours,
   its SD where the parabola rises by 1 (the profile-likelihood interval, Pawitan 2001 ch. 2),
   times the Birge ratio when that exceeds 1. At an end of the grid, A is not determined.
@@ -46,7 +50,7 @@ DENSITY_STEP = 0.02
 @dataclass
 class ProfilePoint:
     """One A of the profile: the model's observables per scaffold at Es = 1 MPa (mean over foams and
-    their standard error), the closed-form Es and chi2."""
+    their standard error), the best Es, its deviance and chi2."""
 
     regularity: float
     E_star_Pa: np.ndarray
@@ -60,6 +64,7 @@ class ProfilePoint:
     strut_modulus_mpa: float = float("nan")
     strut_modulus_sd_mpa: float = float("nan")
     chi2: float = float("nan")
+    deviance: float = float("nan")
 
     def observables(self, i: int, strut_modulus_mpa: float) -> dict:
         """Scaffold ``i``'s observables at ``strut_modulus_mpa`` (keys of :data:`OBSERVABLES`)."""
@@ -244,32 +249,48 @@ def residual_sd(cfg: CalibrationConfig, measured: MeasuredSet, point: ProfilePoi
     return np.array(sd)
 
 
-def closed_form_modulus(cfg: CalibrationConfig, measured: MeasuredSet, point: ProfilePoint, entries):
-    """The Es minimising chi2 at this A, its SD at fixed A, and chi2 (module docstring). The model's
-    standard error scales with Es, so the weights are iterated to a fixed point (a few passes)."""
+def deviance(cfg: CalibrationConfig, measured: MeasuredSet, point: ProfilePoint, entries, strut_modulus_mpa: float):
+    """``-2 ln L`` of the Gaussian residuals up to a constant, ``chi2 + sum(ln sd^2)``, and chi2, the
+    residuals and their SDs. The log term matters because the SDs carry the model's standard error,
+    which changes with A (zero at A = 1, one foam) and with Es: chi2 alone would reward scatter."""
+    keys = [OBSERVABLES[obs][0] for _, obs in entries]
     means = np.array([measured.scaffolds[i].values[obs][0] for i, obs in entries])
+    model = np.array([point.observables(i, strut_modulus_mpa)[k] for (i, _), k in zip(entries, keys)])
+    sd = residual_sd(cfg, measured, point, entries, strut_modulus_mpa)
+    r = (model - means) / sd
+    chi2 = float(r @ r)
+    return chi2 + float(np.sum(np.log(sd**2))), chi2, r, sd
+
+
+def best_modulus(cfg: CalibrationConfig, measured: MeasuredSet, point: ProfilePoint, entries):
+    """The Es of least deviance at this A (bounded Brent in ln Es, from the weighted least squares
+    ``sum(w m y) / sum(w m^2)``, which it is when the model has no scatter), its SD at fixed A from
+    the deviance's curvature, ``sqrt(2 / D'')``, and the deviance, chi2, residuals and SDs there."""
+    from scipy.optimize import minimize_scalar
+
     keys = [OBSERVABLES[obs][0] for _, obs in entries]
     scales = np.array([k in ("E_star_Pa", "buckling_stress_Pa") for k in keys])
-    unit = np.array([point.observables(i, REFERENCE_MODULUS_MPA)[k] for (i, _), k in zip(entries, keys)])
+    if "strut_modulus_mpa" not in cfg.parameters or not scales.any():
+        es = cfg.strut_modulus_mpa
+        return (es, float("nan"), *deviance(cfg, measured, point, entries, es))
     lo, hi = cfg.strut_modulus_bounds_mpa
-    es = cfg.strut_modulus_mpa
-    for _ in range(20):
-        sd = residual_sd(cfg, measured, point, entries, es)
-        w = 1.0 / sd**2
-        if "strut_modulus_mpa" in cfg.parameters and scales.any():
-            m = unit[scales]
-            new = float(np.clip(np.sum(w[scales] * m * means[scales]) / np.sum(w[scales] * m**2), lo, hi))
-        else:
-            new = es
-        converged = abs(new - es) <= 1e-10 * abs(new)
-        es = new
-        if converged:
-            break
-    sd = residual_sd(cfg, measured, point, entries, es)
-    model = np.where(scales, unit * es / REFERENCE_MODULUS_MPA, unit)
-    r = (model - means) / sd
-    es_sd = float(1.0 / np.sqrt(np.sum(unit[scales] ** 2 / sd[scales] ** 2))) if scales.any() else float("nan")
-    return es, es_sd, float(r @ r), r, sd
+    means = np.array([measured.scaffolds[i].values[obs][0] for i, obs in entries])
+    unit = np.array([point.observables(i, REFERENCE_MODULUS_MPA)[k] for (i, _), k in zip(entries, keys)])
+    w = 1.0 / residual_sd(cfg, measured, point, entries, cfg.strut_modulus_mpa) ** 2
+    m = unit[scales]
+    start = float(np.clip(np.sum(w[scales] * m * means[scales]) / np.sum(w[scales] * m**2), lo, hi))
+    found = minimize_scalar(
+        lambda x: deviance(cfg, measured, point, entries, float(np.exp(x)))[0],
+        bracket=(np.log(start) - 0.05, np.log(start) + 0.05),
+        method="brent",
+        options={"xtol": 1e-12},
+    )
+    es = float(np.clip(np.exp(found.x), lo, hi))
+    h = 1e-4 * es
+    d0, dp, dm = (deviance(cfg, measured, point, entries, e)[0] for e in (es, es + h, es - h))
+    curvature = (dp - 2 * d0 + dm) / h**2
+    es_sd = float(np.sqrt(2.0 / curvature)) if curvature > 0 else float("inf")
+    return (es, es_sd, *deviance(cfg, measured, point, entries, es))
 
 
 @dataclass
@@ -282,11 +303,11 @@ class RegularityProfile:
     entries: list
 
 
-def parabola_minimum(a: np.ndarray, chi2: np.ndarray) -> tuple[float, float, bool]:
-    """The minimum of chi2 over A by a parabola through the lowest grid point and its neighbours;
-    its half-width where chi2 rises by 1; whether the minimum is at an end of the grid."""
+def parabola_minimum(a: np.ndarray, dev: np.ndarray) -> tuple[float, float, bool]:
+    """The minimum of the deviance over A by a parabola through the lowest grid point and its
+    neighbours; its half-width where it rises by 1; whether the minimum is at an end of the grid."""
     order = np.argsort(a)
-    a, chi2 = a[order], chi2[order]
+    a, chi2 = a[order], dev[order]
     k = int(np.argmin(chi2))
     if k in (0, len(a) - 1) or len(a) < 3:
         return float(a[k]), float("inf"), True
@@ -311,19 +332,23 @@ def interpolate(points: list, regularity: float):
 
 
 def profile(cfg: CalibrationConfig, measured: MeasuredSet, entries, progress=None) -> RegularityProfile:
-    """chi2 over the grid of A (the held regularity alone when it is not fitted)."""
+    """The deviance over the grid of A (the held regularity alone when it is not fitted)."""
     grid = cfg.regularity_grid if "regularity" in cfg.parameters else [cfg.regularity]
     points = []
     for a in grid:
         p = profile_point(cfg, measured, a, progress)
-        p.strut_modulus_mpa, p.strut_modulus_sd_mpa, p.chi2, _r, _sd = closed_form_modulus(cfg, measured, p, entries)
-        (progress or log.info)(f"A {a:g}: Es {p.strut_modulus_mpa:.4g} MPa, chi2 {p.chi2:.4g}")
+        p.strut_modulus_mpa, p.strut_modulus_sd_mpa, p.deviance, p.chi2, _r, _sd = best_modulus(
+            cfg, measured, p, entries
+        )
+        (progress or log.info)(
+            f"A {a:g}: Es {p.strut_modulus_mpa:.4g} MPa, deviance {p.deviance:.4g} (chi2 {p.chi2:.4g})"
+        )
         points.append(p)
     a = np.array([p.regularity for p in points])
-    chi2 = np.array([p.chi2 for p in points])
+    dev = np.array([p.deviance for p in points])
     if len(points) == 1:
         return RegularityProfile(points, float(a[0]), float("nan"), False, float("nan"), entries)
-    best, half_width, at_bound = parabola_minimum(a, chi2)
+    best, half_width, at_bound = parabola_minimum(a, dev)
     return RegularityProfile(points, best, half_width, at_bound, 1.0 / half_width**2, entries)
 
 
@@ -414,7 +439,7 @@ def fit_regularity(cfg: CalibrationConfig, measured: MeasuredSet, progress=None)
     names = list(cfg.parameters)
     held = {p: getattr(cfg, p) for p in ("strut_modulus_mpa", "node_area_ratio", "regularity") if p not in names}
     point = mixed_point(prof, prof.best)
-    es, es_sd_at_a, chi2, r, _sd = closed_form_modulus(cfg, measured, point, entries)
+    es, es_sd_at_a, _deviance, chi2, r, _sd = best_modulus(cfg, measured, point, entries)
     dof = len(r) - len(names)
     birge = float(np.sqrt(chi2 / dof)) if dof > 0 else float("nan")
     inflation = max(1.0, birge) if dof > 0 else 1.0
@@ -463,12 +488,17 @@ def fit_regularity(cfg: CalibrationConfig, measured: MeasuredSet, progress=None)
         determined[n], statements[n] = _verdict(
             cfg, j, n, names, values, sd, rsd, at_bound, correlation, finite, lo, hi
         )
+    if "regularity" in names and prof.at_bound and prof.best == 1.0:
+        statements["regularity"] = (
+            "not determined: the most regular end of the grid, A = 1 (the Kelvin lattice), has the lowest "
+            "deviance; the data prefer the most regular foams, and A cannot exceed 1, so no interval is given."
+        )
     if "regularity" in names and not a_known and "strut_modulus_mpa" in names:
         statements["strut_modulus_mpa"] += f" This is at A = {prof.best:g}, its SD at that A (A is not determined)."
     if "regularity" in names and not at_bound["regularity"]:
         statements["regularity"] += (
             f" From the profile over A = {', '.join(f'{a:g}' for a in grid)}: the parabola through the lowest "
-            "point and its neighbours, SD where chi2 rises by 1"
+            "point and its neighbours, SD where the deviance (chi2 + sum ln sd^2) rises by 1"
             + (f", times the Birge ratio {birge:.3g}" if inflation > 1 else "")
             + "."
         )
@@ -498,7 +528,7 @@ def fit_regularity(cfg: CalibrationConfig, measured: MeasuredSet, progress=None)
         success=True,
         message=(
             f"profile over {len(grid)} regularities, {cfg.foams} foams each"
-            + ("; the lowest chi2 is at an end of the grid" if prof.at_bound else "")
+            + ("; the lowest deviance is at an end of the grid" if prof.at_bound else "")
         ),
         evaluations=len(grid) * cfg.foams,
     )

@@ -100,8 +100,8 @@ def summary(cal: Calibration) -> dict:
             "least_determined_direction_dlnp": r.weakest,
             "determined_rsd": cfg.determined_rsd,
             "sd": (
-                "regularity: where the profile's parabola rises by 1 in chi2; Es: its closed-form SD at fixed A, "
-                "plus dEs/dA times A's SD; both times max(1, Birge ratio) when dof > 0"
+                "regularity: where the profile's parabola rises by 1 in deviance (chi2 + sum ln sd^2); Es: "
+                "sqrt(2 / D'') at fixed A, plus dEs/dA times A's SD; both times max(1, Birge ratio) when dof > 0"
                 if cal.profile is not None
                 else "sqrt(diag((J^T J)^-1)), J the Jacobian of the weighted residuals at the optimum, "
                 "times max(1, Birge ratio) when dof > 0"
@@ -123,13 +123,14 @@ def summary(cal: Calibration) -> dict:
 
 
 def profile_table(cal: Calibration) -> list[dict]:
-    """One row per regularity of the profile: closed-form Es, chi2 and the model's observables at Es = 1 MPa."""
+    """One row per regularity of the profile: the best Es, deviance, chi2 and the model's observables at Es = 1 MPa."""
     rows = []
     for p in cal.profile.points:
         row = {
             "regularity": p.regularity,
             "strut_modulus_mpa": p.strut_modulus_mpa,
             "strut_modulus_sd_mpa": p.strut_modulus_sd_mpa,
+            "deviance": p.deviance,
             "chi2": p.chi2,
             "buckling_strain": p.buckling_strain,
             "buckling_strain_se": p.buckling_strain_se,
@@ -144,15 +145,17 @@ def profile_table(cal: Calibration) -> list[dict]:
 
 
 def plot_profile(path, cal: Calibration):
-    """chi2 and the closed-form Es against the regularity A, with the fitted A and its SD."""
+    """The deviance and the best Es against the regularity A, with the fitted A and its SD."""
     from pcslab.io.plots import _pyplot, save_figure
 
     table = sorted(profile_table(cal), key=lambda row: row["regularity"])
     a = [row["regularity"] for row in table]
     plt = _pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.4), dpi=110)
-    left.plot(a, [row["chi2"] for row in table], "o-", color="tab:blue")
-    left.set_ylabel("chi2 (Es at its best for each A)")
+    left.plot(a, [row["deviance"] for row in table], "o-", color="tab:blue", label="deviance")
+    left.plot(a, [row["chi2"] for row in table], "s--", color="tab:gray", mfc="white", label="chi2")
+    left.set_ylabel("chi2 + sum ln sd^2 (Es at its best for each A)")
+    left.legend(frameon=False, fontsize=7)
     right.errorbar(
         a,
         [row["strut_modulus_mpa"] for row in table],
