@@ -76,9 +76,11 @@ class NeoHookean(LinearElastic):
         ) * iso * lt + 2 * c * lam * lt
 
     def lateral_stretch(self, lam: np.ndarray) -> np.ndarray:
-        """``lam_t > 0`` with zero lateral stress, batched. The lateral stress runs from -inf (``lam_t -> 0``)
-        to +inf and has one positive root; Newton with its exact derivative, kept inside a bracket
-        of that root (a step leaving it bisects it instead)."""
+        """``lam_t > 0`` with zero lateral stress, batched: Newton with its exact derivative from the
+        small-strain guess, kept inside a bracket of a root (a step leaving it bisects it instead).
+        The lateral stress runs from -inf (``lam_t -> 0``) to +inf; at nu = 0.3 it has one positive
+        root, at nu >= 0.45 and ``lam`` below about 0.2 three, of which this finds one. A stretch
+        not converged in 100 iterations is NaN, which the Newton of the solve reports as a failed step."""
         lam = np.asarray(lam, dtype=float)
         lt = lam ** (-self.nu)  # small-strain guess
         lo, hi = np.zeros_like(lt), np.full_like(lt, np.inf)
@@ -93,8 +95,8 @@ class NeoHookean(LinearElastic):
             done = np.abs(new - lt) < 1e-14 * new
             lt = new
             if np.all(done):
-                break
-        return lt
+                return lt
+        return np.where(done, lt, np.nan)
 
     def nominal_stress(self, lam: np.ndarray) -> np.ndarray:
         """Axial force per initial area (MPa) at axial stretch ``lam``, laterally free."""

@@ -202,6 +202,12 @@ class CalibrationConfig(ConfigModel):
                 f"regularity applies to Voronoi foams of Kelvin-sized cells (A = 1 is the Kelvin lattice), "
                 f"not to cell {self.cell!r}"
             )
+        if "node_area_ratio" in self.parameters and "regularity" not in self.parameters:
+            raise ValueError(
+                f"regularity {self.regularity:g} (held below 1) makes the scaffolds Voronoi foams, whose "
+                "node_area_ratio cannot be fitted (a foam's buckling point needs a crush per evaluation); give "
+                "parameters strut_modulus_mpa (and node_area_ratio a value to hold)"
+            )
         if "node_area_ratio" in self.parameters:
             raise ValueError(
                 "regularity and node_area_ratio cannot both be fitted: a foam's buckling point needs a "

@@ -54,6 +54,7 @@ def common_placements(base_config, replicates: int, seed: int) -> list[dict]:
 def evaluate_design(task: dict) -> dict:
     """Mean (and sd) over the placements of every scalar summary key; or the error."""
     os.environ.setdefault("MKL_NUM_THREADS", "1")
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # the corotational element kernel's threads
     from pcslab.studies.cells import CellsConfig, CellStudy
     from pcslab.studies.cells.placement import snap_pairs
 

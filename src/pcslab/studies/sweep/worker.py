@@ -63,6 +63,7 @@ def flat_outputs(summary: dict) -> dict:
 def run_task(task: dict) -> list[dict]:
     """Run ``task`` (case id, variable, value, config, [(replicate, seed), ...])."""
     os.environ.setdefault("MKL_NUM_THREADS", "1")  # one thread per worker process: no oversubscription
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # nor of the corotational element kernel
     from pcslab.studies.cells import CellsConfig
 
     cfg = CellsConfig(**task["config"])
