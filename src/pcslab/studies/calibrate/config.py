@@ -80,7 +80,7 @@ class CalibrationConfig(ConfigModel):
     )
     regularity_grid: list[float] = Field(
         [1.0, 0.8, 0.6, 0.4, 0.2],
-        description="regularity fitted: the A of the chi2 profile (at least 3, each in (0, 1])",
+        description="regularity fitted: the A of the likelihood profile (at least 3, each in (0, 1])",
     )
     foams: int = Field(3, ge=1, le=100, description="foams: Voronoi foams per A (seeds seed to seed + foams - 1)")
     foam_cells: int = Field(
