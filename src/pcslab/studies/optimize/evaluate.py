@@ -7,6 +7,7 @@ the luck of their cells.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import traceback
 
@@ -54,7 +55,8 @@ def common_placements(base_config, replicates: int, seed: int) -> list[dict]:
 def evaluate_design(task: dict) -> dict:
     """Mean (and sd) over the placements of every scalar summary key; or the error."""
     os.environ.setdefault("MKL_NUM_THREADS", "1")
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # the corotational element kernel's threads
+    if multiprocessing.parent_process() is not None:  # a worker process: one element-kernel thread
+        os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # (in-process, numba's threads may be running)
     from pcslab.studies.cells import CellsConfig, CellStudy
     from pcslab.studies.cells.placement import snap_pairs
 

@@ -8,6 +8,7 @@ a failure becomes a row with its error.
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 import time
 import traceback
@@ -63,7 +64,8 @@ def flat_outputs(summary: dict) -> dict:
 def run_task(task: dict) -> list[dict]:
     """Run ``task`` (case id, variable, value, config, [(replicate, seed), ...])."""
     os.environ.setdefault("MKL_NUM_THREADS", "1")  # one thread per worker process: no oversubscription
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # nor of the corotational element kernel
+    if multiprocessing.parent_process() is not None:  # a worker process: nor the element kernel's
+        os.environ.setdefault("NUMBA_NUM_THREADS", "1")  # (in-process, numba's threads may be running)
     from pcslab.studies.cells import CellsConfig
 
     cfg = CellsConfig(**task["config"])
