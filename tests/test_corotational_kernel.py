@@ -9,13 +9,13 @@ import pytest
 import pcslab as pl
 from pcslab.fem.corotational import (
     CorotationalElements,
+    compiled_element_terms,
     element_state,
     geometric_stiffness,
     kinematics,
     local_response,
     transformation,
 )
-from pcslab.fem.corotational_kernel import element_kernel
 from pcslab.fem.rotations import exp_so3
 
 
@@ -34,19 +34,7 @@ def state(spin_scale: float, seed: int = 0):
 
 
 def kernel(kin, f_l, k_l, tangent=True):
-    c = np.ascontiguousarray
-    return element_kernel(
-        c(kin["Rr"]),
-        c(kin["l"]),
-        c(kin["q"]),
-        c(kin["q1"]),
-        c(kin["q2"]),
-        c(kin["theta1"]),
-        c(kin["theta2"]),
-        c(f_l),
-        c(k_l),
-        tangent,
-    )
+    return compiled_element_terms(kin, f_l, k_l, tangent)
 
 
 @pytest.mark.parametrize("spin_scale", [0.5, 1e-2, 1e-5])  # large; below 1e-3 (D's series); below 1e-4 (T's)

@@ -208,33 +208,32 @@ def element_forces_and_tangents(
     ``bending_part``: also return, as a fourth item, the bending part of the material tangent,
     ``B^T K_b B`` with ``K_b`` the local tangent without its axial term (positive semi-definite,
     zero on rigid motions and on stretching; the weights of the viscous stabilisation)."""
-    from pcslab.fem.corotational_kernel import element_kernel
-
     x1, x2, Rg1, Rg2 = element_state(ref, X, U, Rn)
     kin = kinematics(x1, x2, Rg1, Rg2, ref.l0)
     law = local_law or (lambda d: local_response(ref, d))
     f_l, k_l = law(kin["d_l"])
-    # B, B^T f_l and B^T k_l B + K_sigma element by element, compiled (transformation and
-    # geometric_stiffness are the same formulas batched, the kernel's reference)
-    c = np.ascontiguousarray
-    B, f_g, K = element_kernel(
-        c(kin["Rr"]),
-        c(kin["l"]),
-        c(kin["q"]),
-        c(kin["q1"]),
-        c(kin["q2"]),
-        c(kin["theta1"]),
-        c(kin["theta2"]),
-        c(f_l, dtype=float),
-        c(k_l, dtype=float),
-        tangent,
-    )
+    B, f_g, K = compiled_element_terms(kin, f_l, k_l, tangent)
     if not tangent:
         return f_g, None, kin["d_l"]
     if bending_part:
         B_b = B[:, 1:]  # the end rotations relative to the chord, not the stretch
         return f_g, K, kin["d_l"], np.transpose(B_b, (0, 2, 1)) @ (k_l[:, 1:, 1:] @ B_b)
     return f_g, K, kin["d_l"]
+
+
+def compiled_element_terms(kin, f_l: np.ndarray, k_l: np.ndarray, tangent: bool = True):
+    """``B``, ``B^T f_l`` and ``B^T k_l B + K_sigma`` of every element by the compiled kernel
+    (:mod:`pcslab.fem.corotational_kernel`, element by element on every core): the formulas of
+    :func:`transformation` and :func:`geometric_stiffness`, which are its reference."""
+    from pcslab.fem.corotational_kernel import element_kernel
+
+    c = np.ascontiguousarray
+    return element_kernel(
+        *(c(kin[k]) for k in ("Rr", "l", "q", "q1", "q2", "theta1", "theta2")),
+        c(f_l, dtype=float),
+        c(k_l, dtype=float),
+        tangent,
+    )
 
 
 def d_inverse_transpose(theta: np.ndarray, m: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pcslab.studies.calibrate.config import CalibrationConfig
-from pcslab.studies.calibrate.measurements import OBSERVABLES, MeasuredSet
+from pcslab.studies.calibrate.measurements import OBSERVABLES, MeasuredSet, comparison_row
 from pcslab.studies.calibrate.observables import SCALES_WITH_MODULUS, ModelObservables
 
 log = logging.getLogger(__name__)
@@ -297,27 +297,13 @@ def _rows(cfg, entries, measured, model, values, held, sd, sensitivity) -> list:
     rows = []
     for i, s in enumerate(measured.scaffolds):
         o = model.scaffold(i, params["strut_modulus_mpa"], params["node_area_ratio"])
-        for obs, (mean, sd_y) in s.values.items():
-            key, _, unit = OBSERVABLES[obs]
+        for obs in s.values:
+            key = OBSERVABLES[obs][0]
             if key not in o:
                 continue  # the plateau: only the crush has one
             if (i, obs) in fitted_sd:
                 sd_eff = fitted_sd[(i, obs)]
             else:
                 sd_eff = float(effective_sd(measured, [(i, obs)], sensitivity)[0])
-            rows.append(
-                {
-                    "pore_size_um": s.pore_size_um,
-                    "observable": obs,
-                    "unit": unit,
-                    "measured": mean,
-                    "measured_sd": sd_y,
-                    "effective_sd": sd_eff,
-                    "model": o[key],
-                    "residual_sd": (o[key] - mean) / sd_eff,
-                    "model_over_measured": o[key] / mean,
-                    "fitted": obs in cfg.fit,
-                    "model_source": f"{cfg.specimen} (linear)",
-                }
-            )
+            rows.append(comparison_row(s, obs, o[key], sd_eff, obs in cfg.fit, f"{cfg.specimen} (linear)"))
     return rows

@@ -150,3 +150,24 @@ def read_measurements(path: str | Path) -> MeasuredSet:
     if not scaffolds:
         raise InputError(f"{name} has no rows of data")
     return MeasuredSet(f"{path}", tuple(scaffolds))
+
+
+def comparison_row(
+    s: MeasuredScaffold, observable: str, model: float, effective_sd: float, fitted: bool, source: str
+) -> dict:
+    """One row of a calibration's table: scaffold ``s``'s measured ``observable`` against ``model``,
+    the residual in ``effective_sd``."""
+    mean, sd = s.values[observable]
+    return {
+        "pore_size_um": s.pore_size_um,
+        "observable": observable,
+        "unit": OBSERVABLES[observable][2],
+        "measured": mean,
+        "measured_sd": sd,
+        "effective_sd": effective_sd,
+        "model": model,
+        "residual_sd": (model - mean) / effective_sd,
+        "model_over_measured": model / mean,
+        "fitted": fitted,
+        "model_source": source,
+    }

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pcslab.studies.calibrate.config import CalibrationConfig
-from pcslab.studies.calibrate.measurements import OBSERVABLES, MeasuredSet
+from pcslab.studies.calibrate.measurements import OBSERVABLES, MeasuredSet, comparison_row
 
 log = logging.getLogger(__name__)
 
@@ -403,26 +403,13 @@ def profile_rows(cfg: CalibrationConfig, measured: MeasuredSet, point: ProfilePo
     rows = []
     for i, s in enumerate(measured.scaffolds):
         model = point.observables(i, strut_modulus_mpa)
-        for obs, (mean, sd_y) in s.values.items():
-            key, _, unit = OBSERVABLES[obs]
+        for obs in s.values:
+            key = OBSERVABLES[obs][0]
             sd = float(residual_sd(cfg, measured, point, [(i, obs)], strut_modulus_mpa)[0])
-            rows.append(
-                {
-                    "pore_size_um": s.pore_size_um,
-                    "observable": obs,
-                    "unit": unit,
-                    "measured": mean,
-                    "measured_sd": sd_y,
-                    "effective_sd": sd,
-                    "model": model[key],
-                    "residual_sd": (model[key] - mean) / sd,
-                    "model_over_measured": model[key] / mean,
-                    "fitted": obs in cfg.fit,
-                    "model_source": f"Voronoi foams, A {point.regularity:.3g} ({cfg.foams} per A; "
-                    + ("periodic homogenisation" if key == "E_star_Pa" else "crush")
-                    + ")",
-                }
+            source = f"Voronoi foams, A {point.regularity:.3g} ({cfg.foams} per A; " + (
+                "periodic homogenisation)" if key == "E_star_Pa" else "crush)"
             )
+            rows.append(comparison_row(s, obs, model[key], sd, obs in cfg.fit, source))
     return rows
 
 

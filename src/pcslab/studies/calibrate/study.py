@@ -17,7 +17,13 @@ from dataclasses import dataclass, field
 
 from pcslab.studies.calibrate.config import CalibrationConfig
 from pcslab.studies.calibrate.fit import FitResult, fit
-from pcslab.studies.calibrate.measurements import OBSERVABLES, MeasuredSet, harley_2007a, read_measurements
+from pcslab.studies.calibrate.measurements import (
+    OBSERVABLES,
+    MeasuredSet,
+    comparison_row,
+    harley_2007a,
+    read_measurements,
+)
 from pcslab.studies.calibrate.observables import ModelObservables, scaffold_model
 
 log = logging.getLogger(__name__)
@@ -165,26 +171,11 @@ def crush_at_fit(cfg: CalibrationConfig, measured: MeasuredSet, params: dict, pr
             f"Pa, buckling at {run['buckling_strain']:.3g} ({run['elapsed_s']:.0f} s; {c.message})"
         )
         (progress or log.info)(message)
-        for obs, (mean, sd) in s.values.items():
-            key, _, unit = OBSERVABLES[obs]
-            value = lm.get(key)
+        for obs, (_mean, sd) in s.values.items():
+            value = lm.get(OBSERVABLES[obs][0])
             if value is None:
                 continue
-            rows.append(
-                {
-                    "pore_size_um": s.pore_size_um,
-                    "observable": obs,
-                    "unit": unit,
-                    "measured": mean,
-                    "measured_sd": sd,
-                    "effective_sd": sd,
-                    "model": value,
-                    "residual_sd": (value - mean) / sd,
-                    "model_over_measured": value / mean,
-                    "fitted": False,
-                    "model_source": source,
-                }
-            )
+            rows.append(comparison_row(s, obs, value, sd, False, source))
     return rows, runs
 
 
