@@ -352,24 +352,6 @@ def profile(cfg: CalibrationConfig, measured: MeasuredSet, entries, progress=Non
     return RegularityProfile(points, best, half_width, at_bound, 1.0 / half_width**2, entries)
 
 
-class ProfileObservables:
-    """The model at a regularity between grid points (linear interpolation in A of the unscaled
-    observables), in the interface :func:`pcslab.studies.calibrate.fit._rows` reads."""
-
-    def __init__(self, prof: RegularityProfile, regularity: float):
-        self.lower, self.upper, self.weight = interpolate(prof.points, regularity)
-
-    def _mix(self, f):
-        a, b = f(self.lower), f(self.upper)
-        return {k: (1 - self.weight) * a[k] + self.weight * b[k] for k in a}
-
-    def scaffold(self, i: int, strut_modulus_mpa: float, _node_area_ratio: float = 1.0) -> dict:
-        return self._mix(lambda p: p.observables(i, strut_modulus_mpa))
-
-    def standard_errors(self, i: int, strut_modulus_mpa: float) -> dict:
-        return self._mix(lambda p: p.standard_errors(i, strut_modulus_mpa))
-
-
 def mixed_point(prof: RegularityProfile, regularity: float) -> ProfilePoint:
     """The profile's observables linearly interpolated in A to ``regularity``."""
     lower, upper, w = interpolate(prof.points, regularity)
