@@ -28,6 +28,17 @@ def _skew(v, S):
     S[2, 0], S[2, 1], S[2, 2] = -v[1], v[0], 0.0
 
 
+@numba.njit(cache=True, inline="always")
+def _minus_half_skew(v, M):
+    """``M += -S(v) / 2``."""
+    M[0, 1] += 0.5 * v[2]
+    M[0, 2] -= 0.5 * v[1]
+    M[1, 0] -= 0.5 * v[2]
+    M[1, 2] += 0.5 * v[0]
+    M[2, 0] += 0.5 * v[1]
+    M[2, 1] -= 0.5 * v[0]
+
+
 @numba.njit(cache=True)
 def _inverse_spin_jacobian(theta, T):
     """``T_s^-1 = I - S/2 + c S^2``, ``c = (1 - (t/2) cot(t/2)) / t^2`` (pcslab.fem.rotations)."""
@@ -41,12 +52,7 @@ def _inverse_spin_jacobian(theta, T):
         for j in range(3):
             T[i, j] = c * theta[i] * theta[j]
         T[i, i] += 1.0 - c * t2
-    T[0, 1] += 0.5 * theta[2]
-    T[0, 2] -= 0.5 * theta[1]
-    T[1, 0] -= 0.5 * theta[2]
-    T[1, 2] += 0.5 * theta[0]
-    T[2, 0] += 0.5 * theta[1]
-    T[2, 1] -= 0.5 * theta[0]
+    _minus_half_skew(theta, T)
 
 
 @numba.njit(cache=True)
@@ -69,12 +75,7 @@ def _d_inverse_transpose(theta, m, D):
         for j in range(3):
             D[i, j] = dc_over_t * w_i * theta[j] + c * (theta[i] * m[j] - 2 * m[i] * theta[j])
         D[i, i] += c * tm
-    D[0, 1] += 0.5 * m[2]
-    D[0, 2] -= 0.5 * m[1]
-    D[1, 0] -= 0.5 * m[2]
-    D[1, 2] += 0.5 * m[0]
-    D[2, 0] += 0.5 * m[1]
-    D[2, 1] -= 0.5 * m[0]
+    _minus_half_skew(m, D)
 
 
 @numba.njit(cache=True)
