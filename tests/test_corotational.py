@@ -267,24 +267,6 @@ def test_stabilised_steps_stay_on_the_static_path_of_a_buckled_column():
     assert damped.dissipated > 0 and static.dissipated == 0
 
 
-def test_element_batches_give_the_same_forces_and_tangents(rng, monkeypatch):
-    import pcslab.fem.corotational as co
-    from pcslab.fem.corotational import material_local_law
-    from pcslab.model.hyperelastic import NeoHookean
-
-    m = pl.Model(pl.mesh_lattice(pl.kelvin_lattice(100.0, 1), 2), pl.CircularSection(D), pl.LinearElastic(E, NU))
-    ref = CorotationalElements.from_properties(m.elements, m.properties)
-    U, Rn = rng.normal(size=(m.n_nodes, 3)), exp_so3(rng.normal(size=(m.n_nodes, 3)) * 0.4)
-    law = material_local_law(ref, NeoHookean(E, NU), m.properties.A)
-    for local_law in (None, law):
-        whole = forces_and_tangents(ref, m.nodes, U, Rn, local_law=local_law, bending_part=True)
-        monkeypatch.setattr(co, "CHUNK", 7)  # batches of 7, the last one short
-        batched = forces_and_tangents(ref, m.nodes, U, Rn, local_law=local_law, bending_part=True)
-        monkeypatch.setattr(co, "CHUNK", 2048)
-        for a, b in zip(whole, batched):
-            np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * np.abs(a).max())
-
-
 def test_arc_length_follows_a_snap_back_under_displacement_control():
     # the shallow arch pushed down through a soft spring (a thin vertical strut, stiffness 0.3x
     # the arch's steepest softening) whose top end is driven: past the arch's limit point the

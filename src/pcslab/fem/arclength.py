@@ -127,7 +127,7 @@ def arc_step(eqs, state: State, arc: float, direction, max_iterations: int, tole
         return ArcStep(False, state, it, residuals, None)
 
     f_int, K, _ = eqs.internal(U, Rn, lam)
-    solve = eqs.linear_solver.factor(K[free][:, free])
+    solve = eqs.linear_solver.factor(eqs.free_block(K))
     dut = full(solve(lam_direction(K, U, Rn, lam)), 1.0)
     dlam = arc / max(np.linalg.norm(dut), 1e-300)
     if direction is not None and float(dut @ direction) < 0:
@@ -160,7 +160,7 @@ def arc_step(eqs, state: State, arc: float, direction, max_iterations: int, tole
                 return failed(it, residuals)
             f_int, K, _ = eqs.internal(U1, R1, lam1)
             r = f_int[free] - lam1 * F_f
-        solve = eqs.linear_solver.factor(K[free][:, free])
+        solve = eqs.linear_solver.factor(eqs.free_block(K))
         dur, dut = full(solve(-r), 0.0), full(solve(lam_direction(K, U1, R1, lam1)), 1.0)
         # |total + dur + c dut| = arc: a quadratic in c; take the root that keeps going forward
         a = dut @ dut

@@ -140,9 +140,9 @@ def material_local_law(ref: CorotationalElements, material, area_um2: np.ndarray
     if response is None:
         return None
 
-    def law(d_l: np.ndarray, elements=slice(None)):
-        """``f_l, k_l`` of the ``elements`` (a slice of the model's) at local deformations ``d_l``."""
-        K_l, l0, A = ref.K_l[elements], ref.l0[elements], area_um2[elements]
+    def law(d_l: np.ndarray):
+        """``f_l, k_l`` of every element at its local deformations ``d_l``."""
+        K_l, l0, A = ref.K_l, ref.l0, area_um2
         f = np.einsum("eij,ej->ei", K_l, d_l)
         k = K_l.copy()
         P, dP = response(1.0 + d_l[:, 0] / l0)
@@ -166,11 +166,6 @@ def element_state(ref: CorotationalElements, X: np.ndarray, U: np.ndarray, Rn: n
     return X[i] + U[i], X[j] + U[j], Rn[i] @ ref.R0, Rn[j] @ ref.R0
 
 
-#: elements per batch of the element kernels: the batch's temporaries then stay in cache, which
-#: makes large models about 4x faster per element than one batch (measured on 88,200 elements)
-CHUNK = 2048
-
-
 def forces_and_tangents(
     ref: CorotationalElements,
     X: np.ndarray,
@@ -180,36 +175,14 @@ def forces_and_tangents(
     local_law=None,
     bending_part: bool = False,
 ):
-    """Global element forces ``(e, 12)`` and tangents ``(e, 12, 12)`` (or None), and ``d_l``,
-    computed in batches of ``CHUNK`` elements (see :func:`element_forces_and_tangents`)."""
-    e = len(ref.l0)
-    if e <= CHUNK:
-        return element_forces_and_tangents(ref, X, U, Rn, tangent, local_law, bending_part)
-    parts = []
-    for start in range(0, e, CHUNK):
-        sl = slice(start, min(e, start + CHUNK))
-        sub = CorotationalElements(ref.elements[sl], ref.R0[sl], ref.l0[sl], ref.K_l[sl])
-        law = None if local_law is None else (lambda d, sl=sl: local_law(d, sl))
-        parts.append(element_forces_and_tangents(sub, X, U, Rn, tangent, law, bending_part))
-    return tuple(None if part[0] is None else np.concatenate(part) for part in zip(*parts))
-
-
-def element_forces_and_tangents(
-    ref: CorotationalElements,
-    X: np.ndarray,
-    U: np.ndarray,
-    Rn: np.ndarray,
-    tangent: bool = True,
-    local_law=None,
-    bending_part: bool = False,
-):
-    """Global element forces ``(e, 12)`` and tangents ``(e, 12, 12)`` (or None), and ``d_l``.
+    """Global element forces ``(e, 12)`` and tangents ``(e, 12, 12)`` (or None), and ``d_l``, by
+    the compiled kernels (:mod:`pcslab.fem.corotational_kernel`; :func:`kinematics`,
+    :func:`transformation` and :func:`geometric_stiffness` are their reference).
 
     ``bending_part``: also return, as a fourth item, the bending part of the material tangent,
     ``B^T K_b B`` with ``K_b`` the local tangent without its axial term (positive semi-definite,
     zero on rigid motions and on stretching; the weights of the viscous stabilisation)."""
-    x1, x2, Rg1, Rg2 = element_state(ref, X, U, Rn)
-    kin = kinematics(x1, x2, Rg1, Rg2, ref.l0)
+    kin = compiled_kinematics(ref, X, U, Rn)
     law = local_law or (lambda d: local_response(ref, d))
     f_l, k_l = law(kin["d_l"])
     B, f_g, K = compiled_element_terms(kin, f_l, k_l, tangent)
@@ -219,6 +192,18 @@ def element_forces_and_tangents(
         B_b = B[:, 1:]  # the end rotations relative to the chord, not the stretch
         return f_g, K, kin["d_l"], np.transpose(B_b, (0, 2, 1)) @ (k_l[:, 1:, 1:] @ B_b)
     return f_g, K, kin["d_l"]
+
+
+def compiled_kinematics(ref: CorotationalElements, X: np.ndarray, U: np.ndarray, Rn: np.ndarray) -> dict:
+    """:func:`kinematics` of every element at ``(U, Rn)`` by the compiled kernel, the same keys."""
+    from pcslab.fem.corotational_kernel import kinematics_kernel
+
+    c = np.ascontiguousarray
+    names = ("Rr", "l", "q", "q1", "q2", "theta1", "theta2", "d_l")
+    out = kinematics_kernel(
+        c(X, dtype=float), c(U, dtype=float), c(Rn, dtype=float), c(ref.elements, dtype=np.int64), c(ref.R0), c(ref.l0)
+    )
+    return dict(zip(names, out))
 
 
 def compiled_element_terms(kin, f_l: np.ndarray, k_l: np.ndarray, tangent: bool = True):

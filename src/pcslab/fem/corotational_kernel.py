@@ -1,5 +1,10 @@
-"""The compiled element kernel of the corotational beams: ``B``, ``f_g = B^T f_l`` and ``K = B^T k_l B + K_sigma``
-element by element, on every core (numba, ``prange``).
+"""The compiled element kernels of the corotational beams, element by element on every core (numba,
+``prange``): :func:`kinematics_kernel`, the corotated frames and local deformations, and
+:func:`element_kernel`, ``B``, ``f_g = B^T f_l`` and ``K = B^T k_l B + K_sigma``.
+
+The kinematics are those of :func:`pcslab.fem.corotational.kinematics` with the rotation
+logarithm of :func:`pcslab.fem.rotations.log_so3` (the quaternion, Spurrier's choice of its
+largest component).
 
 The same formulas as :func:`pcslab.fem.corotational.transformation` and
 :func:`pcslab.fem.corotational.geometric_stiffness` (Battini & Pacoste 2002; derivation in
@@ -76,6 +81,98 @@ def _d_inverse_transpose(theta, m, D):
             D[i, j] = dc_over_t * w_i * theta[j] + c * (theta[i] * m[j] - 2 * m[i] * theta[j])
         D[i, i] += c * tm
     _minus_half_skew(m, D)
+
+
+@numba.njit(cache=True, inline="always")
+def _log_so3(R, out):
+    """The rotation vector of ``R`` (angle below pi), by the quaternion (pcslab.fem.rotations.log_so3)."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    big, best = 0, tr
+    for i in range(3):  # the first largest of (tr, R_00, R_11, R_22), as numpy's argmax
+        if R[i, i] > best:
+            big, best = i + 1, R[i, i]
+    w = 0.0
+    v = np.zeros(3)
+    if big == 0:
+        s = math.sqrt(max(1 + tr, 1e-300)) * 2
+        w = s / 4
+        v[0], v[1], v[2] = (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
+    else:
+        i = big - 1
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = math.sqrt(max(1 + 2 * R[i, i] - tr, 1e-300)) * 2
+        w = (R[k, j] - R[j, k]) / s
+        v[i] = s / 4
+        v[j] = (R[j, i] + R[i, j]) / s
+        v[k] = (R[k, i] + R[i, k]) / s
+    if w < 0:  # w >= 0: angle in [0, pi]
+        w = -w
+        v[0], v[1], v[2] = -v[0], -v[1], -v[2]
+    sin_half = math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+    angle = 2 * math.atan2(sin_half, w)
+    scale = 2.0 / max(w, 1e-300) if sin_half < 1e-12 else angle / max(sin_half, 1e-300)
+    for i in range(3):
+        out[i] = v[i] * scale
+
+
+@numba.njit(cache=True, parallel=True)
+def kinematics_kernel(X, U, Rn, elements, R0, l0):
+    """The corotated frame ``Rr (e, 3, 3)``, chord length ``l``, the mean and nodal y axes ``q, q1,
+    q2 (e, 3)``, the end rotations relative to the frame ``th1, th2 (e, 3)`` and the local
+    deformations ``d_l (e, 7)`` of every element (pcslab.fem.corotational.kinematics), from the
+    nodal positions ``X + U`` and rotations ``Rn``."""
+    e = elements.shape[0]
+    Rr = np.empty((e, 3, 3))
+    l = np.empty(e)
+    q = np.empty((e, 3))
+    q1 = np.empty((e, 3))
+    q2 = np.empty((e, 3))
+    th1 = np.empty((e, 3))
+    th2 = np.empty((e, 3))
+    d_l = np.empty((e, 7))
+    for k in numba.prange(e):
+        a, b = elements[k, 0], elements[k, 1]
+        G1 = np.zeros((3, 3))  # the nodal triads Rn R0
+        G2 = np.zeros((3, 3))
+        for i in range(3):
+            for j in range(3):
+                for m in range(3):
+                    G1[i, j] += Rn[a, i, m] * R0[k, m, j]
+                    G2[i, j] += Rn[b, i, m] * R0[k, m, j]
+        d = np.empty(3)
+        for i in range(3):
+            d[i] = (X[b, i] + U[b, i]) - (X[a, i] + U[a, i])
+        length = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+        r1 = d / length
+        for i in range(3):
+            q1[k, i], q2[k, i] = G1[i, 1], G2[i, 1]
+            q[k, i] = 0.5 * (G1[i, 1] + G2[i, 1])
+        r3 = np.empty(3)
+        r3[0] = r1[1] * q[k, 2] - r1[2] * q[k, 1]
+        r3[1] = r1[2] * q[k, 0] - r1[0] * q[k, 2]
+        r3[2] = r1[0] * q[k, 1] - r1[1] * q[k, 0]
+        n3 = math.sqrt(r3[0] ** 2 + r3[1] ** 2 + r3[2] ** 2)
+        r3 /= n3
+        r2 = np.empty(3)
+        r2[0] = r3[1] * r1[2] - r3[2] * r1[1]
+        r2[1] = r3[2] * r1[0] - r3[0] * r1[2]
+        r2[2] = r3[0] * r1[1] - r3[1] * r1[0]
+        for i in range(3):
+            Rr[k, i, 0], Rr[k, i, 1], Rr[k, i, 2] = r1[i], r2[i], r3[i]
+        L1 = np.zeros((3, 3))  # R_r^T G
+        L2 = np.zeros((3, 3))
+        for i in range(3):
+            for j in range(3):
+                for m in range(3):
+                    L1[i, j] += Rr[k, m, i] * G1[m, j]
+                    L2[i, j] += Rr[k, m, i] * G2[m, j]
+        _log_so3(L1, th1[k])
+        _log_so3(L2, th2[k])
+        l[k] = length
+        d_l[k, 0] = length - l0[k]
+        for i in range(3):
+            d_l[k, 1 + i], d_l[k, 4 + i] = th1[k, i], th2[k, i]
+    return Rr, l, q, q1, q2, th1, th2, d_l
 
 
 @numba.njit(cache=True)

@@ -19,6 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from pcslab.fem.assembly import SparsityPattern
+from pcslab.fem.blocks import FreeBlock
 from pcslab.fem.checks import check_supports
 from pcslab.fem.constraints import Constraints
 from pcslab.fem.corotational import CorotationalElements, forces_and_tangents, material_local_law
@@ -80,7 +81,10 @@ class Equations:
         free[self.fixed] = False
         self.free = np.flatnonzero(free)
         self.F = np.zeros(self.n_dofs) if loads is None else np.asarray(loads, dtype=float)
-        self.linear_solver = general_factorizer()
+        # symmetric at equilibrium: the beams (conservative loads) and every contribution that says so
+        self.symmetric = all(getattr(term, "symmetric_tangent", False) for term in self.contributions)
+        self.linear_solver = general_factorizer(symmetric=self.symmetric)
+        self.free_block = FreeBlock(self.free)  # K[free][:, free] of the tangents
         p = model.properties
         self.force_floor = 1e3 * np.finfo(float).eps * float(np.max(p.E * p.A))
 

@@ -96,8 +96,8 @@ def newton(
     scale = None
     for it in range(1, max_iterations + 1):
         r = residual(f_int, travelled)
-        K_f = K[free]
-        K_ff = K_f[:, free]
+        K_ff = eqs.free_block(K)
+        K_f = K[free] if it == 1 else None  # its fixed columns move the prescribed dofs
         if viscous is not None:
             K_ff = add_same_pattern(K_ff, viscous.tangent())
         rhs = -r[free] - (K_f[:, fixed] @ du_p if it == 1 else 0.0)

@@ -79,6 +79,9 @@ class PlateContact:
     stick : hold nodes in contact in-plane (rough plate) or not (frictionless)
     """
 
+    #: its tangent, ``k`` on the contact dofs' diagonal, is symmetric
+    symmetric_tangent = True
+
     def __init__(
         self,
         X: np.ndarray,

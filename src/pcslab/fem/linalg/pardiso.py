@@ -2,7 +2,9 @@
 
 ``PardisoFactor``: real symmetric positive definite (mtype 2), 12x CHOLMOD on a 77,000-dof
 lattice (docs/benchmarks.md). ``PardisoLU``: general, possibly indefinite, slightly unsymmetric
-tangents (mtype 11), its ordering and symbolic factorisation done once per sparsity pattern.
+tangents (mtype 11), its ordering and symbolic factorisation done once per sparsity pattern; with
+``symmetric=True`` the symmetric part's LDL^T (mtype -2, Bunch-Kaufman pivoting), for tangents
+that are symmetric at equilibrium: 0.25 s against 0.44 s on 149,382 dofs.
 """
 
 from __future__ import annotations
@@ -70,28 +72,36 @@ class PardisoLU:
     factorisation, scaling and matching from the first matrix) is done once per sparsity pattern;
     each new matrix of that pattern is only factorised numerically. ``reset`` forgets the
     analysis (after a failed step); a new pattern releases the old factors first. A ``solve`` of
-    replaced factors is refused."""
+    replaced factors is refused.
+
+    ``symmetric``: factorise the symmetric part ``(K + K^T) / 2`` instead (LDL^T, mtype -2). For a
+    tangent that is symmetric at equilibrium (corotational beams under conservative loads; Simo &
+    Vu-Quoc 1986) its steps differ from Newton's by the asymmetry, which vanishes with the
+    residual: Newton still converges, on the same residual test, to the same state.
+    """
 
     name = "pardiso"
 
-    def __init__(self):
+    def __init__(self, symmetric: bool = False):
         _locate_mkl()
         import pypardiso
 
-        self._solver = pypardiso.PyPardisoSolver(mtype=11)
+        from pcslab.fem.blocks import UpperSymmetricPart
+
+        self.symmetric = bool(symmetric)
+        self._solver = pypardiso.PyPardisoSolver(mtype=-2 if self.symmetric else 11)
+        self._symmetric_part = UpperSymmetricPart() if self.symmetric else None
         self._pattern = None
         self._generation = 0
 
     def factor(self, K: sp.spmatrix):
+        from pcslab.fem.blocks import _same_pattern
+
         A = sp.csr_matrix(K)
         A.sort_indices()
-        same = (
-            self._pattern is not None
-            and self._pattern[0].shape == A.indptr.shape
-            and self._pattern[1].shape == A.indices.shape
-            and np.array_equal(self._pattern[0], A.indptr)
-            and np.array_equal(self._pattern[1], A.indices)
-        )
+        if self.symmetric:
+            A = self._symmetric_part(A)
+        same = _same_pattern(self._pattern, A)
         try:
             if same:
                 _pardiso_phase(self._solver, A, np.zeros((A.shape[0], 1)), 22)

@@ -43,10 +43,10 @@ def _pardiso_spd(K):
     return PardisoFactor(K)
 
 
-def _pardiso_general():
+def _pardiso_general(symmetric=False):
     from pcslab.fem.linalg.pardiso import PardisoLU
 
-    return PardisoLU()
+    return PardisoLU(symmetric=symmetric)
 
 
 def _cholmod_spd(K):
@@ -74,7 +74,7 @@ def _petsc_spd(K, near_null=None):
     return PetscSolver(K, getattr(near_null, "modes", near_null))
 
 
-def _splu_general():
+def _splu_general(symmetric=False):  # LU whatever the matrix: symmetric or not
     from pcslab.fem.linalg.superlu import SuperLU
 
     return SuperLU()
@@ -133,7 +133,8 @@ def factorize(K: sp.spmatrix, backend: str = "auto", near_null=None):
     return _first_that_loads(backend, "spd", lambda make: make(K))
 
 
-def general_factorizer(backend: str = "auto"):
+def general_factorizer(backend: str = "auto", symmetric: bool = False):
     """A factoriser of general tangents: ``.factor(K) -> solve``, ``.reset()``; it reuses the
-    analysis of a sparsity pattern (``auto``: pardiso, then splu)."""
-    return _first_that_loads(backend, "general", lambda make: make())
+    analysis of a sparsity pattern (``auto``: pardiso, then splu). ``symmetric``: the tangents are
+    symmetric at equilibrium, and a backend may factorise their symmetric part (PARDISO's LDL^T)."""
+    return _first_that_loads(backend, "general", lambda make: make(symmetric=symmetric))

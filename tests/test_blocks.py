@@ -1,0 +1,52 @@
+"""Parts of a fixed-pattern sparse matrix by gathered positions (pcslab.fem.blocks), against scipy's slicing."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from pcslab.fem.blocks import FreeBlock, UpperSymmetricPart
+
+
+def _matrix(rng, n=40, density=0.15, symmetric_pattern=True):
+    """Random values on a random pattern with a full diagonal (made symmetric, or left as it is)."""
+    pattern = sp.random(n, n, density=density, random_state=rng, format="csr") + sp.eye(n, format="csr")
+    if symmetric_pattern:
+        pattern = pattern + pattern.T
+    pattern = sp.csr_matrix(pattern)
+    pattern.sort_indices()
+    return sp.csr_matrix((rng.normal(size=pattern.nnz), pattern.indices, pattern.indptr), shape=pattern.shape)
+
+
+def test_free_block_is_scipys_slice_for_every_matrix_of_the_pattern():
+    rng = np.random.default_rng(0)
+    K = _matrix(rng)
+    keep = np.flatnonzero(rng.random(K.shape[0]) < 0.7)
+    block = FreeBlock(keep)
+    for _ in range(3):  # new values on the same pattern: gathered, not sliced
+        K = sp.csr_matrix((rng.normal(size=K.nnz), K.indices, K.indptr), shape=K.shape)
+        got = block(K)
+        np.testing.assert_array_equal(got.toarray(), K[keep][:, keep].toarray())
+
+
+def test_free_block_keeps_explicit_zeros_so_the_pattern_stays():
+    rng = np.random.default_rng(1)
+    K = _matrix(rng)
+    keep = np.arange(0, K.shape[0], 2)
+    first = FreeBlock(keep)(K)
+    K.data[:] = 0.0  # every entry an explicit zero
+    again = FreeBlock(keep)(K)
+    np.testing.assert_array_equal(again.indptr, first.indptr)
+    np.testing.assert_array_equal(again.indices, first.indices)
+
+
+@pytest.mark.parametrize("symmetric_pattern", [True, False])
+def test_upper_symmetric_part_is_the_triangle_of_the_mean_with_the_transpose(symmetric_pattern):
+    rng = np.random.default_rng(2)
+    K = _matrix(rng, symmetric_pattern=symmetric_pattern)
+    part = UpperSymmetricPart()
+    for _ in range(2):
+        K = sp.csr_matrix((rng.normal(size=K.nnz), K.indices, K.indptr), shape=K.shape)
+        got = part(K)
+        expected = sp.triu(0.5 * (K + K.T)).toarray()
+        np.testing.assert_allclose(got.toarray(), expected, rtol=0, atol=1e-15)
+        assert got.has_sorted_indices
