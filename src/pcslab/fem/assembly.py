@@ -89,17 +89,40 @@ class SparsityPattern:
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
     def add(self, K: sp.csr_matrix, extra: sp.spmatrix) -> sp.csr_matrix:
-        """``K + extra`` on ``K``'s pattern (in place) when ``extra``'s entries lie in it (a
-        contact's diagonal does), so the factorisation's analysis is reused; else a plain sum."""
+        """``K + extra`` on ``K``'s pattern (in place) when ``extra``'s entries lie in it (a plate
+        contact's diagonal does), so the factorisation's analysis is reused; else on the union of
+        the two patterns, every stored entry of both kept (explicit zeros too: a strut contact's
+        pairs about to touch), the union's structure kept for the next sum of the same patterns."""
         extra = sp.coo_matrix(extra)
         if not extra.nnz:
             return K
         key = extra.row.astype(np.int64) * self.n + extra.col
         at = np.minimum(np.searchsorted(self.keys, key), self.nnz - 1)
-        if len(K.data) != self.nnz or not np.array_equal(self.keys[at], key):
-            return sp.csr_matrix(K + extra)
-        np.add.at(K.data, at, extra.data)
-        return K
+        if len(K.data) == self.nnz and np.array_equal(self.keys[at], key):
+            np.add.at(K.data, at, extra.data)
+            return K
+        return self._union(sp.csr_matrix(K), key, extra.data)
+
+    def _union(self, K: sp.csr_matrix, key: np.ndarray, values: np.ndarray) -> sp.csr_matrix:
+        K.sort_indices()
+        cached = getattr(self, "_last_union", None)
+        if not (
+            cached is not None
+            and np.array_equal(cached[0], K.indptr)
+            and np.array_equal(cached[1], K.indices)
+            and np.array_equal(cached[2], key)
+        ):
+            rows = np.repeat(np.arange(self.n, dtype=np.int64), np.diff(K.indptr))
+            k_keys = rows * self.n + K.indices
+            union = np.union1d(k_keys, key)
+            r, c = np.divmod(union, self.n)
+            indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=self.n))])
+            structure = (c.astype(np.int32), indptr, np.searchsorted(union, k_keys), np.searchsorted(union, key))
+            self._last_union = (K.indptr.copy(), K.indices.copy(), key.copy(), structure)
+        indices, indptr, at_k, at_extra = self._last_union[3]
+        data = np.bincount(at_extra, weights=values, minlength=len(indices))
+        data[at_k] += K.data
+        return sp.csr_matrix((data, indices, indptr), shape=(self.n, self.n))
 
 
 def add_same_pattern(a: sp.csr_matrix, b: sp.csr_matrix) -> sp.csr_matrix:

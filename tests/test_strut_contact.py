@@ -1,0 +1,126 @@
+"""Strut-strut contact (pcslab.fem.strut_contact): its tangent, its invariance, and two beams
+pressed together against beam theory."""
+
+import numpy as np
+import pytest
+
+import pcslab as pl
+from pcslab.fem.nonlinear import CorotationalProblem
+from pcslab.fem.strut_contact import StrutContact
+from tests.fem_helpers import random_rotation
+
+E, NU = 5.0, 0.3  # MPa
+
+
+def crossing_beams(angle_deg, gap_um=0.2, D=3.0, L=30.0, divisions=3, offset_um=0.0, L_top=None):
+    """A beam along x at z = 0 and one ``L_top`` long turned by ``angle_deg`` about z above it,
+    ``gap_um`` apart."""
+    L_top = L if L_top is None else L_top
+    th = np.radians(angle_deg)
+    c, s = 0.5 * L_top * np.cos(th), 0.5 * L_top * np.sin(th)
+    pts = np.array([[-L / 2, 0, 0], [L / 2, 0, 0], [-c + offset_um, -s, D + gap_um], [c + offset_um, s, D + gap_um]])
+    lat = pl.custom_lattice(pts, [[0, 1], [2, 3]])
+    return pl.Model(
+        pl.mesh_lattice(lat, divisions), pl.CircularSection(D), pl.LinearElastic(E, NU), beam="euler-bernoulli"
+    )
+
+
+def identity(n):
+    return np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+
+
+@pytest.mark.parametrize("angle", [90.0, 45.0, 15.0, 5.0, 0.0])  # point, blended, line contact
+@pytest.mark.parametrize("offset", [0.0, 4.0, 14.0])  # crossing mid-element, near a node, near an end
+def test_tangent_is_the_derivative_of_the_forces(angle, offset):
+    # reference: central differences of the contact forces (step 1e-6 um)
+    m = crossing_beams(angle, offset_um=offset)
+    contact = StrutContact(m)
+    rng = np.random.default_rng(0)
+    U = rng.normal(scale=0.05, size=(m.n_nodes, 3))
+    U[m.nodes[:, 2] > 1, 2] -= 0.5  # the upper beam 0.3 um into the lower one
+    Rn = identity(m.n_nodes)
+    K = contact.tangent(U, Rn, 0.0).toarray()
+    assert np.abs(contact.residual(U, Rn, 0.0)).max() > 0  # in contact
+    h = 1e-6
+    fd = np.zeros_like(K)
+    for i in range(m.n_nodes):
+        for k in range(3):
+            up, down = U.copy(), U.copy()
+            up[i, k] += h
+            down[i, k] -= h
+            fd[:, 6 * i + k] = (contact.residual(up, Rn, 0.0) - contact.residual(down, Rn, 0.0)) / (2 * h)
+    np.testing.assert_allclose(K, fd, rtol=0, atol=1e-7 * np.abs(K).max())
+    np.testing.assert_allclose(K, K.T, rtol=0, atol=1e-12 * np.abs(K).max())  # a Hessian
+
+
+def test_a_rigid_motion_turns_the_forces_and_changes_nothing_else():
+    m = crossing_beams(60.0, offset_um=3.0)
+    rng = np.random.default_rng(1)
+    U = rng.normal(scale=0.05, size=(m.n_nodes, 3))
+    U[m.nodes[:, 2] > 1, 2] -= 0.5
+    Q, c = random_rotation(rng), rng.normal(size=3) * 20
+    moved = (m.nodes + U) @ Q.T + c - m.nodes  # the deformed pair, turned and shifted
+    contact = StrutContact(m)
+    f = contact.residual(U, identity(m.n_nodes), 0.0).reshape(-1, 6)[:, :3]
+    f_moved = contact.residual(moved, identity(m.n_nodes), 0.0).reshape(-1, 6)[:, :3]
+    np.testing.assert_allclose(f_moved, f @ Q.T, rtol=0, atol=1e-9 * np.abs(f).max())
+    assert contact.state(moved)["contact_energy_uN_um"] == pytest.approx(
+        contact.state(U)["contact_energy_uN_um"], rel=1e-9
+    )
+
+
+def test_crossed_beams_pressed_together_are_two_springs_in_series():
+    # two simply supported beams crossing at mid-span; the upper one's supports are pushed down by
+    # delta. Euler-Bernoulli: each is a spring k = 48 E I / L^3 at mid-span, so the contact force is
+    # F = (delta - gap) / (1 / k_bottom + 1 / k_top), and each beam's mid-span deflection F / k.
+    # The penalty adds 1 / k_p to that compliance: below 1e-3 of it at the default penalty.
+    L, L_top, gap, delta, D = 100.0, 80.0, 0.05, 0.3, 3.0
+    m = crossing_beams(90.0, gap_um=gap, D=D, L=L, divisions=10, L_top=L_top)
+    x = m.nodes
+    ends_b = [0, 1]
+    ends_t = [2, 3]
+    mid_b = int(np.argmin(np.linalg.norm(x - [0, 0, 0], axis=1)))
+    mid_t = int(np.argmin(np.linalg.norm(x - [0, 0, x[2, 2]], axis=1)))
+    bc = (
+        pl.Constraints()
+        .fix([0], ["ux", "uy", "uz", "rx"])
+        .fix([1], ["uy", "uz"])  # a roller: no membrane force
+        .fix([2], ["ux", "uy", "ry"])
+        .fix([3], ["ux"])
+        .prescribe(ends_t, "uz", -delta)
+    )
+    contact = StrutContact(m)
+    p = CorotationalProblem(m, bc, contributions=[contact])
+    res = p.solve(steps=4)
+    assert res.success, res.message
+    inertia = lambda d: np.pi * d**4 / 64  # noqa: E731
+    k_b, k_t = (48 * E * inertia(D) / length**3 for length in (L, L_top))
+    F = (delta - gap) / (1 / k_b + 1 / k_t)
+    reactions = p.reactions()
+    np.testing.assert_allclose(-reactions[ends_t, 2].sum(), F, rtol=1e-3)  # the upper supports push down F ...
+    np.testing.assert_allclose(reactions[ends_b, 2].sum(), F, rtol=1e-3)  # ... and all of it reaches the lower ones
+    np.testing.assert_allclose(-p.U[mid_b, 2], F / k_b, rtol=1e-3)
+    np.testing.assert_allclose(p.U[mid_t, 2] + delta, F / k_t, rtol=1e-3)  # bowed up between its supports
+    penalty_share = (1 / contact.k) / (1 / k_b + 1 / k_t)
+    assert penalty_share < 1e-3
+
+
+def test_parallel_beams_pressed_together_touch_uniformly():
+    # an upper beam pushed straight down onto a held one, parallel: every point penetrates alike, so
+    # the contact pressure is uniform: equal forces on the interior nodes, half at the two ends, and
+    # their sum k_p * overlap * (elements), with no node left out or counted twice
+    L, gap, delta, n = 40.0, 0.1, 0.3, 8
+    m = crossing_beams(0.0, gap_um=gap, L=L, divisions=n)
+    lower = np.flatnonzero(m.nodes[:, 2] < 1)
+    upper = np.flatnonzero(m.nodes[:, 2] > 1)
+    bc = pl.Constraints().fix(lower).fix(upper, ["ux", "uy", "rx", "ry", "rz"]).prescribe(upper, "uz", -delta)
+    contact = StrutContact(m)
+    p = CorotationalProblem(m, bc, contributions=[contact])
+    assert p.solve(steps=2).success
+    f = -contact.residual(p.U, p.Rn, p.lam).reshape(-1, 6)[upper, 2]  # the push up on the upper beam
+    order = np.argsort(m.nodes[upper, 0])
+    f = f[order]
+    overlap = delta - gap
+    per_element = contact.k * overlap
+    np.testing.assert_allclose(f[1:-1], per_element, rtol=1e-9)
+    np.testing.assert_allclose(f[[0, -1]], per_element / 2, rtol=1e-9)
