@@ -93,8 +93,8 @@ def test_crossed_beams_pressed_together_are_two_springs_in_series():
     p = CorotationalProblem(m, bc, contributions=[contact])
     res = p.solve(steps=4)
     assert res.success, res.message
-    inertia = lambda d: np.pi * d**4 / 64  # noqa: E731
-    k_b, k_t = (48 * E * inertia(D) / length**3 for length in (L, L_top))
+    inertia = np.pi * D**4 / 64
+    k_b, k_t = (48 * E * inertia / length**3 for length in (L, L_top))
     F = (delta - gap) / (1 / k_b + 1 / k_t)
     reactions = p.reactions()
     np.testing.assert_allclose(-reactions[ends_t, 2].sum(), F, rtol=1e-3)  # the upper supports push down F ...

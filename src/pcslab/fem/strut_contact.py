@@ -254,7 +254,7 @@ class StrutContact:
     # -- what it did -----------------------------------------------------------------------------
     def state(self, U: np.ndarray) -> dict:
         """At ``U``: the pairs in contact, the deepest penetration (um) and the penalty energy (uN um)."""
-        pair, s, t, free_s, free_t, w = self._points(U)
+        pair, s, t, _, _, w = self._points(U)
         x = self.X + U
         e = self.elements[self.pairs[pair]]
         d = x[e[:, 0, 0]] + s[:, None] * (x[e[:, 0, 1]] - x[e[:, 0, 0]])
@@ -262,7 +262,7 @@ class StrutContact:
         gap = np.linalg.norm(d, axis=1) - self.radius[self.pairs[pair, 0]] - self.radius[self.pairs[pair, 1]]
         pen = np.minimum(gap, 0.0)
         return {
-            "contact_pairs": int(len(np.unique(pair[pen < 0]))),
+            "contact_pairs": len(np.unique(pair[pen < 0])),
             "max_strut_penetration_um": float(-pen.min(initial=0.0)),
             "contact_energy_uN_um": float(0.5 * self.k * np.sum(w * pen**2)),
         }
