@@ -39,6 +39,7 @@ def test_tangent_is_the_derivative_of_the_forces(angle, offset):
     U = rng.normal(scale=0.05, size=(m.n_nodes, 3))
     U[m.nodes[:, 2] > 1, 2] -= 0.5  # the upper beam 0.3 um into the lower one
     Rn = identity(m.n_nodes)
+    assert contact.settle(U, Rn, 0.0)  # the penetrating points join the active set
     K = contact.tangent(U, Rn, 0.0).toarray()
     assert np.abs(contact.residual(U, Rn, 0.0)).max() > 0  # in contact
     h = 1e-6
@@ -61,7 +62,9 @@ def test_a_rigid_motion_turns_the_forces_and_changes_nothing_else():
     Q, c = random_rotation(rng), rng.normal(size=3) * 20
     moved = (m.nodes + U) @ Q.T + c - m.nodes  # the deformed pair, turned and shifted
     contact = StrutContact(m)
+    contact.settle(U, identity(m.n_nodes), 0.0)
     f = contact.residual(U, identity(m.n_nodes), 0.0).reshape(-1, 6)[:, :3]
+    assert np.abs(f).max() > 0
     f_moved = contact.residual(moved, identity(m.n_nodes), 0.0).reshape(-1, 6)[:, :3]
     np.testing.assert_allclose(f_moved, f @ Q.T, rtol=0, atol=1e-9 * np.abs(f).max())
     assert contact.state(moved)["contact_energy_uN_um"] == pytest.approx(
@@ -106,21 +109,21 @@ def test_crossed_beams_pressed_together_are_two_springs_in_series():
 
 
 def test_parallel_beams_pressed_together_touch_uniformly():
-    # an upper beam pushed straight down onto a held one, parallel: every point penetrates alike, so
-    # the contact pressure is uniform: equal forces on the interior nodes, half at the two ends, and
-    # their sum k_p * overlap * (elements), with no node left out or counted twice
+    # an upper beam moved straight down onto a lower one, parallel: every point penetrates alike,
+    # so the contact pressure is uniform: equal forces on the interior nodes, half at the two
+    # ends, each element's share k_p * overlap (the Gauss weights sum to 1), no node left out or
+    # counted twice; and the set of touching points is settled at once (no chatter)
     L, gap, delta, n = 40.0, 0.1, 0.3, 8
     m = crossing_beams(0.0, gap_um=gap, L=L, divisions=n)
-    lower = np.flatnonzero(m.nodes[:, 2] < 1)
     upper = np.flatnonzero(m.nodes[:, 2] > 1)
-    bc = pl.Constraints().fix(lower).fix(upper, ["ux", "uy", "rx", "ry", "rz"]).prescribe(upper, "uz", -delta)
+    U = np.zeros((m.n_nodes, 3))
+    U[upper, 2] = -delta
     contact = StrutContact(m)
-    p = CorotationalProblem(m, bc, contributions=[contact])
-    assert p.solve(steps=2).success
-    f = -contact.residual(p.U, p.Rn, p.lam).reshape(-1, 6)[upper, 2]  # the push up on the upper beam
-    order = np.argsort(m.nodes[upper, 0])
-    f = f[order]
-    overlap = delta - gap
-    per_element = contact.k * overlap
+    Rn = identity(m.n_nodes)
+    assert contact.settle(U, Rn, 0.0)
+    assert not contact.settle(U, Rn, 0.0)  # settled
+    f = -contact.residual(U, Rn, 0.0).reshape(-1, 6)[upper, 2]  # the push up on the upper beam
+    f = f[np.argsort(m.nodes[upper, 0])]
+    per_element = contact.k * (delta - gap)
     np.testing.assert_allclose(f[1:-1], per_element, rtol=1e-9)
     np.testing.assert_allclose(f[[0, -1]], per_element / 2, rtol=1e-9)

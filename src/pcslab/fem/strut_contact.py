@@ -9,14 +9,22 @@ four nodes' translations) and the tangent, the exact Hessian of ``W`` with the c
 moving (``ds/dX``, ``dt/dX`` from the stationarity of ``|d|``; Wriggers & Zavarise 1997).
 
 **All angles** (after Meier, Popp & Wall 2016, 2017). Crossing struts touch at a point: the
-closest points of the two chords (*point-to-point*, weight 1), counted where they lie on both
-elements (``0 <= s, t < 1``: a crossing at a node counts once, by the elements that start
-there). Nearly parallel ones touch along a line, where the closest point is undetermined and
+closest points of the two chords (*point-to-point*, weight 1), the distance of the two segments,
+which is continuous as the crossing moves from one element to the next (where both elements
+meet, both touch: the contact is stiffer there, not its force discontinuous). Nearly parallel
+ones touch along a line, where the closest point is undetermined and
 jumps: there each chord's ``GAUSS_POINTS`` Gauss points are projected onto the other
 (*Gauss-point-to-segment*, both ways, weights summing to 1, so a parallel contact over one
 element is as stiff as a point), counted where the projection lies on the element. Between
 ``LINE_ANGLE`` and ``POINT_ANGLE`` the two are blended linearly in the angle. The blend is taken
 at each step's start and held through its Newton iterations, so the tangent stays consistent.
+
+**Active set.** Each pair has ``1 + 2 GAUSS_POINTS`` contact points (its point contact, each
+chord's Gauss points). As for the plates (:mod:`pcslab.fem.plate_contact`), the points in
+contact are a set held through Newton's iterations, where each acts both ways (``W`` for either
+sign of ``g``), and updated near convergence: points that penetrate join, points pulled apart or
+slid off their element leave, each at most once a step. A penalty switched on and off within the
+iterations makes Newton cycle between the two sides of a touching point.
 Not modelled: the free end of a strut (a lattice's struts end in vertices, where the next strut
 takes over) and, at a bend of a nearly parallel partner, the point that projects onto both of
 its elements near the bend (counted twice) or onto neither (missed).
@@ -33,7 +41,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from pcslab.errors import InputError
-from pcslab.fem.segments import closest_points, line_parameters, project
+from pcslab.fem.segments import closest_points, project
 
 #: below this angle (degrees) between two chords their contact is a line contact ...
 LINE_ANGLE = 10.0
@@ -41,9 +49,6 @@ LINE_ANGLE = 10.0
 POINT_ANGLE = 20.0
 #: Gauss-Legendre points per element of the line contact
 GAUSS_POINTS = 5
-#: the tangent keeps the blocks of pairs within this fraction of their radii of touching (explicit
-#: zeros), so the sparsity pattern, and with it the factorisation's analysis, changes less often
-PATTERN_BAND = 0.25
 
 
 class StrutContact:
@@ -72,17 +77,21 @@ class StrutContact:
         self.strut = np.asarray(model.mesh.element_strut)
         self.margin = float(2 * self.radius.max() if margin_um is None else margin_um)
         self.n_dofs = 6 * len(self.X)
-        self.half_length = 0.5 * np.linalg.norm(self.X[self.elements[:, 1]] - self.X[self.elements[:, 0]], axis=1)
         gauss, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
         self.gauss, self.gauss_weights = 0.5 * (gauss + 1), 0.5 * weights
-        self._built_at = None
         self.pairs = np.zeros((0, 2), dtype=np.int64)
-        self.blend = np.zeros(0)  # 0: point contact, 1: line contact
+        self.active = np.zeros((0, self.slots), dtype=bool)
         self._search(np.zeros_like(self.X))
+
+    @property
+    def slots(self) -> int:
+        """Contact points per pair: the point contact, then a's Gauss points on b, b's on a."""
+        return 1 + 2 * len(self.gauss)
 
     # -- candidates ------------------------------------------------------------------------------
     def _search(self, U: np.ndarray) -> None:
-        """Candidate pairs at displacements ``U``, and their blend from the chords' angle."""
+        """Candidate pairs at displacements ``U`` (the active points of pairs that stay kept), and
+        their blend from the chords' angle."""
         from scipy.spatial import cKDTree
 
         x = self.X + U
@@ -90,15 +99,27 @@ class StrutContact:
         mid = ends.mean(axis=1)
         half = 0.5 * np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
         reach = 2 * half.max() + 2 * self.radius.max() + self.margin
-        pairs = cKDTree(mid).query_pairs(reach, output_type="ndarray")
+        pairs = cKDTree(mid).query_pairs(reach, output_type="ndarray").reshape(-1, 2).astype(np.int64)
         if len(pairs):
             i, j = pairs[:, 0], pairs[:, 1]
             e = self.elements
             shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
-            keep = ~shares & (self.strut[i] != self.strut[j])
-            pairs = pairs[keep]
+            pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
             pairs = pairs[self._reference_gap(pairs) > 0]  # touching already: struts at a vertex
-        self.pairs = pairs.astype(np.int64).reshape(-1, 2)
+        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
+        n = len(self.elements)
+        old_key, new_key = self.pairs[:, 0] * n + self.pairs[:, 1], pairs[:, 0] * n + pairs[:, 1]
+        at = np.searchsorted(old_key, new_key)
+        kept = (at < len(old_key)) & (old_key[np.minimum(at, len(old_key) - 1)] == new_key) if len(old_key) else at < 0
+
+        def carried(flags):  # the old pairs' points on the new list
+            out = np.zeros((len(pairs), self.slots), dtype=bool)
+            out[kept] = flags[at[kept]]
+            return out
+
+        self.active, self._committed = carried(self.active), carried(getattr(self, "_committed", self.active))
+        self.pairs = pairs
+        self._left = np.zeros_like(self.active)
         self._built_at = U.copy()
         self.blend = self._blend(x)
 
@@ -123,66 +144,61 @@ class StrutContact:
 
     # -- contact points --------------------------------------------------------------------------
     def _points(self, U: np.ndarray):
-        """Every contact point of the candidates at ``U``: pair, ``s``, ``t``, which of them follow
-        the closest point (free), and the weight."""
+        """Every contact point of the candidates at ``U``, ``(pairs, slots)`` arrays: ``s``, ``t``,
+        whether each follows the closest point (free), its weight, whether it lies on both elements
+        (on), and its gap."""
         x = self.X + U
         e = self.elements[self.pairs]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
         a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
-        point = np.flatnonzero(self.blend < 1.0)
-        s, t = line_parameters(p0[point], a[point], q0[point], b[point])
-        inside = (s >= 0) & (s < 1) & (t >= 0) & (t < 1)  # half-open: a crossing at a node counts once
-        rows, S, T, W = [point[inside]], [s[inside]], [t[inside]], [1.0 - self.blend[point[inside]]]
-        free_s, free_t = [np.ones(inside.sum(), bool)], [np.ones(inside.sum(), bool)]
-        line = np.flatnonzero(self.blend > 0.0)
-        for k in range(len(self.gauss)):  # a's Gauss points onto b, then b's onto a
-            g = self.gauss[k]
-            w = 0.5 * self.gauss_weights[k] * self.blend[line]
-            t_k = project(p0[line] + g * a[line], q0[line], b[line])
-            s_k = project(q0[line] + g * b[line], p0[line], a[line])
-            on_b, on_a = (t_k >= 0) & (t_k < 1), (s_k >= 0) & (s_k < 1)  # projections onto the segment only
-            rows += [line[on_b], line[on_a]]
-            S += [np.full(on_b.sum(), g), s_k[on_a]]
-            T += [t_k[on_b], np.full(on_a.sum(), g)]
-            free_s += [np.zeros(on_b.sum(), bool), np.ones(on_a.sum(), bool)]
-            free_t += [np.ones(on_b.sum(), bool), np.zeros(on_a.sum(), bool)]
-            W += [w[on_b], w[on_a]]
-        return (
-            np.concatenate(rows),
-            np.concatenate(S),
-            np.concatenate(T),
-            np.concatenate(free_s),
-            np.concatenate(free_t),
-            np.concatenate(W),
-        )
+        m, n_g = len(self.pairs), len(self.gauss)
+        S, T = np.zeros((m, self.slots)), np.zeros((m, self.slots))
+        free_s, free_t = np.zeros((m, self.slots), bool), np.zeros((m, self.slots), bool)
+        W = np.zeros((m, self.slots))
+        on = np.zeros((m, self.slots), bool)
+        # an active point that slid off its element acts at the clamped closest point until it
+        # leaves the set: the forces stay continuous through Newton's iterations
+        S[:, 0], T[:, 0] = closest_points(p0, a, q0, b)  # the segments' distance: continuous everywhere
+        free_s[:, 0], free_t[:, 0] = (S[:, 0] > 0) & (S[:, 0] < 1), (T[:, 0] > 0) & (T[:, 0] < 1)
+        W[:, 0] = 1.0 - self.blend
+        on[:, 0] = self.blend < 1.0
+        line = self.blend > 0.0
+        for k, g in enumerate(self.gauss):  # a's Gauss points onto b (slot 1 + k), b's onto a (1 + n_g + k)
+            w = 0.5 * self.gauss_weights[k] * self.blend
+            t_k = project(p0 + g * a, q0, b)
+            s_k = project(q0 + g * b, p0, a)
+            i, j = 1 + k, 1 + n_g + k
+            S[:, i], T[:, i], free_t[:, i], W[:, i] = g, np.clip(t_k, 0, 1), (t_k > 0) & (t_k < 1), w
+            S[:, j], T[:, j], free_s[:, j], W[:, j] = np.clip(s_k, 0, 1), g, (s_k > 0) & (s_k < 1), w
+            on[:, i] = line & (t_k >= 0) & (t_k < 1)  # projections onto the segment only
+            on[:, j] = line & (s_k >= 0) & (s_k < 1)
+        d = p0[:, None] + S[..., None] * a[:, None] - q0[:, None] - T[..., None] * b[:, None]
+        R = (self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]])[:, None]
+        gap = np.linalg.norm(d, axis=-1) - R
+        return S, T, free_s, free_t, W, on, gap
 
     def _evaluate(self, U: np.ndarray, tangent: bool):
-        """Gaps of every contact point; forces ``(c, 12)`` and, with ``tangent``, Hessians
-        ``(c, 12, 12)`` of those within ``PATTERN_BAND`` of touching (zero where not touching)."""
-        pair, s, t, free_s, free_t, w = self._points(U)
+        """Forces ``(c, 12)`` and, with ``tangent``, Hessians ``(c, 12, 12)`` of the active points,
+        and the four nodes of each."""
+        S, T, FS, FT, W, _, _ = self._points(U)
+        pair, slot = np.nonzero(self.active)
         x = self.X + U
         e = self.elements[self.pairs[pair]]  # (c, 2, 2)
+        nodes = e.reshape(-1, 4)
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
         a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
+        s, t, w = S[pair, slot], T[pair, slot], W[pair, slot]
+        free_s, free_t = FS[pair, slot], FT[pair, slot]
         d = p0 + s[:, None] * a - q0 - t[:, None] * b
-        dist = np.linalg.norm(d, axis=1)
-        R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
-        gap = dist - R
-        near = gap < PATTERN_BAND * R
-        c = np.flatnonzero(near)
-        nodes = e[c].reshape(-1, 4)
-        s, t, w, gap_c, dist_c = s[c], t[c], w[c], gap[c], np.maximum(dist[c], 1e-300)
-        n = d[c] / dist_c[:, None]
-        a, b, d = a[c], b[c], d[c]
-        free_s, free_t = free_s[c], free_t[c]
-        pen = np.minimum(gap_c, 0.0)  # only a penetration pushes
+        dist = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
+        g = dist - self.radius[self.pairs[pair, 0]] - self.radius[self.pairs[pair, 1]]
+        n = d / dist[:, None]
         kw = self.k * w
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
-        f = (kw * pen)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3)
+        f = (kw * g)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3): k w g A^T n
         if not tangent:
-            return pair[c], nodes, f.reshape(-1, 12), None, gap
-        m = len(c)
-        # A (c, 3, 12)
+            return nodes, f.reshape(-1, 12), None
+        m = len(pair)
         A = np.zeros((m, 3, 12))
         for k in range(4):
             A[:, :, 3 * k : 3 * k + 3] = shape[:, k, None, None] * np.eye(3)
@@ -193,76 +209,77 @@ class StrutContact:
         aa, bb, ab = (np.einsum("ij,ij->i", u, v) for u, v in ((a, a), (b, b), (a, b)))
         ds, dt = np.zeros((m, 12)), np.zeros((m, 12))
         both = free_s & free_t
-        det = -aa * bb + ab**2  # of [[aa, -ab], [ab, -bb]]
-        ok = both & (np.abs(det) > 1e-12 * aa * bb)
+        det = ab**2 - aa * bb  # of [[aa, -ab], [ab, -bb]]; the blend keeps it away from 0
         # [[aa, -ab], [ab, -bb]] [ds; dt] = -[dF1; dF2]
-        ds[ok] = (-(-bb[ok])[:, None] * dF1[ok] + (-ab[ok])[:, None] * dF2[ok]) / det[ok, None]
-        dt[ok] = (-aa[ok][:, None] * dF2[ok] + ab[ok][:, None] * dF1[ok]) / det[ok, None]
+        ds[both] = (bb[both, None] * dF1[both] - ab[both, None] * dF2[both]) / det[both, None]
+        dt[both] = (ab[both, None] * dF1[both] - aa[both, None] * dF2[both]) / det[both, None]
         only_t = free_t & ~free_s
         dt[only_t] = dF2[only_t] / bb[only_t, None]
         only_s = free_s & ~free_t
         ds[only_s] = -dF1[only_s] / aa[only_s, None]
         J = A + a[:, :, None] * ds[:, None, :] - b[:, :, None] * dt[:, None, :]  # dd/dX
-        nA = np.einsum("ci,cij->cj", n, A)  # n^T A (c, 12)
-        proj = (np.eye(3) - n[:, :, None] * n[:, None, :]) / dist_c[:, None, None]
-        c_s = np.concatenate([-n, n, zero, zero], axis=1)
-        c_t = np.concatenate([zero, zero, n, -n], axis=1)
-        active = (pen < 0)[:, None, None]
-        H = nA[:, :, None] * nA[:, None, :] + pen[:, None, None] * (
-            np.einsum("cik,cij,cjl->ckl", A, proj, J)
-            + c_s[:, :, None] * ds[:, None, :]
-            + c_t[:, :, None] * dt[:, None, :]
+        nA = np.einsum("ci,cij->cj", n, A)  # n^T A = dg/dX
+        proj = (np.eye(3) - n[:, :, None] * n[:, None, :]) / dist[:, None, None]  # dn/dd
+        c_s = np.concatenate([-n, n, zero, zero], axis=1)  # d(A^T n)/ds
+        c_t = np.concatenate([zero, zero, n, -n], axis=1)  # d(A^T n)/dt
+        H = nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
+            np.einsum("cik,cij,cjl->ckl", A, proj, J) + c_s[:, :, None] * ds[:, None, :] + c_t[:, :, None] * dt[:, None, :]
         )
-        H = np.where(active, kw[:, None, None] * H, 0.0)
-        return pair[c], nodes, f.reshape(-1, 12), H, gap
+        return nodes, f.reshape(-1, 12), kw[:, None, None] * H
 
     # -- the contribution ------------------------------------------------------------------------
     def residual(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> np.ndarray:
         """``(n_dofs,)`` the contact forces on the nodes' translations, with the residual's sign."""
-        _, nodes, f, _, _ = self._evaluate(U, tangent=False)
+        nodes, f, _ = self._evaluate(U, tangent=False)
         dofs = (6 * nodes[:, :, None] + np.arange(3)).reshape(-1, 12)
         return np.bincount(dofs.ravel(), weights=f.ravel(), minlength=self.n_dofs)
 
     def tangent(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> sp.coo_matrix:
-        """``(n_dofs, n_dofs)`` d residual / d translations (explicit zeros on the pairs within
-        ``PATTERN_BAND`` of touching)."""
-        _, nodes, _, H, _ = self._evaluate(U, tangent=True)
+        """``(n_dofs, n_dofs)`` d residual / d translations."""
+        nodes, _, H = self._evaluate(U, tangent=True)
         dofs = (6 * nodes[:, :, None] + np.arange(3)).reshape(-1, 12)
         rows = np.repeat(dofs, 12, axis=1).ravel()
         cols = np.tile(dofs, (1, 12)).ravel()
         return sp.coo_matrix((H.ravel(), (rows, cols)), shape=(self.n_dofs, self.n_dofs))
 
-    # -- steps -----------------------------------------------------------------------------------
+    # -- the active set --------------------------------------------------------------------------
     def settle(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> bool:
-        """Near convergence: a node moved beyond half the margin since the search, so a pair not
-        among the candidates may touch; search again and iterate on (True)."""
-        if self._moved_too_far(U):
+        """Near convergence: points that penetrate join the set; points pulled apart, or slid off
+        their element, leave it, each at most once a step. A node that moved beyond half the margin
+        since the search brings a new search. True if anything changed (Newton iterates on)."""
+        searched = self._moved_too_far(U)
+        if searched:
             self._search(U)
-            return True
-        return False
+        *_, on, gap = self._points(U)
+        join = ~self.active & on & (gap < 0)
+        leave = self.active & ~self._left & ((gap > 0) | ~on)
+        self._left |= leave
+        self.active = (self.active | join) & ~leave
+        return bool(searched or join.any() or leave.any())
 
     def revert(self) -> None:
-        """A step starts from the last converged state (the candidates and blend stay theirs)."""
+        """The active set of the last converged state (a step starts from it)."""
+        self.active = self._committed.copy()
+        self._left = np.zeros_like(self.active)
 
     def commit(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> None:
-        """A converged step: the blend of the next is taken here, the candidates renewed if need be."""
+        """A converged step: its active set kept, the candidates renewed if need be, and the blend
+        of the next step taken here."""
         if self._moved_too_far(U):
             self._search(U)
         else:
             self.blend = self._blend(self.X + U)
+        self._committed = self.active.copy()
+        self._left = np.zeros_like(self.active)
 
     # -- what it did -----------------------------------------------------------------------------
     def state(self, U: np.ndarray) -> dict:
         """At ``U``: the pairs in contact, the deepest penetration (um) and the penalty energy (uN um)."""
-        pair, s, t, _, _, w = self._points(U)
-        x = self.X + U
-        e = self.elements[self.pairs[pair]]
-        d = x[e[:, 0, 0]] + s[:, None] * (x[e[:, 0, 1]] - x[e[:, 0, 0]])
-        d -= x[e[:, 1, 0]] + t[:, None] * (x[e[:, 1, 1]] - x[e[:, 1, 0]])
-        gap = np.linalg.norm(d, axis=1) - self.radius[self.pairs[pair, 0]] - self.radius[self.pairs[pair, 1]]
-        pen = np.minimum(gap, 0.0)
+        *_, W, on, gap = self._points(U)
+        touching = self.active
+        pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
         return {
-            "contact_pairs": len(np.unique(pair[pen < 0])),
-            "max_strut_penetration_um": float(-pen.min(initial=0.0)),
-            "contact_energy_uN_um": float(0.5 * self.k * np.sum(w * pen**2)),
+            "contact_pairs": int(touching.any(axis=1).sum()),
+            "max_strut_penetration_um": float(max(0.0, -pen.min(initial=0.0))),
+            "contact_energy_uN_um": float(0.5 * self.k * np.sum(W * np.where(touching, gap, 0.0) ** 2)),
         }

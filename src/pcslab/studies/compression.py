@@ -45,6 +45,11 @@ log = logging.getLogger(__name__)
 DEFAULT_STABILISATION = 1e-3
 
 
+#: a corotational compression beyond this strain takes strut-strut contact unless told otherwise:
+#: struts of the thesis' Kelvin corner first touch at about 0.6 (docs/validation.md)
+CONTACT_FROM_STRAIN = 0.5
+
+
 class StrainPathKeys(ConfigModel):
     """How the plate is driven and the struts followed (large-strain keys act only there)."""
 
@@ -70,6 +75,17 @@ class StrainPathKeys(ConfigModel):
     plate_contact: bool = Field(
         True, description="keep the nodes from passing the plates' planes (corotational; penalty contact)"
     )
+    contact: bool | None = Field(
+        None,
+        description="strut-strut contact (corotational): struts touch instead of passing through each "
+        f"other; default: on past {CONTACT_FROM_STRAIN:g} strain",
+    )
+    contact_penalty_factor: float | None = Field(
+        None,
+        gt=0,
+        le=1e8,
+        description="strut contact penalty over the stiffest element's E A / L (default 1e3, as the plates')",
+    )
 
 
 #: the large-strain keys, each with the value that means "not used"
@@ -79,6 +95,8 @@ LARGE_STRAIN_ONLY = (
     ("stabilisation", DEFAULT_STABILISATION),
     ("arc_length", False),
     ("plate_contact", True),
+    ("contact", None),
+    ("contact_penalty_factor", None),
 )
 
 
@@ -171,6 +189,8 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
             chosen["imperfection_um"] = round(LARGE_STRAIN_IMPERFECTION_PER_PORE * self.pore_size_um, 4)
         if "steps" not in given:
             chosen["steps"] = LARGE_STRAIN_STEPS
+        if self.contact is None:
+            chosen["contact"] = self.strain > CONTACT_FROM_STRAIN
         for key, value in chosen.items():
             object.__setattr__(self, key, value)
         self._large_strain_defaults = chosen
@@ -232,7 +252,9 @@ def compression(
     static step fails (a local snap-through), viscous ``stabilisation`` carries it on and the
     summary reports the work it took (``stabilisation_energy_ratio``) and its steps. With
     ``plate_contact`` (corotational) no node passes a plate's plane (:func:`plate_contacts`); the
-    summary reports the nodes in contact at the end and the deepest penetration. ``options``:
+    summary reports the nodes in contact at the end and the deepest penetration. With
+    ``contact`` (corotational; by default past ``CONTACT_FROM_STRAIN``) the struts touch instead of
+    passing through one another (:mod:`pcslab.fem.strut_contact`). ``options``:
     the keys of :class:`CompressionOptions` (``steps``, ``axis``, ``formulation``, ``material``,
     ``imperfection_um``, ``seed``, ``stabilisation``, ``arc_length``, ``plate_contact``, ...).
     """
@@ -350,6 +372,8 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
         stabilisation=o.stabilisation,
         arc_length=o.arc_length,
         plate_contact=o.plate_contact,
+        strut_contact=strain > CONTACT_FROM_STRAIN if o.contact is None else o.contact,
+        contact_penalty_factor=o.contact_penalty_factor,
         progress=progress,
     )
     if not r.success:

@@ -8,9 +8,12 @@ cannot go on keeps what it reached and says why. From the curve (thesis Fig. 1.2
 meet (:mod:`pcslab.studies.curves`).
 
 Nodes do not pass the plates (penalty contact, :func:`~pcslab.studies.specimens.plate_contacts`;
-the plate force is the prescribed nodes' reactions plus the contact forces). Struts are not in
-contact with each other: at densification they pass through one another, so the curve beyond
-about 0.6-0.7 strain is that of the strut network alone (no contact stiffening).
+the plate force is the prescribed nodes' reactions plus the contact forces): the struts' chords
+are straight between their nodes, so no chord passes a plate either. With ``strut_contact`` the
+struts touch one another (:mod:`pcslab.fem.strut_contact`) and the curve stiffens towards
+densification, whose onset is where the tangent modulus comes back to E* (reported beside Gibson
+& Ashby's ``eps_D = 1 - 1.4 rho``); without it they pass through one another, so the curve beyond
+about 0.6 strain is that of the strut network alone.
 """
 
 from __future__ import annotations
@@ -40,6 +43,8 @@ def crush(
     stabilisation: float = 0.0,
     arc_length: bool = False,
     plate_contact: bool = True,
+    strut_contact: bool = False,
+    contact_penalty_factor: float | None = None,
     progress=None,
 ) -> CompressionResult:
     """Drive the plate of ``spec`` (a :class:`~pcslab.studies.compression.Specimen`) to ``strain``;
@@ -50,6 +55,8 @@ def crush(
     back); without it, failing steps are cut and, with ``stabilisation``, carried viscously.
     ``plate_contact``: nodes are kept from passing the plates (penalty contact); without it they
     pass freely (only the nodes on the plate move with it), which is reported all the same.
+    ``strut_contact``: the struts touch one another, with the penalty ``contact_penalty_factor``
+    times the stiffest element's E A / L (default that of the plates).
     ``progress(strain_reached, note=...)`` is told each converged step.
     """
     from pcslab.fem.nonlinear import CorotationalProblem
@@ -58,8 +65,16 @@ def crush(
     delta = strain * spec.height_um
     supports = plate_supports(spec, plate, delta)
     plates = plate_contacts(spec, plate, delta, supports)  # without contact, they still measure
-    problem = CorotationalProblem(spec.model, supports, contributions=plates if plate_contact else ())
+    struts = None
+    if strut_contact:
+        from pcslab.fem.plate_contact import contact_penalty
+        from pcslab.fem.strut_contact import StrutContact
+
+        struts = StrutContact(spec.model, penalty=contact_penalty(spec.model, contact_penalty_factor))
+    terms = (tuple(plates) if plate_contact else ()) + ((struts,) if struts is not None else ())
+    problem = CorotationalProblem(spec.model, supports, contributions=terms)
     strains, forces, snapshots, touching, depth = [0.0], [0.0], [], [0], [0.0]
+    contacts = [struts.state(np.zeros_like(spec.model.nodes))] if struts is not None else []
     a = spec.axis
 
     def record(prob, report):
@@ -70,6 +85,8 @@ def crush(
         g = np.concatenate([p.penetration(prob.U, prob.lam) for p in plates])
         touching.append(int((g > 0).sum()))
         depth.append(max(0.0, float(g.max(initial=0.0))))
+        if struts is not None:
+            contacts.append(struts.state(prob.U))
         if progress is not None:
             progress(max(strains), note=f"strain {strains[-1]:.3g}, {forces[-1] / spec.area_um2 * 1e6:.3g} Pa")
         if snapshot_every and snapshot_dir is not None and len(strains) % snapshot_every == 0:
@@ -127,7 +144,47 @@ def crush(
         max_plate_penetration_um=max(depth),
         first_contact_strain=float(s[np.argmax(np.array(touching) > 0)]) if any(touching) else float("nan"),
         specimen_facts=spec.facts,
+        strut_contact=strut_contact_report(s, stress, lm, contacts, spec) if struts else {"strut_contact": False},
     )
+
+
+#: a strut contact deeper than this share of the strut diameter is visible interpenetration
+PENETRATION_WARNING = 0.05
+
+
+def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spec) -> dict:
+    """The strut contact of a crush: pairs, deepest penetration and energy at each point and in
+    all; the first contact's strain; the densification onset, the first strain past the buckling
+    point where the tangent modulus (central differences of the curve) is back at E*, beside
+    Gibson & Ashby's ``eps_D = 1 - 1.4 rho`` for open cells (*Cellular Solids*, 2nd ed., eq. 5.3)."""
+    pairs = np.array([c["contact_pairs"] for c in contacts])
+    depth = np.array([c["max_strut_penetration_um"] for c in contacts])
+    energy = np.array([c["contact_energy_uN_um"] for c in contacts])
+    rho = float(np.sum(spec.model.properties.A * spec.model.properties.L) / (spec.height_um * spec.area_um2))
+    tangent = np.gradient(stress_Pa, strain) if len(strain) > 2 else np.zeros_like(strain)
+    past = strain > max(landmarks.get("buckling_strain", 0.0) or 0.0, 0.0)
+    back = np.flatnonzero(past & (tangent >= landmarks.get("E_star_Pa", np.inf)))
+    diameter = 2 * spec.model.section.outer_radius_um
+    report = {
+        "strut_contact": True,
+        "strut_contact_pairs": int(pairs[-1]),
+        "max_strut_contact_pairs": int(pairs.max()),
+        "first_strut_contact_strain": float(strain[np.argmax(pairs > 0)]) if pairs.any() else float("nan"),
+        "max_strut_penetration_um": float(depth.max()),
+        "max_strut_penetration_over_diameter": float(depth.max() / diameter),
+        "strut_contact_energy_uN_um": float(energy[-1]),
+        "densification_strain": float(strain[back[0]]) if len(back) else float("nan"),
+        "gibson_ashby_densification_strain": 1 - 1.4 * rho,
+        "relative_density": rho,
+    }
+    if report["max_strut_penetration_over_diameter"] > PENETRATION_WARNING:
+        report["strut_contact_warning"] = (
+            f"struts overlapped by up to {depth.max():.3g} um ({100 * depth.max() / diameter:.1f} % of their "
+            "diameter): raise contact_penalty_factor (default 1e3)"
+        )
+        log.warning("%s", report["strut_contact_warning"])
+    report["curve"] = {"strut_contact_pairs": pairs, "strut_contact_energy_uN_um": energy, "max_strut_penetration_um": depth}
+    return report
 
 
 def _follow_path(problem, steps: int, first: float, lam_cr: float | None, arc_length: bool, options: dict):

@@ -99,11 +99,15 @@ class CompressionResult:
     elapsed_s: float = 0.0
     solver_report: dict | None = None  # linear: the solver used (and an iterative one's iterations)
     specimen_facts: dict | None = None  # a disc's dimensions and what its cut removed
+    strut_contact: dict | None = None  # large strain with strut contact: its report (pcslab.studies.crush)
 
     def curve_table(self):
         import pandas as pd
 
-        return pd.DataFrame({"strain": self.strain, "stress_Pa": self.stress_Pa, "plate_force_uN": self.plate_force_uN})
+        table = {"strain": self.strain, "stress_Pa": self.stress_Pa, "plate_force_uN": self.plate_force_uN}
+        if self.strut_contact and "curve" in self.strut_contact:
+            table.update(self.strut_contact["curve"])
+        return pd.DataFrame(table)
 
     def summary(self) -> dict:
         out = {
@@ -132,4 +136,6 @@ class CompressionResult:
                 max_plate_penetration_um=self.max_plate_penetration_um,
                 first_contact_strain=self.first_contact_strain,
             )
+        if self.strut_contact:
+            out.update({k: v for k, v in self.strut_contact.items() if k != "curve"})
         return out
