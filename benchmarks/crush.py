@@ -3,7 +3,9 @@
 1/8 corner of 10 x 10 x 10 cells (t = 2.95 um, Es = 5.28 MPa, nu = 0.3), rough plate, struts in
 ``--divisions`` elements, a random vertex imperfection of 0.5 um (``--seed``, default 1), 80 initial steps,
 viscous stabilisation ``--stabilisation`` (beta) where a static step fails, nodes kept from
-passing the plate (penalty contact; ``--no-plate-contact``: struts pass through it).
+passing the plate (penalty contact; ``--no-plate-contact``: struts pass through it), and strut-strut
+contact past 0.5 strain (``--contact``/``--no-contact`` to choose; its pairs, penetration, closest
+approach, densification onset and share of the run time are reported).
 Last line: one JSON object (seconds as ``*_s``).
 
 ``--seeds 0 1 2 3 4``: the robustness mode. The same crush once per imperfection seed, each
@@ -12,7 +14,7 @@ written to ``DIR/crush_seeds.csv`` as it goes; a rerun skips the seeds there); t
 holds every seed and the worst case.
 
     python benchmarks/crush.py [--cells 10] [--divisions 2] [--strain 0.8] [--material neo-hookean]
-                               [--no-plate-contact] [--seeds 0 1 2 3 4 [--out DIR]]
+                               [--no-plate-contact] [--no-contact] [--seeds 0 1 2 3 4 [--out DIR]]
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ def crush_once(args, seed: int) -> dict:
         seed=seed,
         stabilisation=args.stabilisation,
         plate_contact=args.plate_contact,
+        contact=args.contact,
+        contact_penalty_factor=args.contact_penalty_factor,
     )
     return {
         "seed": seed,
@@ -77,6 +81,7 @@ def crush_once(args, seed: int) -> dict:
         "final_stress_Pa": float(r.stress_Pa[-1]),
         "E_star_Pa": r.E_star_Pa,
         **{k: v for k, v in r.landmarks.items() if k != "plateau_range"},
+        **{k: v for k, v in (r.strut_contact or {}).items() if k != "curve"},
     }
 
 
@@ -92,6 +97,8 @@ RUN_SETTINGS = (
     "stabilisation",
     "material",
     "plate_contact",
+    "contact",
+    "contact_penalty_factor",
 )
 
 
@@ -149,6 +156,13 @@ def main(argv=None) -> dict:
     parser.add_argument("--stabilisation", type=float, default=1e-3)
     parser.add_argument("--material", default="linear-elastic", choices=["linear-elastic", "neo-hookean"])
     parser.add_argument("--plate-contact", action=argparse.BooleanOptionalAction, default=True)
+    parser.add_argument(
+        "--contact",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="strut-strut contact (default: on past 0.5 strain)",
+    )
+    parser.add_argument("--contact-penalty-factor", type=float, default=None, help="default 1e3 (x E A / L)")
     parser.add_argument("--seed", type=int, default=1, help="imperfection seed of the single run")
     parser.add_argument("--seeds", type=int, nargs="+", help="the robustness mode: one crush per seed")
     parser.add_argument("--out", help="seeds mode: write crush_seeds.csv here as each seed is done")

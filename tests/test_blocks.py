@@ -50,3 +50,27 @@ def test_upper_symmetric_part_is_the_triangle_of_the_mean_with_the_transpose(sym
         expected = sp.triu(0.5 * (K + K.T)).toarray()
         np.testing.assert_allclose(got.toarray(), expected, rtol=0, atol=1e-15)
         assert got.has_sorted_indices
+
+
+def test_a_sum_beyond_the_pattern_is_the_plain_sum_and_keeps_explicit_zeros():
+    # reference: scipy's K + E; the union of the two patterns keeps E's explicit zeros (a strut
+    # contact's pairs about to touch), so a factorisation's analysis can be reused
+    from pcslab.fem.assembly import SparsityPattern
+
+    rng = np.random.default_rng(3)
+    elements = rng.integers(0, 30, size=(60, 2))
+    elements = elements[elements[:, 0] != elements[:, 1]]
+    pattern = SparsityPattern(elements, 180)
+    K = pattern.matrix(rng.normal(size=(len(elements), 12, 12)))
+    rows, cols = rng.integers(0, 180, 500), rng.integers(0, 180, 500)
+    values = rng.normal(size=500)
+    values[:50] = 0.0
+    E = sp.coo_matrix((values, (rows, cols)), shape=(180, 180))
+    for _ in range(2):  # the second sum reuses the union's structure
+        got = pattern.add(K.copy(), E)
+        np.testing.assert_allclose(got.toarray(), (K + E).toarray(), rtol=0, atol=1e-14)
+        got_rows = np.repeat(np.arange(180), np.diff(got.indptr))
+        stored = set(zip(got_rows.tolist(), got.indices.tolist()))
+        K_rows = np.repeat(np.arange(180), np.diff(K.indptr))
+        assert set(zip(rows.tolist(), cols.tolist())) <= stored  # E's zeros too
+        assert set(zip(K_rows.tolist(), K.indices.tolist())) <= stored

@@ -164,9 +164,10 @@ def test_kelvin_corner_reaches_80_percent_strain():
     model = pl.Model(
         pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
     )
-    r = compression(
-        model, "eighth", "rough", strain=0.8, steps=80, formulation="corotational", imperfection_um=0.5, seed=1
-    )
+    # struts pass through one another here (contact=False): the stepping and arc length are checked
+    # on the strut network alone; with contact, test_strut_contact_crush_to_90_percent
+    common = {"steps": 80, "formulation": "corotational", "imperfection_um": 0.5, "seed": 1, "contact": False}
+    r = compression(model, "eighth", "rough", strain=0.8, **common)
     assert r.success and r.strain[-1] == pytest.approx(0.8)
     assert r.stabilisation_energy_ratio < 0.05
     assert r.max_plate_penetration_um < 1e-3 and r.first_contact_strain < 0.5  # docs/validation.md
@@ -180,17 +181,7 @@ def test_kelvin_corner_reaches_80_percent_strain():
     assert 0.05 < lm["buckling_strain"] < 0.2
     # the arc-length method follows the snap-backs instead (the plate moves back at times) and
     # gives the same curve: plateau, buckling point and final stress within 2 %
-    arc = compression(
-        model,
-        "eighth",
-        "rough",
-        strain=0.8,
-        steps=80,
-        formulation="corotational",
-        imperfection_um=0.5,
-        seed=1,
-        arc_length=True,
-    )
+    arc = compression(model, "eighth", "rough", strain=0.8, arc_length=True, **common)
     assert arc.success and arc.strain[-1] == pytest.approx(0.8)
     assert (np.diff(arc.strain) < 0).any()
     for key in ("plateau_modulus_Pa", "buckling_strain", "buckling_stress_Pa"):
@@ -206,15 +197,18 @@ def test_corotational_runs_take_large_strain_defaults_where_none_is_given():
 
     cfg = CompressionConfig(formulation="corotational", pore_size_um=110.0)
     # 0.5 um at Ps 110 um: the imperfection of docs/benchmarks.md's crush
-    assert cfg.large_strain_defaults == {"divisions": 2, "imperfection_um": 0.5, "steps": 80}
+    # strut contact from strain 0.5 on (CONTACT_FROM_STRAIN): off at the default 0.05
+    assert cfg.large_strain_defaults == {"divisions": 2, "imperfection_um": 0.5, "steps": 80, "contact": False}
     assert (cfg.divisions, cfg.imperfection_um, cfg.steps) == (2, 0.5, 80)
+    deep = CompressionConfig(formulation="corotational", pore_size_um=110.0, strain=0.8)
+    assert deep.large_strain_defaults["contact"] is True and deep.contact is True
     assert LARGE_STRAIN_IMPERFECTION_PER_PORE * 220.0 == pytest.approx(1.0, rel=1e-12)
-    given = CompressionConfig(formulation="corotational", divisions=1, imperfection_um=0.0, steps=10)
+    given = CompressionConfig(formulation="corotational", divisions=1, imperfection_um=0.0, steps=10, contact=False)
     assert given.large_strain_defaults == {} and (given.divisions, given.imperfection_um, given.steps) == (1, 0.0, 10)
     foam = CompressionConfig(formulation="corotational", cell="voronoi", regularity=0.5)
-    assert foam.large_strain_defaults == {"divisions": 2, "steps": 80}  # a foam has its own irregularity
+    assert foam.large_strain_defaults == {"divisions": 2, "steps": 80, "contact": False}  # its own irregularity
     disc = CompressionConfig(formulation="corotational", specimen="disc-full", diameter_mm=0.5, thickness_mm=0.4)
-    assert disc.large_strain_defaults == {"divisions": 2, "steps": 80}  # a disc takes no imperfection yet
+    assert disc.large_strain_defaults == {"divisions": 2, "steps": 80, "contact": False}  # no imperfection yet
     linear = CompressionConfig()
     assert linear.large_strain_defaults == {} and (linear.divisions, linear.imperfection_um, linear.steps) == (
         1,
@@ -234,8 +228,10 @@ def test_compress_reports_the_large_strain_defaults(tmp_path, capsys):
         "divisions": 2,
         "imperfection_um": pytest.approx(150 / 220, abs=1e-4),
         "steps": 80,
+        "contact": False,
     }
     assert s["config"]["divisions"] == 2 and s["max_strain_reached"] == pytest.approx(0.02)
+    assert s["strut_contact"] is False
     printed = " ".join(capsys.readouterr().out.split())
     assert "large-strain defaults: 2 elements per strut (--divisions)" in printed and "seed 0" in printed
 

@@ -127,3 +127,32 @@ def test_parallel_beams_pressed_together_touch_uniformly():
     per_element = contact.k * (delta - gap)
     np.testing.assert_allclose(f[1:-1], per_element, rtol=1e-9)
     np.testing.assert_allclose(f[[0, -1]], per_element / 2, rtol=1e-9)
+
+
+@pytest.mark.slow
+def test_strut_contact_crush_to_90_percent():
+    # the thesis' Kelvin Ps = 110 um corner, 4^3 cells, neo-Hookean struts, to 0.9 strain with strut
+    # contact: it gets there; at every converged step no two candidate elements' axes come closer
+    # than 0.95 of the diameter (the issue's interpenetration bound); the first contact comes past
+    # the buckling point and after the plateau began; the curve well before it is the one
+    # without contact bit for bit (the contact adds nothing where nothing touches)
+    from pcslab.studies.compression import compression
+
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
+    )
+    common = {"steps": 80, "formulation": "corotational", "material": "neo-hookean", "imperfection_um": 0.5, "seed": 1}
+    r = compression(model, "eighth", "rough", strain=0.9, contact=True, **common)
+    assert r.success and r.strain[-1] == pytest.approx(0.9)
+    c = r.strut_contact
+    assert c["closest_strut_axes_over_diameter"] > 0.95
+    assert c["max_strut_penetration_over_diameter"] < 0.05 and "strut_contact_warning" not in c
+    assert r.landmarks["buckling_strain"] < c["first_strut_contact_strain"] < 0.9
+    assert c["max_strut_contact_pairs"] > 10 and c["strut_contact_energy_uN_um"] > 0
+    free = compression(model, "eighth", "rough", strain=0.9, contact=False, **common)
+    # (up to 0.5 strain: a step that touched and failed changes the steps after it, before the
+    # first converged contact)
+    assert c["first_strut_contact_strain"] > 0.5
+    n = int((r.strain < 0.5).sum())
+    np.testing.assert_array_equal(r.strain[:n], free.strain[:n])
+    np.testing.assert_array_equal(r.stress_Pa[:n], free.stress_Pa[:n])

@@ -267,6 +267,7 @@ def large_strain_defaults_line(chosen: dict, seed: int) -> str:
         "divisions": lambda v: f"{v} elements per strut (--divisions)",
         "imperfection_um": lambda v: f"a {v:g} um random vertex imperfection, seed {seed} (--imperfection-um, --seed)",
         "steps": lambda v: f"{v} initial steps (--steps)",
+        "contact": lambda v: f"strut-strut contact {'on' if v else 'off'} (--contact/--no-contact)",
     }
     return "large-strain defaults: " + ", ".join(words[k](v) for k, v in chosen.items())
 
@@ -304,6 +305,15 @@ def run(args: argparse.Namespace) -> int:
             f"{s['plate_contact_nodes']} nodes in contact with the plates at the end, the deepest "
             f"{s['max_plate_penetration_um']:.2g} um beyond its plane"
         )
+        if s.get("strut_contact"):
+            console.print(
+                f"strut contact: first at strain {s['first_strut_contact_strain']:.3g}, up to "
+                f"{s['max_strut_contact_pairs']} pairs touching, closest axes {s['closest_strut_axes_over_diameter']:.3f} "
+                f"of the diameter; densification onset (tangent back at E*) "
+                f"{s['densification_strain']:.3g}, Gibson & Ashby 1 - 1.4 rho = {s['gibson_ashby_densification_strain']:.3g}"
+            )
+            if s.get("strut_contact_warning"):
+                console.print(f"[bold yellow]strut contact[/]: {s['strut_contact_warning']}")
         if not s["success"]:
             console.print(
                 f"[bold yellow]stopped at strain {s['max_strain_reached']:.3g} of {cfg.strain:g}[/]: {s['message']}"

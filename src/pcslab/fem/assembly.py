@@ -112,9 +112,16 @@ class SparsityPattern:
             and np.array_equal(cached[1], K.indices)
             and np.array_equal(cached[2], key)
         ):
-            rows = np.repeat(np.arange(self.n, dtype=np.int64), np.diff(K.indptr))
-            k_keys = rows * self.n + K.indices
-            union = np.union1d(k_keys, key)
+            if len(K.data) == self.nnz:  # K on this pattern: its keys are known, and sorted
+                k_keys = self.keys
+                new = np.unique(key)
+                at = np.minimum(np.searchsorted(k_keys, new), self.nnz - 1)
+                new = new[k_keys[at] != new]
+                union = np.insert(k_keys, np.searchsorted(k_keys, new), new)
+            else:
+                rows = np.repeat(np.arange(self.n, dtype=np.int64), np.diff(K.indptr))
+                k_keys = rows * self.n + K.indices
+                union = np.union1d(k_keys, key)
             r, c = np.divmod(union, self.n)
             indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=self.n))])
             structure = (c.astype(np.int32), indptr, np.searchsorted(union, k_keys), np.searchsorted(union, key))

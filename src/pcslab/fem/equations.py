@@ -6,7 +6,7 @@ A **contribution** is anything that adds to the residual and its tangent at a st
 arc-length method) and an active set (contact): ``settle(U, Rn, lam) -> bool`` (update it at a
 converged state; True if it changed, and Newton iterates on), ``revert()`` (back to the last
 converged state's, at the start of each step) and ``commit(U, Rn, lam)`` (after each converged
-step). The corotational beams (:class:`CorotationalBeams`) are the first contribution; the
+step); ``residual_and_tangent`` gives both from one evaluation. The corotational beams (:class:`CorotationalBeams`) are the first contribution; the
 viscous stabilisation of a step (:mod:`pcslab.fem.viscous`) the second; plate contact
 (:mod:`pcslab.fem.plate_contact`) the next.
 """
@@ -96,6 +96,11 @@ class Equations:
             raise ValueError("the bending part comes with the tangent")
         f, K, third = self.beams.forces(U, Rn, tangent=tangent, bending_part=bending_part)
         for term in self.contributions:
+            if tangent and hasattr(term, "residual_and_tangent"):  # one evaluation for both
+                r, k = term.residual_and_tangent(U, Rn, lam)
+                f += r
+                K = self.beams.pattern.add(K, k)
+                continue
             f += term.residual(U, Rn, lam)
             if tangent:
                 K = self.beams.pattern.add(K, term.tangent(U, Rn, lam))

@@ -37,6 +37,9 @@ pairs already closer than their radii in the reference geometry (struts meeting 
 
 from __future__ import annotations
 
+import functools
+import time
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -49,6 +52,20 @@ LINE_ANGLE = 10.0
 POINT_ANGLE = 20.0
 #: Gauss-Legendre points per element of the line contact
 GAUSS_POINTS = 5
+
+
+def _timed(method):
+    """Add the method's wall time to ``self.elapsed_s`` (the contact's share of a run)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            self.elapsed_s += time.perf_counter() - t0
+
+    return wrapper
 
 
 class StrutContact:
@@ -81,6 +98,7 @@ class StrutContact:
         self.gauss, self.gauss_weights = 0.5 * (gauss + 1), 0.5 * weights
         self.pairs = np.zeros((0, 2), dtype=np.int64)
         self.active = np.zeros((0, self.slots), dtype=bool)
+        self.elapsed_s = 0.0  # the time spent in the contact terms and their search
         self._search(np.zeros_like(self.X))
 
     @property
@@ -177,18 +195,33 @@ class StrutContact:
         gap = np.linalg.norm(d, axis=-1) - R
         return S, T, free_s, free_t, W, on, gap
 
-    def _evaluate(self, U: np.ndarray, tangent: bool):
-        """Forces ``(c, 12)`` and, with ``tangent``, Hessians ``(c, 12, 12)`` of the active points,
-        and the four nodes of each."""
-        S, T, FS, FT, W, _, _ = self._points(U)
+    def _active_points(self, x: np.ndarray):
+        """The active points at positions ``x``: pair, ``s``, ``t``, free flags and weight."""
         pair, slot = np.nonzero(self.active)
-        x = self.X + U
-        e = self.elements[self.pairs[pair]]  # (c, 2, 2)
-        nodes = e.reshape(-1, 4)
+        e = self.elements[self.pairs[pair]]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
         a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
-        s, t, w = S[pair, slot], T[pair, slot], W[pair, slot]
-        free_s, free_t = FS[pair, slot], FT[pair, slot]
+        n_g = len(self.gauss)
+        s, t = np.zeros(len(pair)), np.zeros(len(pair))
+        blend = self.blend[pair]
+        w = np.where(slot == 0, 1.0 - blend, 0.5 * blend * self.gauss_weights[(slot - 1) % n_g])
+        point, on_b = slot == 0, (slot >= 1) & (slot <= n_g)
+        on_a = slot > n_g
+        s[point], t[point] = closest_points(p0[point], a[point], q0[point], b[point])
+        g_b, g_a = self.gauss[slot[on_b] - 1], self.gauss[slot[on_a] - 1 - n_g]
+        s[on_b] = g_b
+        t[on_b] = np.clip(project(p0[on_b] + g_b[:, None] * a[on_b], q0[on_b], b[on_b]), 0, 1)
+        t[on_a] = g_a
+        s[on_a] = np.clip(project(q0[on_a] + g_a[:, None] * b[on_a], p0[on_a], a[on_a]), 0, 1)
+        free_s = ~on_b & (s > 0) & (s < 1)
+        free_t = ~on_a & (t > 0) & (t < 1)
+        return pair, e, p0, q0, a, b, s, t, free_s, free_t, w
+
+    def _evaluate(self, U: np.ndarray, tangent: bool):
+        """The forces ``(c, 12)`` of the active points and their four nodes ``(c, 4)``; with
+        ``tangent`` also the Hessians summed per pair, ``(p, 12, 12)``, and those pairs' nodes."""
+        pair, e, p0, q0, a, b, s, t, free_s, free_t, w = self._active_points(self.X + U)
+        nodes = e.reshape(-1, 4)
         d = p0 + s[:, None] * a - q0 - t[:, None] * b
         dist = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
         g = dist - self.radius[self.pairs[pair, 0]] - self.radius[self.pairs[pair, 1]]
@@ -197,7 +230,7 @@ class StrutContact:
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
         f = (kw * g)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3): k w g A^T n
         if not tangent:
-            return nodes, f.reshape(-1, 12), None
+            return nodes, f.reshape(-1, 12), None, None
         m = len(pair)
         A = np.zeros((m, 3, 12))
         for k in range(4):
@@ -225,28 +258,44 @@ class StrutContact:
         H = nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
             np.einsum("cik,cij,cjl->ckl", A, proj, J) + c_s[:, :, None] * ds[:, None, :] + c_t[:, :, None] * dt[:, None, :]
         )
-        return nodes, f.reshape(-1, 12), kw[:, None, None] * H
+        H *= kw[:, None, None]
+        pairs, first, per_point = np.unique(pair, return_index=True, return_inverse=True)
+        H_pair = np.zeros((len(pairs), 12, 12))
+        np.add.at(H_pair, per_point, H)
+        return nodes, f.reshape(-1, 12), H_pair, nodes[first]
 
     # -- the contribution ------------------------------------------------------------------------
+    @_timed
     def residual(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> np.ndarray:
         """``(n_dofs,)`` the contact forces on the nodes' translations, with the residual's sign."""
-        nodes, f, _ = self._evaluate(U, tangent=False)
-        dofs = (6 * nodes[:, :, None] + np.arange(3)).reshape(-1, 12)
-        return np.bincount(dofs.ravel(), weights=f.ravel(), minlength=self.n_dofs)
+        return self._assemble(*self._evaluate(U, tangent=False))[0]
 
+    @_timed
     def tangent(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> sp.coo_matrix:
         """``(n_dofs, n_dofs)`` d residual / d translations."""
-        nodes, _, H = self._evaluate(U, tangent=True)
+        return self._assemble(*self._evaluate(U, tangent=True))[1]
+
+    @_timed
+    def residual_and_tangent(self, U: np.ndarray, Rn: np.ndarray, lam: float):
+        """Both at once, from one evaluation of the contact points."""
+        return self._assemble(*self._evaluate(U, tangent=True))
+
+    def _assemble(self, nodes, f, H, pair_nodes):
         dofs = (6 * nodes[:, :, None] + np.arange(3)).reshape(-1, 12)
+        r = np.bincount(dofs.ravel(), weights=f.ravel(), minlength=self.n_dofs)
+        if H is None:
+            return r, None
+        dofs = (6 * pair_nodes[:, :, None] + np.arange(3)).reshape(-1, 12)
         rows = np.repeat(dofs, 12, axis=1).ravel()
         cols = np.tile(dofs, (1, 12)).ravel()
-        return sp.coo_matrix((H.ravel(), (rows, cols)), shape=(self.n_dofs, self.n_dofs))
+        return r, sp.coo_matrix((H.ravel(), (rows, cols)), shape=(self.n_dofs, self.n_dofs))
 
     # -- the active set --------------------------------------------------------------------------
+    @_timed
     def settle(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> bool:
         """Near convergence: points that penetrate join the set; points pulled apart, or slid off
         their element, leave it, each at most once a step. A node that moved beyond half the margin
-        since the search brings a new search. True if anything changed (Newton iterates on)."""
+        since the search brings a new search first. True if the set changed (Newton iterates on)."""
         searched = self._moved_too_far(U)
         if searched:
             self._search(U)
@@ -255,13 +304,14 @@ class StrutContact:
         leave = self.active & ~self._left & ((gap > 0) | ~on)
         self._left |= leave
         self.active = (self.active | join) & ~leave
-        return bool(searched or join.any() or leave.any())
+        return bool(join.any() or leave.any())  # a new search alone changes no force
 
     def revert(self) -> None:
         """The active set of the last converged state (a step starts from it)."""
         self.active = self._committed.copy()
         self._left = np.zeros_like(self.active)
 
+    @_timed
     def commit(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> None:
         """A converged step: its active set kept, the candidates renewed if need be, and the blend
         of the next step taken here."""
@@ -274,12 +324,22 @@ class StrutContact:
 
     # -- what it did -----------------------------------------------------------------------------
     def state(self, U: np.ndarray) -> dict:
-        """At ``U``: the pairs in contact, the deepest penetration (um) and the penalty energy (uN um)."""
+        """At ``U``: the pairs in contact, the deepest penetration (um), the penalty energy (uN um),
+        and the closest approach of any two candidates' axes over the sum of their radii (1:
+        touching; the segments' distance, whatever the active set)."""
         *_, W, on, gap = self._points(U)
         touching = self.active
         pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
+        R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
+        x = self.X + U
+        e = self.elements[self.pairs]
+        p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
+        a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
+        s, t = closest_points(p0, a, q0, b)
+        axes = np.linalg.norm(p0 + s[:, None] * a - q0 - t[:, None] * b, axis=1)
         return {
             "contact_pairs": int(touching.any(axis=1).sum()),
             "max_strut_penetration_um": float(max(0.0, -pen.min(initial=0.0))),
             "contact_energy_uN_um": float(0.5 * self.k * np.sum(W * np.where(touching, gap, 0.0) ** 2)),
+            "closest_axes_over_radii": float(np.min(axes / R, initial=np.inf)),
         }

@@ -144,7 +144,9 @@ def crush(
         max_plate_penetration_um=max(depth),
         first_contact_strain=float(s[np.argmax(np.array(touching) > 0)]) if any(touching) else float("nan"),
         specimen_facts=spec.facts,
-        strut_contact=strut_contact_report(s, stress, lm, contacts, spec) if struts else {"strut_contact": False},
+        strut_contact=strut_contact_report(s, stress, lm, contacts, spec, struts, result.elapsed_s)
+        if struts
+        else {"strut_contact": False},
     )
 
 
@@ -152,7 +154,7 @@ def crush(
 PENETRATION_WARNING = 0.05
 
 
-def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spec) -> dict:
+def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spec, struts, elapsed_s: float) -> dict:
     """The strut contact of a crush: pairs, deepest penetration and energy at each point and in
     all; the first contact's strain; the densification onset, the first strain past the buckling
     point where the tangent modulus (central differences of the curve) is back at E*, beside
@@ -173,9 +175,12 @@ def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spe
         "max_strut_penetration_um": float(depth.max()),
         "max_strut_penetration_over_diameter": float(depth.max() / diameter),
         "strut_contact_energy_uN_um": float(energy[-1]),
+        "closest_strut_axes_over_diameter": float(min(c["closest_axes_over_radii"] for c in contacts)),
         "densification_strain": float(strain[back[0]]) if len(back) else float("nan"),
         "gibson_ashby_densification_strain": 1 - 1.4 * rho,
         "relative_density": rho,
+        "strut_contact_s": struts.elapsed_s,
+        "strut_contact_share": struts.elapsed_s / elapsed_s if elapsed_s > 0 else float("nan"),
     }
     if report["max_strut_penetration_over_diameter"] > PENETRATION_WARNING:
         report["strut_contact_warning"] = (
