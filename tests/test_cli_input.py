@@ -389,7 +389,9 @@ def test_argparse_mistakes_are_one_line_naming_the_command(tmp_path, capsys, arg
             "needs 0 < inner_diameter_um < strut_thickness_um",
         ),
         (["compress", "--specimen", "periodic", "--plate", "frictionless"], "has no meaning for the periodic specimen"),
-        (["compress", "--imperfection-um", "5"], "imperfection_um act in large displacements only"),
+        (["compress", "--imperfection-um", "5"], "imperfection_um acts in large displacements only"),
+        (["compress", "--contact"], "contact acts in large displacements only"),
+        (["cells", "--contact"], "contact acts in large displacements only (formulation 'linear')"),
         (["compress", "--steps", "100000000"], "steps: Input should be less than or equal to 100000"),
     ],
 )

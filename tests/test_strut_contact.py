@@ -156,3 +156,30 @@ def test_strut_contact_crush_to_90_percent():
     n = int((r.strain < 0.5).sum())
     np.testing.assert_array_equal(r.strain[:n], free.strain[:n])
     np.testing.assert_array_equal(r.stress_Pa[:n], free.stress_Pa[:n])
+
+
+def _cells(contact: bool, **keys):
+    from pcslab.studies.cells import CellsConfig, CellStudy
+
+    cfg = CellsConfig(formulation="corotational", contact=contact, cells=2, fine_divisions=4, cell_force_nn=100, **keys)
+    return CellStudy(cfg).run([0])[0].summary
+
+
+def test_cells_where_nothing_touches_are_the_same_with_contact():
+    # 10 cells of 100 nN in a 2^3 scaffold fold no strut onto another: the same numbers bit for bit
+    keys = {"cell_count": 10, "cell_space_radius_um": 80}
+    with_contact, without = _cells(True, **keys), _cells(False, **keys)
+    assert with_contact["strut_contact_pairs"] == 0
+    for key in ("k_ce_median_N_per_m", "percent_area_contraction", "newton_iterations"):
+        assert with_contact[key] == without[key]
+
+
+@pytest.mark.slow
+def test_cells_that_fold_the_lattice_touch_instead_of_passing_through():
+    # 30 cells of 100 nN in a 100 um cell space of a 2^3 scaffold: struts meet; with contact they
+    # touch (no two axes closer than 0.95 of the diameter) and the scaffold contracts less
+    keys = {"cell_count": 30, "cell_space_radius_um": 100}
+    with_contact, without = _cells(True, **keys), _cells(False, **keys)
+    assert with_contact["strut_contact_pairs"] > 0
+    assert with_contact["closest_strut_axes_over_diameter"] > 0.95
+    assert with_contact["percent_area_contraction"] < without["percent_area_contraction"]

@@ -256,7 +256,9 @@ class StrutContact:
         c_s = np.concatenate([-n, n, zero, zero], axis=1)  # d(A^T n)/ds
         c_t = np.concatenate([zero, zero, n, -n], axis=1)  # d(A^T n)/dt
         H = nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
-            np.einsum("cik,cij,cjl->ckl", A, proj, J) + c_s[:, :, None] * ds[:, None, :] + c_t[:, :, None] * dt[:, None, :]
+            np.einsum("cik,cij,cjl->ckl", A, proj, J)
+            + c_s[:, :, None] * ds[:, None, :]
+            + c_t[:, :, None] * dt[:, None, :]
         )
         H *= kw[:, None, None]
         pairs, first, per_point = np.unique(pair, return_index=True, return_inverse=True)

@@ -106,8 +106,8 @@ def _refuse_ignored_keys(keys) -> None:
         ignored = [k for k, off in LARGE_STRAIN_ONLY if getattr(keys, k) != off]
         if ignored:
             raise ValueError(
-                f"{', '.join(ignored)} act in large displacements only; add formulation "
-                "'corotational' or leave them out"
+                f"{', '.join(ignored)} {'acts' if len(ignored) == 1 else 'act'} in large displacements only; "
+                f"add formulation 'corotational' or leave {'it' if len(ignored) == 1 else 'them'} out"
             )
 
 

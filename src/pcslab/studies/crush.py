@@ -188,7 +188,11 @@ def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spe
             "diameter): raise contact_penalty_factor (default 1e3)"
         )
         log.warning("%s", report["strut_contact_warning"])
-    report["curve"] = {"strut_contact_pairs": pairs, "strut_contact_energy_uN_um": energy, "max_strut_penetration_um": depth}
+    report["curve"] = {
+        "strut_contact_pairs": pairs,
+        "strut_contact_energy_uN_um": energy,
+        "max_strut_penetration_um": depth,
+    }
     return report
 
 

@@ -46,11 +46,19 @@ class CellsConfig(AnalysisConfig):
         "auto", description="refinement zone; auto: the box holding the cell spaces"
     )
     fine_divisions: int | None = Field(10, ge=1, description="elements per strut inside the fine zone")
+    contact: bool = Field(
+        False, description="strut-strut contact (corotational): folded struts touch instead of passing through"
+    )
 
     @model_validator(mode="after")
     def _no_ignored_cell_keys(self):
         if self.cell_spaces and self.cell_space_center_um is not None:
             raise ValueError("give cell_spaces or cell_space_center_um, not both")
+        if self.contact and self.formulation != "corotational":
+            raise ValueError(
+                f"contact acts in large displacements only (formulation {self.formulation!r}); add "
+                "formulation 'corotational' or leave contact out"
+            )
         if self.pairs_csv is None and self.snap_tolerance_um is not None:
             raise ValueError("snap_tolerance_um applies to pairs_csv points; there is no pairs_csv")
         if self.fine_zone == "auto":

@@ -43,14 +43,24 @@ class CorotationalFormulation:
     steps (2: the nominal case then needs 19 Newton iterations, against 27 with 4, for the same
     answer); a step that fails statically gets the viscous ``stabilisation`` of
     :meth:`~pcslab.fem.nonlinear.CorotationalProblem.solve`. A placement that does not converge
-    raises, with the load fraction reached in the message (a sweep records it as failed).
+    raises, with the load fraction reached in the message (a sweep records it as failed). With
+    ``contact`` the struts touch one another (:mod:`pcslab.fem.strut_contact`) where the cell
+    space folds, and each run reports the pairs in contact and the closest approach of two axes.
     """
 
     name = "corotational"
 
-    def __init__(self, model, constraints, steps: int = 2, stabilisation: float = 1e-3, reduce: bool = True):
+    def __init__(
+        self,
+        model,
+        constraints,
+        steps: int = 2,
+        stabilisation: float = 1e-3,
+        reduce: bool = True,
+        contact: bool = False,
+    ):
         self.model, self.constraints, self.steps = model, constraints, steps
-        self.stabilisation, self.reduce = stabilisation, reduce
+        self.stabilisation, self.reduce, self.contact = stabilisation, reduce, contact
 
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
@@ -74,7 +84,12 @@ class CorotationalFormulation:
                     reduction.constraints(self.constraints),
                     reduction.loads(f),
                 )
-            p = CorotationalProblem(model, constraints, f)
+            struts = None
+            if self.contact:  # folded struts touch (pcslab.fem.strut_contact)
+                from pcslab.fem.strut_contact import StrutContact
+
+                struts = StrutContact(model)
+            p = CorotationalProblem(model, constraints, f, contributions=(struts,) if struts else ())
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
             if not res.success:
                 raise ModelError(f"the nonlinear cell simulation did not converge: {res.message}")
@@ -86,9 +101,22 @@ class CorotationalFormulation:
                     "newton_iterations": res.newton_iterations,
                     "stabilised_steps": res.stabilised_steps,
                     "stabilisation_energy_ratio": res.dissipated_energy / work if work > 0 else 0.0,
+                    **(_contact_summary(struts, model, p.U) if struts else {}),
                 }
             )
             if reduction is not None:
                 u, r = reduction.expand(u), reduction.expand(r, interpolate=False)
             U[:, j], R[:, j] = u, r
         return U, R, runs
+
+
+def _contact_summary(struts, model, U) -> dict:
+    """A cell solve's strut contact at its end: pairs touching, deepest overlap, closest axes."""
+    state = struts.state(U)
+    return {
+        "strut_contact": True,
+        "strut_contact_pairs": state["contact_pairs"],
+        "max_strut_penetration_over_diameter": state["max_strut_penetration_um"] / (2 * model.section.outer_radius_um),
+        "closest_strut_axes_over_diameter": state["closest_axes_over_radii"],
+        "strut_contact_s": struts.elapsed_s,
+    }

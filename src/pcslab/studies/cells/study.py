@@ -107,7 +107,8 @@ class CellStudy:
                     "free-floating supports need follower cell forces in large displacements; "
                     "use fixed faces with formulation 'corotational'"
                 )
-            self.solver = CorotationalFormulation(self.model, self.constraints)  # the model carries its material
+            # the model carries its material
+            self.solver = CorotationalFormulation(self.model, self.constraints, contact=cfg.contact)
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
         self.scaffold_summary = {
