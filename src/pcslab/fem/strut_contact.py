@@ -329,7 +329,7 @@ class StrutContact:
         """At ``U``: the pairs in contact, the deepest penetration (um), the penalty energy (uN um),
         and the closest approach of any two candidates' axes over the sum of their radii (1:
         touching; the segments' distance, whatever the active set)."""
-        *_, W, on, gap = self._points(U)
+        *_, W, _on, gap = self._points(U)
         touching = self.active
         pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
         R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
