@@ -183,3 +183,18 @@ def test_cells_that_fold_the_lattice_touch_instead_of_passing_through():
     assert with_contact["strut_contact_pairs"] > 0
     assert with_contact["closest_strut_axes_over_diameter"] > 0.95
     assert with_contact["percent_area_contraction"] < without["percent_area_contraction"]
+
+
+def test_densification_onset_is_where_the_secant_tangent_is_back_at_E_star():
+    # a curve made of lines: slope 100 Pa to 0.1 (E*), 10 Pa to 0.6, then 400 Pa: the secant over
+    # 0.05 of strain reaches 100 Pa where a quarter of its window lies on the last line:
+    # 10 (0.05 - x) + 400 x = 100 * 0.05 -> x = 0.0115, onset 0.6 + 0.0115 - 0.025
+    from pcslab.studies.crush import densification_onset
+
+    s = np.linspace(0, 0.9, 901)
+    stress = np.where(s < 0.1, 100 * s, 10 + 10 * (s - 0.1))
+    stress = np.where(s > 0.6, 15 + 400 * (s - 0.6), stress)
+    onset = densification_onset(s, stress, 100.0, 0.1)
+    x = (100 * 0.05 - 10 * 0.05) / (400 - 10)
+    assert onset == pytest.approx(0.6 + x - 0.025, abs=0.005)  # on the 0.005 grid
+    assert np.isnan(densification_onset(s, np.where(s < 0.1, 100 * s, 10 + 10 * (s - 0.1)), 100.0, 0.1))

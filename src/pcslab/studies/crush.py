@@ -114,6 +114,7 @@ def crush(
     plate_work = float(np.trapezoid(f, s * spec.height_um))
     ratio = result.dissipated_energy / plate_work if plate_work > 0 else 0.0
     lm = curve_landmarks(s, stress, initial_upto).summary()
+    E_star = lm.pop("E_star_Pa")
     return CompressionResult(
         spec.kind,
         plate,
@@ -121,7 +122,7 @@ def crush(
         s,
         stress,
         f,
-        lm.pop("E_star_Pa"),
+        E_star,
         float("nan"),
         spec.height_um,
         spec.area_um2,
@@ -144,7 +145,7 @@ def crush(
         max_plate_penetration_um=max(depth),
         first_contact_strain=float(s[np.argmax(np.array(touching) > 0)]) if any(touching) else float("nan"),
         specimen_facts=spec.facts,
-        strut_contact=strut_contact_report(s, stress, lm, contacts, spec, struts, result.elapsed_s)
+        strut_contact=strut_contact_report(s, stress, lm, E_star, contacts, spec, struts, result.elapsed_s)
         if struts
         else {"strut_contact": False},
     )
@@ -154,18 +155,37 @@ def crush(
 PENETRATION_WARNING = 0.05
 
 
-def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spec, struts, elapsed_s: float) -> dict:
+#: half the strain window of the secant tangent modulus that finds the densification onset: wide
+#: enough to step over the reloading after single snap-throughs, whose slope is about E*
+ONSET_HALF_WINDOW = 0.025
+
+
+def densification_onset(strain, stress_Pa, E_star_Pa: float, buckling_strain: float | None) -> float:
+    """The first strain past the buckling point (and one window) where the secant tangent modulus
+    over ``2 ONSET_HALF_WINDOW`` of strain is back at ``E_star_Pa``; NaN if it never is."""
+    h = ONSET_HALF_WINDOW
+    order = np.argsort(strain, kind="stable")
+    s, t = np.asarray(strain)[order], np.asarray(stress_Pa)[order]
+    start = max(buckling_strain or 0.0, 0.0) + h
+    grid = np.arange(start, s[-1] - h + 1e-12, 0.005)
+    if not len(grid) or not np.isfinite(E_star_Pa):
+        return float("nan")
+    tangent = (np.interp(grid + h, s, t) - np.interp(grid - h, s, t)) / (2 * h)
+    back = np.flatnonzero(tangent >= E_star_Pa)
+    return float(grid[back[0]]) if len(back) else float("nan")
+
+
+def strut_contact_report(
+    strain, stress_Pa, landmarks: dict, E_star_Pa: float, contacts: list, spec, struts, elapsed_s: float
+) -> dict:
     """The strut contact of a crush: pairs, deepest penetration and energy at each point and in
-    all; the first contact's strain; the densification onset, the first strain past the buckling
-    point where the tangent modulus (central differences of the curve) is back at E*, beside
+    all; the first contact's strain; the densification onset (:func:`densification_onset`), beside
     Gibson & Ashby's ``eps_D = 1 - 1.4 rho`` for open cells (*Cellular Solids*, 2nd ed., eq. 5.3)."""
     pairs = np.array([c["contact_pairs"] for c in contacts])
     depth = np.array([c["max_strut_penetration_um"] for c in contacts])
     energy = np.array([c["contact_energy_uN_um"] for c in contacts])
     rho = float(np.sum(spec.model.properties.A * spec.model.properties.L) / (spec.height_um * spec.area_um2))
-    tangent = np.gradient(stress_Pa, strain) if len(strain) > 2 else np.zeros_like(strain)
-    past = strain > max(landmarks.get("buckling_strain", 0.0) or 0.0, 0.0)
-    back = np.flatnonzero(past & (tangent >= landmarks.get("E_star_Pa", np.inf)))
+    onset = densification_onset(strain, stress_Pa, E_star_Pa, landmarks.get("buckling_strain"))
     diameter = 2 * spec.model.section.outer_radius_um
     report = {
         "strut_contact": True,
@@ -176,7 +196,7 @@ def strut_contact_report(strain, stress_Pa, landmarks: dict, contacts: list, spe
         "max_strut_penetration_over_diameter": float(depth.max() / diameter),
         "strut_contact_energy_uN_um": float(energy[-1]),
         "closest_strut_axes_over_diameter": float(min(c["closest_axes_over_radii"] for c in contacts)),
-        "densification_strain": float(strain[back[0]]) if len(back) else float("nan"),
+        "densification_strain": onset,
         "gibson_ashby_densification_strain": 1 - 1.4 * rho,
         "relative_density": rho,
         "strut_contact_s": struts.elapsed_s,
