@@ -74,3 +74,31 @@ def test_a_sum_beyond_the_pattern_is_the_plain_sum_and_keeps_explicit_zeros():
         K_rows = np.repeat(np.arange(180), np.diff(K.indptr))
         assert set(zip(rows.tolist(), cols.tolist())) <= stored  # E's zeros too
         assert set(zip(K_rows.tolist(), K.indices.tolist())) <= stored
+
+
+def test_each_part_follows_a_new_pattern():
+    # a second, different pattern must not reuse the first one's positions
+    keep = np.arange(0, 40, 3)
+    block, part = FreeBlock(keep), UpperSymmetricPart()
+    for seed in (0, 1):
+        K = _matrix(np.random.default_rng(seed))
+        np.testing.assert_array_equal(block(K).toarray(), K[keep][:, keep].toarray())
+        np.testing.assert_allclose(part(K).toarray(), sp.triu(0.5 * (K + K.T)).toarray(), rtol=0, atol=1e-15)
+
+
+def test_a_general_backend_without_the_symmetric_option_still_loads():
+    # found in review: register_backend's general backends are classes built with no arguments
+    from pcslab.fem.linalg.registry import BACKENDS, general_factorizer, register_backend
+
+    class Plain:
+        def factor(self, K):
+            return lambda b: b
+
+        def reset(self):
+            pass
+
+    register_backend("plain-test", general=Plain)
+    try:
+        assert isinstance(general_factorizer("plain-test", symmetric=True), Plain)
+    finally:
+        BACKENDS.pop("plain-test")

@@ -198,3 +198,29 @@ def test_densification_onset_is_where_the_secant_tangent_is_back_at_E_star():
     x = (100 * 0.05 - 10 * 0.05) / (400 - 10)
     assert onset == pytest.approx(0.6 + x - 0.025, abs=0.005)  # on the 0.005 grid
     assert np.isnan(densification_onset(s, np.where(s < 0.1, 100 * s, 10 + 10 * (s - 0.1)), 100.0, 0.1))
+
+
+def test_a_failed_step_after_a_new_search_starts_again_from_the_committed_contact():
+    # found in review: a search inside a step that then fails must not lose the converged contact
+    m = crossing_beams(90.0)
+    U = np.zeros((m.n_nodes, 3))
+    U[m.nodes[:, 2] > 1, 2] -= 0.5
+    Rn = identity(m.n_nodes)
+    contact = StrutContact(m)
+    contact.settle(U, Rn, 0.0)
+    contact.commit(U, Rn, 0.0)
+    committed = contact.residual(U, Rn, 0.0)
+    assert np.abs(committed).max() > 0
+    far = U.copy()
+    far[m.nodes[:, 2] > 1, 0] += 40.0  # the upper beam slid away: a new search drops the pair
+    assert contact.settle(far, Rn, 0.0)  # the dropped points are a change
+    contact.revert()
+    np.testing.assert_array_equal(contact.residual(U, Rn, 0.0), committed)
+
+
+def test_no_buckling_point_no_densification_onset():
+    from pcslab.studies.crush import densification_onset
+
+    s = np.linspace(0, 0.3, 31)
+    assert np.isnan(densification_onset(s, 100 * s, 100.0, float("nan")))
+    assert np.isnan(densification_onset(s, 100 * s, 100.0, None))

@@ -91,8 +91,8 @@ class SparsityPattern:
     def add(self, K: sp.csr_matrix, extra: sp.spmatrix) -> sp.csr_matrix:
         """``K + extra`` on ``K``'s pattern (in place) when ``extra``'s entries lie in it (a plate
         contact's diagonal does), so the factorisation's analysis is reused; else on the union of
-        the two patterns, every stored entry of both kept (explicit zeros too: a strut contact's
-        pairs about to touch), the union's structure kept for the next sum of the same patterns."""
+        the two patterns (a strut contact's pairs), every stored entry of both kept, the union's
+        structure kept for the next sum of the same patterns."""
         extra = sp.coo_matrix(extra)
         if not extra.nnz:
             return K
@@ -133,8 +133,12 @@ class SparsityPattern:
 
 
 def add_same_pattern(a: sp.csr_matrix, b: sp.csr_matrix) -> sp.csr_matrix:
-    """``a + b`` keeping ``a``'s stored entries (scipy's sum drops exact zeros, which would change
-    the sparsity pattern and force a new symbolic factorisation)."""
+    """``a + b`` keeping both one's stored entries (scipy's sum drops exact zeros, which would
+    change the sparsity pattern and force a new symbolic factorisation)."""
     if np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices):
         return sp.csr_matrix((a.data + b.data, a.indices, a.indptr), shape=a.shape)
-    return a + b
+    a, b = sp.coo_matrix(a), sp.coo_matrix(b)  # the union of both patterns, every stored entry kept
+    rows, cols = np.concatenate([a.row, b.row]), np.concatenate([a.col, b.col])
+    out = sp.coo_matrix((np.concatenate([a.data, b.data]), (rows, cols)), shape=a.shape).tocsr()
+    out.sum_duplicates()
+    return out

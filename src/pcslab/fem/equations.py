@@ -115,7 +115,8 @@ class Equations:
 
     def settle(self, U, Rn, lam) -> bool:
         """Update the active sets at a converged state; True if any changed (iterate on)."""
-        return any(term.settle(U, Rn, lam) for term in self.contributions if hasattr(term, "settle"))
+        changed = [term.settle(U, Rn, lam) for term in self.contributions if hasattr(term, "settle")]  # each
+        return any(changed)
 
     def commit(self, state):
         """``state`` is converged and accepted: the contributions record it."""

@@ -100,6 +100,7 @@ class StrutContact:
         self.active = np.zeros((0, self.slots), dtype=bool)
         self.elapsed_s = 0.0  # the time spent in the contact terms and their search
         self._search(np.zeros_like(self.X))
+        self._keep_step_start()
 
     @property
     def slots(self) -> int:
@@ -130,16 +131,18 @@ class StrutContact:
         at = np.searchsorted(old_key, new_key)
         kept = (at < len(old_key)) & (old_key[np.minimum(at, len(old_key) - 1)] == new_key) if len(old_key) else at < 0
 
-        def carried(flags):  # the old pairs' points on the new list
-            out = np.zeros((len(pairs), self.slots), dtype=bool)
-            out[kept] = flags[at[kept]]
+        def carried(values, dtype=bool):  # the old pairs' values on the new list
+            out = np.zeros((len(pairs),) + values.shape[1:], dtype=dtype)
+            out[kept] = values[at[kept]]
             return out
 
-        self.active, self._committed = carried(self.active), carried(getattr(self, "_committed", self.active))
+        old_blend = getattr(self, "blend", np.zeros(0))
+        self.active, self._left = carried(self.active), carried(getattr(self, "_left", self.active))
         self.pairs = pairs
-        self._left = np.zeros_like(self.active)
         self._built_at = U.copy()
-        self.blend = self._blend(x)
+        blend = self._blend(x)  # pairs already there keep the blend of the step's start
+        blend[kept] = old_blend[at[kept]]
+        self.blend = blend
 
     def _reference_gap(self, pairs: np.ndarray) -> np.ndarray:
         e = self.elements
@@ -223,8 +226,9 @@ class StrutContact:
         pair, e, p0, q0, a, b, s, t, free_s, free_t, w = self._active_points(self.X + U)
         nodes = e.reshape(-1, 4)
         d = p0 + s[:, None] * a - q0 - t[:, None] * b
-        dist = np.maximum(np.linalg.norm(d, axis=1), 1e-300)
-        g = dist - self.radius[self.pairs[pair, 0]] - self.radius[self.pairs[pair, 1]]
+        R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
+        dist = np.maximum(np.linalg.norm(d, axis=1), 1e-9 * R)  # axes crossing: a diverging iterate
+        g = dist - R
         n = d / dist[:, None]
         kw = self.k * w
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
@@ -242,7 +246,7 @@ class StrutContact:
         aa, bb, ab = (np.einsum("ij,ij->i", u, v) for u, v in ((a, a), (b, b), (a, b)))
         ds, dt = np.zeros((m, 12)), np.zeros((m, 12))
         both = free_s & free_t
-        det = ab**2 - aa * bb  # of [[aa, -ab], [ab, -bb]]; the blend keeps it away from 0
+        det = ab**2 - aa * bb  # of [[aa, -ab], [ab, -bb]]; point contact only above LINE_ANGLE at the step's start
         # [[aa, -ab], [ab, -bb]] [ds; dt] = -[dF1; dF2]
         ds[both] = (bb[both, None] * dF1[both] - ab[both, None] * dF2[both]) / det[both, None]
         dt[both] = (ab[both, None] * dF1[both] - aa[both, None] * dF2[both]) / det[both, None]
@@ -298,19 +302,27 @@ class StrutContact:
         """Near convergence: points that penetrate join the set; points pulled apart, or slid off
         their element, leave it, each at most once a step. A node that moved beyond half the margin
         since the search brings a new search first. True if the set changed (Newton iterates on)."""
-        searched = self._moved_too_far(U)
-        if searched:
+        dropped = False
+        if self._moved_too_far(U):
+            before = int(self.active.sum())
             self._search(U)
+            dropped = int(self.active.sum()) != before  # points of pairs no longer candidates
         *_, on, gap = self._points(U)
         join = ~self.active & on & (gap < 0)
         leave = self.active & ~self._left & ((gap > 0) | ~on)
         self._left |= leave
         self.active = (self.active | join) & ~leave
-        return bool(join.any() or leave.any())  # a new search alone changes no force
+        return bool(dropped or join.any() or leave.any())
 
     def revert(self) -> None:
-        """The active set of the last converged state (a step starts from it)."""
-        self.active = self._committed.copy()
+        """The candidates, blend and active set of the last converged state (a step starts from
+        them, whatever a failed step's search changed)."""
+        pairs, active, blend, built_at = self._step_start
+        self.pairs, self.active, self.blend, self._built_at = pairs.copy(), active.copy(), blend.copy(), built_at.copy()
+        self._left = np.zeros_like(self.active)
+
+    def _keep_step_start(self) -> None:
+        self._step_start = (self.pairs.copy(), self.active.copy(), self.blend.copy(), self._built_at.copy())
         self._left = np.zeros_like(self.active)
 
     @_timed
@@ -319,10 +331,8 @@ class StrutContact:
         of the next step taken here."""
         if self._moved_too_far(U):
             self._search(U)
-        else:
-            self.blend = self._blend(self.X + U)
-        self._committed = self.active.copy()
-        self._left = np.zeros_like(self.active)
+        self.blend = self._blend(self.X + U)
+        self._keep_step_start()
 
     # -- what it did -----------------------------------------------------------------------------
     def state(self, U: np.ndarray) -> dict:

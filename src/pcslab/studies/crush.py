@@ -162,13 +162,18 @@ ONSET_HALF_WINDOW = 0.025
 
 def densification_onset(strain, stress_Pa, E_star_Pa: float, buckling_strain: float | None) -> float:
     """The first strain past the buckling point (and one window) where the secant tangent modulus
-    over ``2 ONSET_HALF_WINDOW`` of strain is back at ``E_star_Pa``; NaN if it never is."""
+    over ``2 ONSET_HALF_WINDOW`` of strain is back at ``E_star_Pa``; NaN if it never is, or if the
+    curve has no buckling point. On the curve's envelope: the points where the strain is the
+    largest yet (an arc-length curve's snap-backs left out)."""
     h = ONSET_HALF_WINDOW
-    order = np.argsort(strain, kind="stable")
-    s, t = np.asarray(strain)[order], np.asarray(stress_Pa)[order]
-    start = max(buckling_strain or 0.0, 0.0) + h
+    if buckling_strain is None or not np.isfinite(buckling_strain) or not np.isfinite(E_star_Pa):
+        return float("nan")
+    strain, stress_Pa = np.asarray(strain, float), np.asarray(stress_Pa, float)
+    envelope = strain >= np.maximum.accumulate(strain)
+    s, t = strain[envelope], stress_Pa[envelope]
+    start = max(buckling_strain, 0.0) + h
     grid = np.arange(start, s[-1] - h + 1e-12, 0.005)
-    if not len(grid) or not np.isfinite(E_star_Pa):
+    if not len(grid):
         return float("nan")
     tangent = (np.interp(grid + h, s, t) - np.interp(grid - h, s, t)) / (2 * h)
     back = np.flatnonzero(tangent >= E_star_Pa)

@@ -137,4 +137,14 @@ def general_factorizer(backend: str = "auto", symmetric: bool = False):
     """A factoriser of general tangents: ``.factor(K) -> solve``, ``.reset()``; it reuses the
     analysis of a sparsity pattern (``auto``: pardiso, then splu). ``symmetric``: the tangents are
     symmetric at equilibrium, and a backend may factorise their symmetric part (PARDISO's LDL^T)."""
-    return _first_that_loads(backend, "general", lambda make: make(symmetric=symmetric))
+    return _first_that_loads(backend, "general", lambda make: make(**_symmetric_if_taken(make, symmetric)))
+
+
+def _symmetric_if_taken(make, symmetric: bool) -> dict:
+    """``{"symmetric": ...}`` for a general backend that takes it (a registered one need not)."""
+    import inspect
+
+    try:
+        return {"symmetric": symmetric} if "symmetric" in inspect.signature(make).parameters else {}
+    except (TypeError, ValueError):  # no signature to read
+        return {}
