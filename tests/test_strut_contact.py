@@ -224,3 +224,21 @@ def test_no_buckling_point_no_densification_onset():
     s = np.linspace(0, 0.3, 31)
     assert np.isnan(densification_onset(s, 100 * s, 100.0, float("nan")))
     assert np.isnan(densification_onset(s, 100 * s, 100.0, None))
+
+
+def test_closest_points_of_segments_are_the_brute_force_minimum():
+    # reference: the distance minimised over a 401 x 401 grid of (s, t), refined by its spacing
+    from pcslab.fem.segments import closest_points
+
+    rng = np.random.default_rng(7)
+    p0, a, q0, b = (rng.normal(size=(30, 3)) for _ in range(4))
+    a[:3] = b[:3]  # parallel
+    s, t = closest_points(p0, a, q0, b)
+    grid = np.linspace(0, 1, 401)
+    P = p0[:, None, None] + grid[None, :, None, None] * a[:, None, None]
+    Q = q0[:, None, None] + grid[None, None, :, None] * b[:, None, None]
+    brute = np.linalg.norm(P - Q, axis=-1).min(axis=(1, 2))
+    got = np.linalg.norm(p0 + s[:, None] * a - q0 - t[:, None] * b, axis=1)
+    assert np.all((s >= 0) & (s <= 1) & (t >= 0) & (t <= 1))
+    assert np.all(got <= brute + 1e-12)  # never farther than the grid's best
+    np.testing.assert_allclose(got, brute, rtol=0, atol=1e-4 * np.abs(brute).max())

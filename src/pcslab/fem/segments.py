@@ -2,9 +2,8 @@
 
 :func:`closest_points` is the clamped minimisation of ``|P(s) - Q(t)|`` over ``[0, 1]^2`` for
 ``P(s) = p0 + s a``, ``Q(t) = q0 + t b`` (C. Ericson, *Real-Time Collision Detection*, 2005,
-section 5.1.9), with the parallel case resolved by ``s = 0``. :func:`line_parameters` are the
-closest points of the two lines through them (unclamped), :func:`project` the parameter of the
-point of a line nearest given points.
+section 5.1.9), with the parallel case resolved by ``s = 0``. :func:`project` is the parameter of
+the point of a line nearest given points.
 """
 
 from __future__ import annotations
@@ -15,15 +14,6 @@ import numpy as np
 def project(points: np.ndarray, q0: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``t`` of the point of each line ``q0 + t b`` nearest ``points`` ``(m, 3)`` (unclamped)."""
     return np.einsum("ij,ij->i", points - q0, b) / np.einsum("ij,ij->i", b, b)
-
-
-def line_parameters(p0: np.ndarray, a: np.ndarray, q0: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(s, t)`` of the closest points of the lines ``p0 + s a`` and ``q0 + t b`` (not parallel)."""
-    r = p0 - q0
-    aa, bb, ab = (np.einsum("ij,ij->i", u, v) for u, v in ((a, a), (b, b), (a, b)))
-    ar, br = np.einsum("ij,ij->i", a, r), np.einsum("ij,ij->i", b, r)
-    det = aa * bb - ab**2
-    return (ab * br - ar * bb) / det, (aa * br - ab * ar) / det
 
 
 def closest_points(p0: np.ndarray, a: np.ndarray, q0: np.ndarray, b: np.ndarray, parallel_tol: float = 1e-12):

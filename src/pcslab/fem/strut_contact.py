@@ -25,9 +25,8 @@ contact are a set held through Newton's iterations, where each acts both ways (`
 sign of ``g``), and updated near convergence: points that penetrate join, points pulled apart or
 slid off their element leave, each at most once a step. A penalty switched on and off within the
 iterations makes Newton cycle between the two sides of a touching point.
-Not modelled: the free end of a strut (a lattice's struts end in vertices, where the next strut
-takes over) and, at a bend of a nearly parallel partner, the point that projects onto both of
-its elements near the bend (counted twice) or onto neither (missed).
+Not modelled: at a bend of a nearly parallel partner, a Gauss point that projects onto both of
+its elements near the bend is counted twice, and one that projects beyond both is missed.
 
 **Candidates.** Element pairs whose chords' bounding spheres come within ``margin_um`` (a
 KD-tree of the element midpoints, never all pairs), rebuilt when a node has moved more than
