@@ -242,3 +242,35 @@ def test_closest_points_of_segments_are_the_brute_force_minimum():
     assert np.all((s >= 0) & (s <= 1) & (t >= 0) & (t <= 1))
     assert np.all(got <= brute + 1e-12)  # never farther than the grid's best
     np.testing.assert_allclose(got, brute, rtol=0, atol=1e-4 * np.abs(brute).max())
+
+
+def test_a_penalty_too_small_for_the_struts_warns_with_the_overlap(caplog):
+    # an overlap of 10 % of the diameter at some point of the curve: the report says so, with the
+    # measured overlap and the flag that helps, and logs it
+    from types import SimpleNamespace
+
+    from pcslab.studies.compression import eighth_specimen
+    from pcslab.studies.crush import strut_contact_report
+
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 2), 2), pl.CircularSection(2.95), pl.LinearElastic(5.28, 0.3)
+    )
+    spec = eighth_specimen(model, "y")
+    s = np.linspace(0, 0.6, 7)
+    state = {
+        "contact_pairs": 0,
+        "max_strut_penetration_um": 0.0,
+        "contact_energy_uN_um": 0.0,
+        "closest_axes_over_radii": 2.0,
+    }
+    contacts = [state] * 6 + [
+        {**state, "contact_pairs": 3, "max_strut_penetration_um": 0.295, "closest_axes_over_radii": 0.9}
+    ]
+    with caplog.at_level("WARNING"):
+        report = strut_contact_report(
+            s, 10 * s, {"buckling_strain": 0.1}, 80.0, contacts, spec, SimpleNamespace(elapsed_s=1.0), 4.0
+        )
+    assert report["max_strut_penetration_over_diameter"] == pytest.approx(0.1, rel=1e-12)
+    assert "0.295 um (10.0 % of their diameter)" in report["strut_contact_warning"]
+    assert "contact_penalty_factor" in report["strut_contact_warning"] and "overlapped" in caplog.text
+    assert report["first_strut_contact_strain"] == pytest.approx(0.6) and report["strut_contact_share"] == 0.25
