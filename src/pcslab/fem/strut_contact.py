@@ -164,22 +164,20 @@ class StrutContact:
 
     # -- contact points --------------------------------------------------------------------------
     def _points(self, U: np.ndarray):
-        """Every contact point of the candidates at ``U``, ``(pairs, slots)`` arrays: ``s``, ``t``,
-        whether each follows the closest point (free), its weight, whether it lies on both elements
-        (on), and its gap."""
+        """Every contact point of the candidates at ``U``, ``(pairs, slots)`` arrays: its weight,
+        whether it lies on its elements (on), and its gap (slot 0's: the segments' distance less
+        the radii). :meth:`_active_points` takes the same points, the active ones only."""
         x = self.X + U
         e = self.elements[self.pairs]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
         a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
         m, n_g = len(self.pairs), len(self.gauss)
         S, T = np.zeros((m, self.slots)), np.zeros((m, self.slots))
-        free_s, free_t = np.zeros((m, self.slots), bool), np.zeros((m, self.slots), bool)
         W = np.zeros((m, self.slots))
         on = np.zeros((m, self.slots), bool)
         # an active point that slid off its element acts at the clamped closest point until it
         # leaves the set: the forces stay continuous through Newton's iterations
         S[:, 0], T[:, 0] = closest_points(p0, a, q0, b)  # the segments' distance: continuous everywhere
-        free_s[:, 0], free_t[:, 0] = (S[:, 0] > 0) & (S[:, 0] < 1), (T[:, 0] > 0) & (T[:, 0] < 1)
         W[:, 0] = 1.0 - self.blend
         on[:, 0] = self.blend < 1.0
         line = self.blend > 0.0
@@ -188,14 +186,14 @@ class StrutContact:
             t_k = project(p0 + g * a, q0, b)
             s_k = project(q0 + g * b, p0, a)
             i, j = 1 + k, 1 + n_g + k
-            S[:, i], T[:, i], free_t[:, i], W[:, i] = g, np.clip(t_k, 0, 1), (t_k > 0) & (t_k < 1), w
-            S[:, j], T[:, j], free_s[:, j], W[:, j] = np.clip(s_k, 0, 1), g, (s_k > 0) & (s_k < 1), w
+            S[:, i], T[:, i], W[:, i] = g, np.clip(t_k, 0, 1), w
+            S[:, j], T[:, j], W[:, j] = np.clip(s_k, 0, 1), g, w
             on[:, i] = line & (t_k >= 0) & (t_k < 1)  # projections onto the segment only
             on[:, j] = line & (s_k >= 0) & (s_k < 1)
         d = p0[:, None] + S[..., None] * a[:, None] - q0[:, None] - T[..., None] * b[:, None]
         R = (self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]])[:, None]
         gap = np.linalg.norm(d, axis=-1) - R
-        return S, T, free_s, free_t, W, on, gap
+        return W, on, gap
 
     def _active_points(self, x: np.ndarray):
         """The active points at positions ``x``: pair, ``s``, ``t``, free flags and weight."""
@@ -306,7 +304,7 @@ class StrutContact:
             before = int(self.active.sum())
             self._search(U)
             dropped = int(self.active.sum()) != before  # points of pairs no longer candidates
-        *_, on, gap = self._points(U)
+        _, on, gap = self._points(U)
         join = ~self.active & on & (gap < 0)
         leave = self.active & ~self._left & ((gap > 0) | ~on)
         self._left |= leave
@@ -338,16 +336,11 @@ class StrutContact:
         """At ``U``: the pairs in contact, the deepest penetration (um), the penalty energy (uN um),
         and the closest approach of any two candidates' axes over the sum of their radii (1:
         touching; the segments' distance, whatever the active set)."""
-        *_, W, _on, gap = self._points(U)
+        W, _, gap = self._points(U)
         touching = self.active
         pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
         R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
-        x = self.X + U
-        e = self.elements[self.pairs]
-        p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
-        a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
-        s, t = closest_points(p0, a, q0, b)
-        axes = np.linalg.norm(p0 + s[:, None] * a - q0 - t[:, None] * b, axis=1)
+        axes = gap[:, 0] + R  # slot 0's gap: the segments' distance less the radii
         return {
             "contact_pairs": int(touching.any(axis=1).sum()),
             "max_strut_penetration_um": float(max(0.0, -pen.min(initial=0.0))),
