@@ -228,6 +228,29 @@ def test_uniform_seeding_spreads_the_cells_through_the_scaffold():
     assert inside[0] > 0.9 and inside[1] < 0.6  # the cell space holds them all, or about its share
 
 
+def test_cells_attach_to_where_the_nodes_are_now_even_after_a_large_move_within_a_cycle():
+    # The node search is kept through a cycle; once the nodes have moved far (here a rigid shift
+    # of 3 separations) it must be renewed, or every cell's B is a node near where the struts were
+    # and the attachment fails its distance check. A fresh search attaches every cell here, so the
+    # culture's must too.
+    from pcslab.studies.culture.run import SEARCH_DRIFT
+
+    culture = Culture(small())
+    state = culture.initial_state()
+    x0 = culture.mesh.nodes
+    sep = culture.cfg.max_separation_um
+    assert culture.node_search(1, x0) is culture.node_search(2, x0 + 0.5 * SEARCH_DRIFT * sep)  # kept
+    shifted = x0 + np.array([3.0 * sep, 0.0, 0.0])
+    tree = culture.node_search(3, shifted)
+    np.testing.assert_allclose(tree.data, shifted, rtol=0, atol=1e-12)
+    pop = state.population
+    pop.body_um += shifted[0] - x0[0]
+    pop.attach(np.ones(pop.n, dtype=bool), shifted, sep, np.random.default_rng(0), tree=tree)
+    assert pop.attached.all()
+    np.testing.assert_allclose(np.linalg.norm(shifted[pop.b] - shifted[pop.a], axis=1), pop.L0_um, rtol=1e-12)
+    assert (pop.L0_um <= sep).all() and (pop.a != pop.b).all()
+
+
 def test_cells_cycle_asynchronously_and_the_default_capacity_slows_growth_at_day_10():
     cfg = small()
     assert cfg.capacity() == pytest.approx(40 * (1 + 2 ** (240 / 41)))

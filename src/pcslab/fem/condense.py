@@ -30,8 +30,10 @@ from pcslab.fem.frames import element_frames
 def _rotate_nodal(v: np.ndarray, R: np.ndarray, inverse: bool = False) -> np.ndarray:
     """Rotate ``(s, n_nodes, 6, k)`` nodal vectors into (or back from) strut axes ``R (s, 3, 3)``."""
     s, n, _, k = v.shape
-    sub = "sji,snjk->snik" if inverse else "sij,snjk->snik"
-    return np.einsum(sub, R, v.reshape(s, 2 * n, 3, k)).reshape(s, n, 6, k)
+    # one (2 n k, 3) x (3, 3) product per strut: the triplets as rows, times R^T (or R)
+    rows = v.reshape(s, 2 * n, 3, k).transpose(0, 1, 3, 2).reshape(s, 2 * n * k, 3)
+    out = np.matmul(rows, R if inverse else R.transpose(0, 2, 1))
+    return out.reshape(s, 2 * n, k, 3).transpose(0, 1, 3, 2).reshape(s, n, 6, k)
 
 
 #: above this many distinct strut matrices, products are batched per strut instead of per matrix

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from pcslab.fem.dofs import nodal_translations
-from pcslab.geometry.select import AXES, face
+from pcslab.geometry.select import AXES, bounding_box, face
 
 
 def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
@@ -102,7 +102,8 @@ def contraction(mesh, u: np.ndarray, plane_axes=("x", "y"), faces: dict | None =
 
     Both are positive when the scaffold shrinks.
     """
-    size = mesh.nodes.max(axis=0) - mesh.nodes.min(axis=0)
+    lo, hi = bounding_box(mesh.nodes)
+    size = hi - lo
     d = face_stretch(mesh, u, faces)
     i, j = (AXES[a] for a in plane_axes)
     area0, area1 = size[i] * size[j], (size[i] + d[i]) * (size[j] + d[j])

@@ -24,11 +24,16 @@ import numpy as np
 
 from pcslab.errors import ModelError
 from pcslab.fem.dofs import nodal_translations
+from pcslab.geometry.select import bounding_box
 from pcslab.studies.cells.results import buckled_struts, contraction, disc_contraction
 from pcslab.studies.culture.config import CultureConfig
 from pcslab.studies.culture.population import Population
 
 log = logging.getLogger(__name__)
+
+#: a node search is renewed within a cycle once a node has moved this fraction of
+#: ``max_separation_um`` since it was built: its nearest nodes are then no longer the nearest
+SEARCH_DRIFT = 0.05
 
 
 @dataclass
@@ -96,14 +101,19 @@ class Culture:
         return random_pairs(search, self.cfg.cell_count, force_uN, rng=np.random.default_rng(self.cfg.seed))
 
     def node_search(self, step: int, x: np.ndarray):
-        """A KD-tree of the deformed nodes, renewed at the first attachment of every cycle (the
-        nodes move little within one; a cycle's first step is always computed afresh, so a resumed
-        run renews it where an uninterrupted one does)."""
+        """A KD-tree of the deformed nodes, renewed at the first attachment of every cycle, and
+        within one wherever a node has moved more than ``SEARCH_DRIFT`` of the separation since
+        (a cycle's first step is always computed afresh, so a resumed run renews it where an
+        uninterrupted one does)."""
         from scipy.spatial import cKDTree
 
         cycle = step // self.cfg.steps_per_cycle
-        if self._search_cycle != cycle:
-            self._search = cKDTree(x)
+        stale = self._search is None or self._search_cycle != cycle
+        if not stale:
+            drift = np.max(np.einsum("ij,ij->i", x - self._search.data, x - self._search.data))
+            stale = drift > (SEARCH_DRIFT * self.cfg.max_separation_um) ** 2
+        if stale:
+            self._search = cKDTree(x, balanced_tree=False, compact_nodes=False)  # 2.5x faster to build
             self._search_cycle = cycle
         return self._search
 
@@ -121,7 +131,7 @@ class Culture:
             starting &= ~pop.attached  # the seeded cells pull where they were placed
         if starting.any():
             x = self.mesh.nodes + nodal_translations(state.u)
-            pop.migrate(starting, cfg.migration_speed_um_per_h * (cfg.cycle_h - cfg.hold_h), (x.min(0), x.max(0)), rng)
+            pop.migrate(starting, cfg.migration_speed_um_per_h * (cfg.cycle_h - cfg.hold_h), bounding_box(x), rng)
             pop.attach(starting, x, cfg.max_separation_um, rng, tree=self.node_search(n, x))
         if starting.any() and not pop.attached.any():  # some tried to, and no cell holds on
             raise ModelError(
