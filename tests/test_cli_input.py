@@ -392,6 +392,16 @@ def test_argparse_mistakes_are_one_line_naming_the_command(tmp_path, capsys, arg
         (["compress", "--imperfection-um", "5"], "imperfection_um acts in large displacements only"),
         (["compress", "--contact"], "contact acts in large displacements only"),
         (["cells", "--contact"], "contact acts in large displacements only (formulation 'linear')"),
+        (["compress", "--strut-friction", "0.3"], "strut_friction acts in large displacements only"),
+        (
+            ["compress", "--formulation", "corotational", "--strut-friction", "0.3"],
+            "strut_friction 0.3 acts between touching struts: add contact (on by default only past 0.5 strain)",
+        ),
+        (
+            ["cells", "--formulation", "corotational", "--strut-friction", "0.3"],
+            "strut_friction 0.3 acts between touching struts",
+        ),
+        (["cells", "--strut-friction", "-1"], "strut_friction: Input should be greater than or equal to 0 (got -1"),
         (["compress", "--steps", "100000000"], "steps: Input should be less than or equal to 100000"),
     ],
 )

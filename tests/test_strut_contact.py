@@ -268,7 +268,7 @@ def test_a_penalty_too_small_for_the_struts_warns_with_the_overlap(caplog):
     ]
     with caplog.at_level("WARNING"):
         report = strut_contact_report(
-            s, 10 * s, {"buckling_strain": 0.1}, 80.0, contacts, spec, SimpleNamespace(elapsed_s=1.0), 4.0
+            s, 10 * s, {"buckling_strain": 0.1}, 80.0, contacts, spec, SimpleNamespace(elapsed_s=1.0, mu=0.0), 4.0
         )
     assert report["max_strut_penetration_over_diameter"] == pytest.approx(0.1, rel=1e-12)
     assert "0.295 um (10.0 % of their diameter)" in report["strut_contact_warning"]

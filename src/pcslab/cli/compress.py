@@ -311,6 +311,12 @@ def run(args: argparse.Namespace) -> int:
                 f"{s['max_strut_contact_pairs']} pairs touching, closest axes {s['closest_strut_axes_over_diameter']:.3f} "
                 f"of the diameter; densification onset (tangent back at E*) "
                 f"{s['densification_strain']:.3g}, Gibson & Ashby 1 - 1.4 rho = {s['gibson_ashby_densification_strain']:.3g}"
+                + (
+                    f"; friction mu {s['strut_friction']:g}: {s['slipping_points']} points slipping, "
+                    f"{s['sticking_points']} sticking at the end"
+                    if s.get("strut_friction")
+                    else ""
+                )
             )
             if s.get("strut_contact_warning"):
                 console.print(f"[bold yellow]strut contact[/]: {s['strut_contact_warning']}")

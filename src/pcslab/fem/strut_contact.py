@@ -44,6 +44,7 @@ import scipy.sparse as sp
 
 from pcslab.errors import InputError
 from pcslab.fem.segments import closest_points, project
+from pcslab.fem.strut_friction import friction_forces, friction_tangent
 
 #: below this angle (degrees) between two chords their contact is a line contact ...
 LINE_ANGLE = 10.0
@@ -73,18 +74,24 @@ class StrutContact:
     ``penalty`` (uN/um): the point contact's stiffness, by default that of the plates
     (:func:`~pcslab.fem.plate_contact.contact_penalty`, 1e3 x the stiffest element's E A / L).
     ``margin_um``: the candidate search's reach beyond touching (default: the largest diameter).
+    ``friction``: Coulomb's coefficient between struts (:mod:`pcslab.fem.strut_friction`; 0:
+    frictionless, whose tangent is symmetric).
     """
 
     #: the penalty energy's Hessian, with the blend held through a step
     symmetric_tangent = True
 
-    def __init__(self, model, penalty: float | None = None, margin_um: float | None = None):
+    def __init__(self, model, penalty: float | None = None, margin_um: float | None = None, friction: float = 0.0):
         from pcslab.fem.plate_contact import contact_penalty
         from pcslab.model.model import graded_area_scale
 
         self.k = contact_penalty(model) if penalty is None else float(penalty)
         if not self.k > 0:
             raise InputError(f"the strut contact penalty must be positive, got {penalty}")
+        self.mu = float(friction)
+        if not self.mu >= 0:
+            raise InputError(f"the strut friction coefficient must be 0 or more, got {friction}")
+        self.symmetric_tangent = self.mu == 0.0  # slip's tangent is not
         self.X = np.asarray(model.nodes, float)
         self.elements = np.asarray(model.elements, dtype=np.int64)
         # the outer radius of each element's section, graded along the strut (the area's scale goes as
@@ -98,6 +105,7 @@ class StrutContact:
         self.pairs = np.zeros((0, 2), dtype=np.int64)
         self.active = np.zeros((0, self.slots), dtype=bool)
         self.elapsed_s = 0.0  # the time spent in the contact terms and their search
+        self._U_start = np.zeros_like(self.X)  # the step's start, where friction's slip is counted from
         self._search(np.zeros_like(self.X))
         self._keep_step_start()
 
@@ -137,11 +145,17 @@ class StrutContact:
 
         old_blend = getattr(self, "blend", np.zeros(0))
         self.active, self._left = carried(self.active), carried(getattr(self, "_left", self.active))
+        self.Q0 = carried(getattr(self, "Q0", np.zeros((len(self.pairs), self.slots, 3))), float)
         self.pairs = pairs
         self._built_at = U.copy()
         blend = self._blend(x)  # pairs already there keep the blend of the step's start
         blend[kept] = old_blend[at[kept]]
         self.blend = blend
+        self._anchor()
+
+    def _anchor(self) -> None:
+        """Each contact point's material parameters at the step's start (friction's slip)."""
+        *_, self.S0, self.T0 = self._points(self._U_start)
 
     def _reference_gap(self, pairs: np.ndarray) -> np.ndarray:
         e = self.elements
@@ -165,8 +179,8 @@ class StrutContact:
     # -- contact points --------------------------------------------------------------------------
     def _points(self, U: np.ndarray):
         """Every contact point of the candidates at ``U``, ``(pairs, slots)`` arrays: its weight,
-        whether it lies on its elements (on), and its gap (slot 0's: the segments' distance less
-        the radii). :meth:`_active_points` takes the same points, the active ones only."""
+        whether it lies on its elements (on), its gap (slot 0's: the segments' distance less
+        the radii) and its parameters s, t on the two chords. :meth:`_active_points` takes the same points, the active ones only."""
         x = self.X + U
         e = self.elements[self.pairs]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
@@ -193,10 +207,10 @@ class StrutContact:
         d = p0[:, None] + S[..., None] * a[:, None] - q0[:, None] - T[..., None] * b[:, None]
         R = (self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]])[:, None]
         gap = np.linalg.norm(d, axis=-1) - R
-        return W, on, gap
+        return W, on, gap, S, T
 
     def _active_points(self, x: np.ndarray):
-        """The active points at positions ``x``: pair, ``s``, ``t``, free flags and weight."""
+        """The active points at positions ``x``: pair, ``s``, ``t``, free flags, weight and slot."""
         pair, slot = np.nonzero(self.active)
         e = self.elements[self.pairs[pair]]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
@@ -215,12 +229,12 @@ class StrutContact:
         s[on_a] = np.clip(project(q0[on_a] + g_a[:, None] * b[on_a], p0[on_a], a[on_a]), 0, 1)
         free_s = ~on_b & (s > 0) & (s < 1)
         free_t = ~on_a & (t > 0) & (t < 1)
-        return pair, e, p0, q0, a, b, s, t, free_s, free_t, w
+        return pair, e, p0, q0, a, b, s, t, free_s, free_t, w, slot
 
     def _evaluate(self, U: np.ndarray, tangent: bool):
         """The forces ``(c, 12)`` of the active points and their four nodes ``(c, 4)``; with
         ``tangent`` also the Hessians summed per pair, ``(p, 12, 12)``, and those pairs' nodes."""
-        pair, e, p0, q0, a, b, s, t, free_s, free_t, w = self._active_points(self.X + U)
+        pair, e, p0, q0, a, b, s, t, free_s, free_t, w, slot = self._active_points(self.X + U)
         nodes = e.reshape(-1, 4)
         d = p0 + s[:, None] * a - q0 - t[:, None] * b
         R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
@@ -230,8 +244,13 @@ class StrutContact:
         kw = self.k * w
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
         f = (kw * g)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3): k w g A^T n
+        f = f.reshape(-1, 12)
+        if self.mu > 0:
+            args = self._friction_arguments(U, pair, slot, nodes, s, t, free_s, free_t, R, kw)
+            f_friction, _, slipping = friction_forces(*args, self.mu)
+            f = f + f_friction
         if not tangent:
-            return nodes, f.reshape(-1, 12), None, None
+            return nodes, f, None, None
         m = len(pair)
         A = np.zeros((m, 3, 12))
         for k in range(4):
@@ -262,10 +281,38 @@ class StrutContact:
             + c_t[:, :, None] * dt[:, None, :]
         )
         H *= kw[:, None, None]
+        if self.mu > 0:
+            H += friction_tangent(*args, self.mu, slipping)
         pairs, first, per_point = np.unique(pair, return_index=True, return_inverse=True)
         H_pair = np.zeros((len(pairs), 12, 12))
         np.add.at(H_pair, per_point, H)
-        return nodes, f.reshape(-1, 12), H_pair, nodes[first]
+        return nodes, f, H_pair, nodes[first]
+
+    def _friction_arguments(self, U, pair, slot, nodes, s, t, free_s, free_t, radii, kw):
+        """What :func:`~pcslab.fem.strut_friction.friction_forces` takes for the active points."""
+        x, x_start = self.X + U, self.X + self._U_start
+        return (
+            x[nodes],
+            x_start[nodes],
+            s,
+            t,
+            free_s,
+            free_t,
+            self.S0[pair, slot],
+            self.T0[pair, slot],
+            self.Q0[pair, slot],
+            radii,
+            kw,
+        )
+
+    def _friction_now(self, U: np.ndarray):
+        """The tangential forces ``q (c, 3)`` of the active points at ``U``, their pair and slot, and
+        which slip."""
+        pair, e, *_, s, t, free_s, free_t, w, slot = self._active_points(self.X + U)
+        R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
+        args = self._friction_arguments(U, pair, slot, e.reshape(-1, 4), s, t, free_s, free_t, R, self.k * w)
+        _, q, slipping = friction_forces(*args, self.mu)
+        return q, pair, slot, slipping
 
     # -- the contribution ------------------------------------------------------------------------
     @_timed
@@ -304,7 +351,7 @@ class StrutContact:
             before = int(self.active.sum())
             self._search(U)
             dropped = int(self.active.sum()) != before  # points of pairs no longer candidates
-        _, on, gap = self._points(U)
+        _, on, gap, _, _ = self._points(U)
         join = ~self.active & on & (gap < 0)
         leave = self.active & ~self._left & ((gap > 0) | ~on)
         self._left |= leave
@@ -314,20 +361,31 @@ class StrutContact:
     def revert(self) -> None:
         """The candidates, blend and active set of the last converged state (a step starts from
         them, whatever a failed step's search changed)."""
-        pairs, active, blend, built_at = self._step_start
+        pairs, active, blend, built_at, S0, T0, Q0 = self._step_start
         self.pairs, self.active, self.blend, self._built_at = pairs.copy(), active.copy(), blend.copy(), built_at.copy()
+        self.S0, self.T0, self.Q0 = S0.copy(), T0.copy(), Q0.copy()
         self._left = np.zeros_like(self.active)
 
     def _keep_step_start(self) -> None:
-        self._step_start = (self.pairs.copy(), self.active.copy(), self.blend.copy(), self._built_at.copy())
+        self._step_start = tuple(
+            v.copy() for v in (self.pairs, self.active, self.blend, self._built_at, self.S0, self.T0, self.Q0)
+        )
         self._left = np.zeros_like(self.active)
 
     @_timed
     def commit(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> None:
-        """A converged step: its active set kept, the candidates renewed if need be, and the blend
-        of the next step taken here."""
+        """A converged step: its active set kept, its friction forces and contact points the next
+        step's start, the candidates renewed if need be, and the blend of the next step taken here."""
+        if self.mu > 0:
+            q, pair, slot, slipping = self._friction_now(U)
+            self.Q0 = np.zeros((len(self.pairs), self.slots, 3))
+            self.Q0[pair, slot] = q
+            self.slipping_points, self.sticking_points = int(slipping.sum()), int((~slipping).sum())
+        self._U_start = np.array(U, dtype=float, copy=True)
         if self._moved_too_far(U):
-            self._search(U)
+            self._search(U)  # anchors the contact points at U too
+        else:
+            self._anchor()
         self.blend = self._blend(self.X + U)
         self._keep_step_start()
 
@@ -336,7 +394,7 @@ class StrutContact:
         """At ``U``: the pairs in contact, the deepest penetration (um), the penalty energy (uN um),
         and the closest approach of any two candidates' axes over the sum of their radii (1:
         touching; the segments' distance, whatever the active set)."""
-        W, _, gap = self._points(U)
+        W, _, gap, _, _ = self._points(U)
         touching = self.active
         pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
         R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
@@ -346,4 +404,15 @@ class StrutContact:
             "max_strut_penetration_um": float(max(0.0, -pen.min(initial=0.0))),
             "contact_energy_uN_um": float(0.5 * self.k * np.sum(W * np.where(touching, gap, 0.0) ** 2)),
             "closest_axes_over_radii": float(np.min(axes / R, initial=np.inf)),
+            **self._friction_state(),
+        }
+
+    def _friction_state(self) -> dict:
+        """At the last converged step: the points that slip and stick, and the friction forces' sum."""
+        if self.mu == 0:
+            return {}
+        return {
+            "slipping_points": getattr(self, "slipping_points", 0),
+            "sticking_points": getattr(self, "sticking_points", 0),
+            "strut_friction_force_uN": float(np.linalg.norm(self.Q0, axis=-1).sum()),
         }

@@ -86,6 +86,12 @@ class StrainPathKeys(ConfigModel):
         le=1e8,
         description="strut contact penalty over the stiffest element's E A / L (default 1e3, as the plates')",
     )
+    strut_friction: float = Field(
+        0.0,
+        ge=0,
+        le=10,
+        description="Coulomb's friction coefficient between touching struts (with contact; 0: frictionless)",
+    )
 
 
 #: the large-strain keys, each with the value that means "not used"
@@ -97,6 +103,7 @@ LARGE_STRAIN_ONLY = (
     ("plate_contact", True),
     ("contact", None),
     ("contact_penalty_factor", None),
+    ("strut_friction", 0.0),
 )
 
 
@@ -191,6 +198,11 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
             chosen["steps"] = LARGE_STRAIN_STEPS
         if self.contact is None:
             chosen["contact"] = self.strain > CONTACT_FROM_STRAIN
+        if self.strut_friction > 0 and not chosen.get("contact", self.contact):
+            raise ValueError(
+                f"strut_friction {self.strut_friction} acts between touching struts: add contact (on by default "
+                f"only past {CONTACT_FROM_STRAIN:g} strain), or leave strut_friction out"
+            )
         for key, value in chosen.items():
             object.__setattr__(self, key, value)
         self._large_strain_defaults = chosen
@@ -374,6 +386,7 @@ def _large_strain(model, specimen, plate, strain, o: CompressionOptions, snapsho
         plate_contact=o.plate_contact,
         strut_contact=strain > CONTACT_FROM_STRAIN if o.contact is None else o.contact,
         contact_penalty_factor=o.contact_penalty_factor,
+        strut_friction=o.strut_friction,
         progress=progress,
     )
     if not r.success:

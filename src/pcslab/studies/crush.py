@@ -45,6 +45,7 @@ def crush(
     plate_contact: bool = True,
     strut_contact: bool = False,
     contact_penalty_factor: float | None = None,
+    strut_friction: float = 0.0,
     progress=None,
 ) -> CompressionResult:
     """Drive the plate of ``spec`` (a :class:`~pcslab.studies.compression.Specimen`) to ``strain``;
@@ -56,7 +57,8 @@ def crush(
     ``plate_contact``: nodes are kept from passing the plates (penalty contact); without it they
     pass freely (only the nodes on the plate move with it), which is reported all the same.
     ``strut_contact``: the struts touch one another, with the penalty ``contact_penalty_factor``
-    times the stiffest element's E A / L (default that of the plates).
+    times the stiffest element's E A / L (default that of the plates), and Coulomb's
+    ``strut_friction`` between them (:mod:`pcslab.fem.strut_friction`).
     ``progress(strain_reached, note=...)`` is told each converged step.
     """
     from pcslab.fem.nonlinear import CorotationalProblem
@@ -70,7 +72,8 @@ def crush(
         from pcslab.fem.plate_contact import contact_penalty
         from pcslab.fem.strut_contact import StrutContact
 
-        struts = StrutContact(spec.model, penalty=contact_penalty(spec.model, contact_penalty_factor))
+        penalty = contact_penalty(spec.model, contact_penalty_factor)
+        struts = StrutContact(spec.model, penalty=penalty, friction=strut_friction)
     terms = (tuple(plates) if plate_contact else ()) + ((struts,) if struts is not None else ())
     problem = CorotationalProblem(spec.model, supports, contributions=terms)
     strains, forces, snapshots, touching, depth = [0.0], [0.0], [], [0], [0.0]
@@ -206,6 +209,12 @@ def strut_contact_report(
         "relative_density": rho,
         "strut_contact_s": struts.elapsed_s,
         "strut_contact_share": struts.elapsed_s / elapsed_s if elapsed_s > 0 else float("nan"),
+        "strut_friction": struts.mu,
+        **{
+            k: contacts[-1][k]
+            for k in ("slipping_points", "sticking_points", "strut_friction_force_uN")
+            if k in contacts[-1]
+        },
     }
     if report["max_strut_penetration_over_diameter"] > PENETRATION_WARNING:
         report["strut_contact_warning"] = (

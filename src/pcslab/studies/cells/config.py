@@ -49,6 +49,12 @@ class CellsConfig(AnalysisConfig):
     contact: bool = Field(
         False, description="strut-strut contact (corotational): folded struts touch instead of passing through"
     )
+    strut_friction: float = Field(
+        0.0,
+        ge=0,
+        le=10,
+        description="Coulomb's friction coefficient between touching struts (with contact; 0: frictionless)",
+    )
 
     @model_validator(mode="after")
     def _no_ignored_cell_keys(self):
@@ -58,6 +64,11 @@ class CellsConfig(AnalysisConfig):
             raise ValueError(
                 f"contact acts in large displacements only (formulation {self.formulation!r}); add "
                 "formulation 'corotational' or leave contact out"
+            )
+        if self.strut_friction > 0 and not self.contact:
+            raise ValueError(
+                f"strut_friction {self.strut_friction} acts between touching struts: add contact, or leave "
+                "strut_friction out"
             )
         if self.pairs_csv is None and self.snap_tolerance_um is not None:
             raise ValueError("snap_tolerance_um applies to pairs_csv points; there is no pairs_csv")

@@ -45,7 +45,8 @@ class CorotationalFormulation:
     :meth:`~pcslab.fem.nonlinear.CorotationalProblem.solve`. A placement that does not converge
     raises, with the load fraction reached in the message (a sweep records it as failed). With
     ``contact`` the struts touch one another (:mod:`pcslab.fem.strut_contact`) where the cell
-    space folds, and each run reports the pairs in contact and the closest approach of two axes.
+    space folds, with Coulomb's ``strut_friction`` between them (:mod:`pcslab.fem.strut_friction`),
+    and each run reports the pairs in contact and the closest approach of two axes.
     """
 
     name = "corotational"
@@ -58,9 +59,11 @@ class CorotationalFormulation:
         stabilisation: float = 1e-3,
         reduce: bool = True,
         contact: bool = False,
+        strut_friction: float = 0.0,
     ):
         self.model, self.constraints, self.steps = model, constraints, steps
         self.stabilisation, self.reduce, self.contact = stabilisation, reduce, contact
+        self.strut_friction = strut_friction
 
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
@@ -88,7 +91,7 @@ class CorotationalFormulation:
             if self.contact:  # folded struts touch (pcslab.fem.strut_contact)
                 from pcslab.fem.strut_contact import StrutContact
 
-                struts = StrutContact(model)
+                struts = StrutContact(model, friction=self.strut_friction)
             p = CorotationalProblem(model, constraints, f, contributions=(struts,) if struts else ())
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
             if not res.success:
@@ -119,4 +122,6 @@ def _contact_summary(struts, model, U) -> dict:
         "max_strut_penetration_over_diameter": state["max_strut_penetration_um"] / (2 * model.section.outer_radius_um),
         "closest_strut_axes_over_diameter": state["closest_axes_over_radii"],
         "strut_contact_s": struts.elapsed_s,
+        "strut_friction": struts.mu,
+        **{k: state[k] for k in ("slipping_points", "sticking_points", "strut_friction_force_uN") if k in state},
     }

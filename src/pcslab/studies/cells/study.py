@@ -126,7 +126,9 @@ class CellStudy:
                     "use fixed faces with formulation 'corotational'"
                 )
             # the model carries its material
-            self.solver = CorotationalFormulation(self.model, self.constraints, contact=cfg.contact)
+            self.solver = CorotationalFormulation(
+                self.model, self.constraints, contact=cfg.contact, strut_friction=cfg.strut_friction
+            )
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
         self.scaffold_summary = {
