@@ -89,7 +89,9 @@ def first_contact(direction, args) -> dict:
     period = pl.kelvin_lattice(args.pore_size_um, 2)
     t = thickness_for_relative_density(period, RELATIVE_DENSITY, "periodic")
     lat = turned_cube(args.pore_size_um, args.cube_cells, direction)
-    model = pl.Model(pl.mesh_lattice(lat, args.divisions), pl.CircularSection(t), NeoHookean(args.strut_modulus_mpa, 0.3))
+    model = pl.Model(
+        pl.mesh_lattice(lat, args.divisions), pl.CircularSection(t), NeoHookean(args.strut_modulus_mpa, 0.3)
+    )
     spec = full_specimen(model, "y")
     t0 = time.perf_counter()
     r = crush(spec, "rough", args.strain, steps=args.steps, stabilisation=DEFAULT_STABILISATION, strut_contact=True)
@@ -99,7 +101,7 @@ def first_contact(direction, args) -> dict:
         f"first_contact_strain_{name}": s.get("first_strut_contact_strain", float("nan")),
         f"strain_reached_{name}": s["max_strain_reached"],
         f"buckling_strain_{name}": s.get("buckling_strain", float("nan")),
-        f"elements_{name}": int(len(model.elements)),
+        f"elements_{name}": len(model.elements),
         f"closest_axes_over_diameter_{name}": s.get("closest_strut_axes_over_diameter", float("nan")),
         f"crush_{name}_s": time.perf_counter() - t0,
         "strut_thickness_um": t,
