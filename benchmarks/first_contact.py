@@ -10,7 +10,9 @@ contact, neo-Hookean struts, ``--divisions`` elements per strut. What was chosen
 comparison: the thesis' pore size (150 um) and strut modulus; circular struts of the thickness
 that gives rho = 0.028 in the infinite lattice (Mills' struts have Plateau-border sections); no
 imperfection (a turned cut breaks the lattice's symmetry by itself). The finite cube has free
-sides, where Mills' unit cell is periodic.
+sides, where Mills' unit cell is periodic: the struts cut at the sides dangle and touch first,
+so the bulk's first contact, both elements two strut lengths or more inside the sides and the
+plates (``first_interior_strut_contact_strain`` of the crush), is the one to compare.
 
     python benchmarks/first_contact.py [--cube-cells 3] [--strain 0.75] [--directions 100 111]
 """
@@ -99,6 +101,7 @@ def first_contact(direction, args) -> dict:
     name = "".join(str(k) for k in direction)
     return {
         f"first_contact_strain_{name}": s.get("first_strut_contact_strain", float("nan")),
+        f"first_interior_contact_strain_{name}": s.get("first_interior_strut_contact_strain", float("nan")),
         f"strain_reached_{name}": s["max_strain_reached"],
         f"buckling_strain_{name}": s.get("buckling_strain", float("nan")),
         f"elements_{name}": len(model.elements),

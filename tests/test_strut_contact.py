@@ -262,6 +262,7 @@ def test_a_penalty_too_small_for_the_struts_warns_with_the_overlap(caplog):
         "max_strut_penetration_um": 0.0,
         "contact_energy_uN_um": 0.0,
         "closest_axes_over_radii": 2.0,
+        "contact_depth_um": 0.0,
     }
     contacts = [state] * 6 + [
         {**state, "contact_pairs": 3, "max_strut_penetration_um": 0.295, "closest_axes_over_radii": 0.9}
@@ -274,3 +275,21 @@ def test_a_penalty_too_small_for_the_struts_warns_with_the_overlap(caplog):
     assert "0.295 um (10.0 % of their diameter)" in report["strut_contact_warning"]
     assert "contact_penalty_factor" in report["strut_contact_warning"] and "overlapped" in caplog.text
     assert report["first_strut_contact_strain"] == pytest.approx(0.6) and report["strut_contact_share"] == 0.25
+
+
+def test_a_contact_is_as_deep_as_its_shallower_element_from_the_free_faces_not_the_symmetry_planes():
+    # the 1/8 corner of a 4^3 Kelvin lattice (cut at x, y, z = mid): its mid-planes are symmetry
+    # planes, inside the whole specimen; its free faces and the plate are the box's far faces
+    from pcslab.studies.compression import eighth_specimen
+    from pcslab.studies.crush import contact_depth
+
+    model = pl.Model(
+        pl.mesh_lattice(pl.kelvin_lattice(110.0, 4), 1), pl.CircularSection(2.95), pl.LinearElastic(5.0, 0.3)
+    )
+    spec = eighth_specimen(model, "y")
+    lo, hi = spec.model.nodes.min(axis=0), spec.model.nodes.max(axis=0)
+    on_planes = np.array([[lo + 1.0, lo + 2.0]])  # both on the symmetry planes' corner: deep inside
+    np.testing.assert_allclose(contact_depth(spec, on_planes), np.min(hi - lo - 2.0), rtol=1e-12)
+    near_side = np.array([[lo + 30.0, hi - [5.0, 40.0, 40.0]]])  # one element 5 um from the free x face
+    assert contact_depth(spec, near_side) == pytest.approx(5.0, rel=1e-12)
+    assert contact_depth(spec, np.zeros((0, 2, 3))) == 0.0

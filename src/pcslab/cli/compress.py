@@ -307,7 +307,8 @@ def run(args: argparse.Namespace) -> int:
         )
         if s.get("strut_contact"):
             console.print(
-                f"strut contact: first at strain {s['first_strut_contact_strain']:.3g}, up to "
+                f"strut contact: first at strain {s['first_strut_contact_strain']:.3g} "
+                f"({s['first_interior_strut_contact_strain']:.3g} in the interior), up to "
                 f"{s['max_strut_contact_pairs']} pairs touching, closest axes {s['closest_strut_axes_over_diameter']:.3f} "
                 f"of the diameter; densification onset (tangent back at E*) "
                 f"{s['densification_strain']:.3g}, Gibson & Ashby 1 - 1.4 rho = {s['gibson_ashby_densification_strain']:.3g}"

@@ -407,6 +407,11 @@ class StrutContact:
             **self._friction_state(),
         }
 
+    def touching_reference_midpoints(self) -> np.ndarray:
+        """``(p, 2, 3)`` the reference midpoints of the two elements of each pair in contact."""
+        pairs = self.pairs[self.active.any(axis=1)]
+        return self.X[self.elements[pairs]].mean(axis=2)
+
     def _friction_state(self) -> dict:
         """At the last converged step: the points that slip and stick, and the friction forces' sum."""
         if self.mu == 0:

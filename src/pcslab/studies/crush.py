@@ -77,7 +77,9 @@ def crush(
     terms = (tuple(plates) if plate_contact else ()) + ((struts,) if struts is not None else ())
     problem = CorotationalProblem(spec.model, supports, contributions=terms)
     strains, forces, snapshots, touching, depth = [0.0], [0.0], [], [0], [0.0]
-    contacts = [struts.state(np.zeros_like(spec.model.nodes))] if struts is not None else []
+    contacts = (
+        [{**struts.state(np.zeros_like(spec.model.nodes)), "contact_depth_um": 0.0}] if struts is not None else []
+    )
     a = spec.axis
 
     def record(prob, report):
@@ -89,7 +91,9 @@ def crush(
         touching.append(int((g > 0).sum()))
         depth.append(max(0.0, float(g.max(initial=0.0))))
         if struts is not None:
-            contacts.append(struts.state(prob.U))
+            state = struts.state(prob.U)
+            state["contact_depth_um"] = contact_depth(spec, struts.touching_reference_midpoints())
+            contacts.append(state)
         if progress is not None:
             progress(max(strains), note=f"strain {strains[-1]:.3g}, {forces[-1] / spec.area_um2 * 1e6:.3g} Pa")
         if snapshot_every and snapshot_dir is not None and len(strains) % snapshot_every == 0:
@@ -183,6 +187,27 @@ def densification_onset(strain, stress_Pa, E_star_Pa: float, buckling_strain: fl
     return float(grid[back[0]]) if len(back) else float("nan")
 
 
+#: a contact is in the interior of a specimen where both its elements lie this many (median)
+#: strut lengths or more inside every free face and plate: the surface's dangling struts touch first
+INTERIOR_DEPTH_STRUTS = 2.0
+
+
+def contact_depth(spec, midpoints_um: np.ndarray) -> float:
+    """How deep inside the specimen the deepest contact lies (um): for each pair in contact
+    (``midpoints_um (p, 2, 3)``, its elements' reference midpoints), the least distance of either
+    to a face of the reference box that is not a symmetry plane; 0 without contact."""
+    if not len(midpoints_um):
+        return 0.0
+    x = spec.model.nodes
+    planes = {(name, float(value)) for name, value, _ in spec.symmetry}
+    depth = np.full(midpoints_um.shape[:2], np.inf)
+    for k, name in enumerate("xyz"):
+        for value in (x[:, k].min(), x[:, k].max()):
+            if not any(n == name and abs(v - value) <= 1e-6 * max(1.0, abs(value)) for n, v in planes):
+                depth = np.minimum(depth, np.abs(midpoints_um[..., k] - value))
+    return float(depth.min(axis=1).max())
+
+
 def strut_contact_report(
     strain, stress_Pa, landmarks: dict, E_star_Pa: float, contacts: list, spec, struts, elapsed_s: float
 ) -> dict:
@@ -192,6 +217,8 @@ def strut_contact_report(
     pairs = np.array([c["contact_pairs"] for c in contacts])
     depth = np.array([c["max_strut_penetration_um"] for c in contacts])
     energy = np.array([c["contact_energy_uN_um"] for c in contacts])
+    inside = np.array([c["contact_depth_um"] for c in contacts])
+    interior = inside >= INTERIOR_DEPTH_STRUTS * float(np.median(spec.model.mesh.lattice.strut_lengths_um))
     rho = float(np.sum(spec.model.properties.A * spec.model.properties.L) / (spec.height_um * spec.area_um2))
     onset = densification_onset(strain, stress_Pa, E_star_Pa, landmarks.get("buckling_strain"))
     diameter = 2 * spec.model.section.outer_radius_um
@@ -200,6 +227,8 @@ def strut_contact_report(
         "strut_contact_pairs": int(pairs[-1]),
         "max_strut_contact_pairs": int(pairs.max()),
         "first_strut_contact_strain": float(strain[np.argmax(pairs > 0)]) if pairs.any() else float("nan"),
+        # the bulk's first contact: both elements 2 strut lengths or more inside the free faces and plates
+        "first_interior_strut_contact_strain": float(strain[np.argmax(interior)]) if interior.any() else float("nan"),
         "max_strut_penetration_um": float(depth.max()),
         "max_strut_penetration_over_diameter": float(depth.max() / diameter),
         "strut_contact_energy_uN_um": float(energy[-1]),
@@ -226,6 +255,7 @@ def strut_contact_report(
         "strut_contact_pairs": pairs,
         "strut_contact_energy_uN_um": energy,
         "max_strut_penetration_um": depth,
+        "strut_contact_depth_um": inside,
     }
     return report
 
