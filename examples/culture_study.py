@@ -9,7 +9,9 @@ key changed:
 * seeding density: 500, 1,000 (nominal) and 2,000 cells;
 * strut modulus Es and 2 Es (a stiffer crosslinking);
 * pore size 96 and 150 um (nominal) at the nominal strut thickness;
-* remodelling: deadband (nominal, tau 24 h), deadband with tau 12 h and 48 h, maxwell (tau 24 h).
+* remodelling: deadband (nominal, tau 24 h), deadband with tau 12 h and 48 h, maxwell (tau 24 h);
+* linear against corotational, on a 3^3 scaffold with 80 cells seeded uniformly (the nominal's
+  cells per volume).
 
 Each case runs in ``OUT/cases/NAME`` with its checkpoints, so a rerun resumes where it stopped;
 ``OUT/culture_study.csv`` gets a row per finished case (volume and diameter contraction at days
@@ -37,6 +39,10 @@ CASES = {
     "deadband_tau_12h": {"tau_h": 12.0},
     "deadband_tau_48h": {"tau_h": 48.0},
     "maxwell_tau_24h": {"remodelling": "maxwell"},
+    # linear against corotational, on a 3^3 scaffold with the nominal's cells per volume, seeded
+    # uniformly (the nominal scaffold's corotational culture takes hours: docs/benchmarks.md)
+    "small_linear": {"cells": 3, "cell_count": 80, "seeding": "uniform"},
+    "small_corotational": {"cells": 3, "cell_count": 80, "seeding": "uniform", "formulation": "corotational"},
 }
 REPORT_DAYS = (1.0, 3.0, 5.0, 7.0, 14.0)
 
@@ -82,8 +88,9 @@ def plot(out: Path, names) -> Path:
         "seeding density": ["cells_500", "nominal", "cells_2000"],
         "strut modulus and pore size": ["nominal", "stiffer_struts_2Es", "pore_size_96"],
         "remodelling": ["nominal", "deadband_tau_12h", "deadband_tau_48h", "maxwell_tau_24h"],
+        "formulation (3^3 scaffold)": ["small_linear", "small_corotational"],
     }
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4), sharey=True)
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4), sharey=True)
     for ax, (title, members) in zip(axes, groups.items()):
         for name in members:
             path = out / "cases" / name / "culture.parquet"
