@@ -35,6 +35,7 @@ LABELS: dict[str, tuple[str, str]] = {
     "cell_force_nn": ("Cell force F_c", "nN"),
     "cell_space_radius_um": ("Cell-space radius r", "um"),
     "max_separation_um": ("Largest attachment separation", "um"),
+    "strut_friction": ("Strut-strut friction coefficient mu", "-"),
     # what a cell-matrix simulation finds (pcslab.studies.cells.results)
     "percent_area_contraction": ("Area contraction %AC", "%"),
     "percent_volume_contraction": ("Volume contraction", "%"),
