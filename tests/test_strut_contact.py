@@ -29,6 +29,18 @@ def identity(n):
     return np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
 
 
+def central_differences(contact, m, U, Rn, h=1e-6):
+    """``d residual / d translations`` of ``contact`` at ``U (n, 3)`` by central differences."""
+    fd = np.zeros((6 * m.n_nodes, 6 * m.n_nodes))
+    for i in range(m.n_nodes):
+        for k in range(3):
+            up, down = U.copy(), U.copy()
+            up[i, k] += h
+            down[i, k] -= h
+            fd[:, 6 * i + k] = (contact.residual(up, Rn, 0.0) - contact.residual(down, Rn, 0.0)) / (2 * h)
+    return fd
+
+
 @pytest.mark.parametrize("angle", [90.0, 45.0, 15.0, 5.0, 0.0])  # point, blended, line contact
 @pytest.mark.parametrize("offset", [0.0, 4.0, 14.0])  # crossing mid-element, near a node, near an end
 def test_tangent_is_the_derivative_of_the_forces(angle, offset):
@@ -42,14 +54,7 @@ def test_tangent_is_the_derivative_of_the_forces(angle, offset):
     assert contact.settle(U, Rn, 0.0)  # the penetrating points join the active set
     K = contact.tangent(U, Rn, 0.0).toarray()
     assert np.abs(contact.residual(U, Rn, 0.0)).max() > 0  # in contact
-    h = 1e-6
-    fd = np.zeros_like(K)
-    for i in range(m.n_nodes):
-        for k in range(3):
-            up, down = U.copy(), U.copy()
-            up[i, k] += h
-            down[i, k] -= h
-            fd[:, 6 * i + k] = (contact.residual(up, Rn, 0.0) - contact.residual(down, Rn, 0.0)) / (2 * h)
+    fd = central_differences(contact, m, U, Rn)
     np.testing.assert_allclose(K, fd, rtol=0, atol=1e-7 * np.abs(K).max())
     np.testing.assert_allclose(K, K.T, rtol=0, atol=1e-12 * np.abs(K).max())  # a Hessian
 

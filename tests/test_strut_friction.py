@@ -9,7 +9,7 @@ import pcslab as pl
 from pcslab.errors import InputError
 from pcslab.fem.nonlinear import CorotationalProblem
 from pcslab.fem.strut_contact import StrutContact
-from tests.test_strut_contact import E, crossing_beams, identity
+from tests.test_strut_contact import E, central_differences, crossing_beams, identity
 
 MU = 0.3
 
@@ -29,17 +29,6 @@ def _pressed(angle, mu=MU, offset=0.0):
     return m, contact, U, Rn
 
 
-def _central_differences(contact, m, U, Rn, h=1e-6):
-    fd = np.zeros((6 * m.n_nodes, 6 * m.n_nodes))
-    for i in range(m.n_nodes):
-        for k in range(3):
-            up, down = U.copy(), U.copy()
-            up[i, k] += h
-            down[i, k] -= h
-            fd[:, 6 * i + k] = (contact.residual(up, Rn, 0.0) - contact.residual(down, Rn, 0.0)) / (2 * h)
-    return fd
-
-
 @pytest.mark.parametrize("angle", [90.0, 45.0, 15.0, 0.0])  # point, blended, line contact
 @pytest.mark.parametrize("slide_um", [1e-4, 0.5])  # stick, slip
 def test_the_friction_tangent_is_the_derivative_of_the_forces(angle, slide_um):
@@ -53,7 +42,7 @@ def test_the_friction_tangent_is_the_derivative_of_the_forces(angle, slide_um):
     assert np.abs(q).max() > 0
     assert slipping.all() if slide_um > 0.1 else not slipping.any()
     K = contact.tangent(U, Rn, 0.0).toarray()
-    fd = _central_differences(contact, m, U, Rn)
+    fd = central_differences(contact, m, U, Rn)
     np.testing.assert_allclose(K, fd, rtol=0, atol=1e-7 * np.abs(K).max())
     if slide_um > 0.1:
         assert not contact.symmetric_tangent and np.abs(K - K.T).max() > 1e-6 * np.abs(K).max()
