@@ -180,7 +180,8 @@ class StrutContact:
     def _points(self, U: np.ndarray):
         """Every contact point of the candidates at ``U``, ``(pairs, slots)`` arrays: its weight,
         whether it lies on its elements (on), its gap (slot 0's: the segments' distance less
-        the radii) and its parameters s, t on the two chords. :meth:`_active_points` takes the same points, the active ones only."""
+        the radii) and its parameters s, t on the two chords. :meth:`_active_points` takes the
+        same points, the active ones only."""
         x = self.X + U
         e = self.elements[self.pairs]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
