@@ -103,6 +103,7 @@ def first_contact(direction, args) -> dict:
         f"first_contact_strain_{name}": s.get("first_strut_contact_strain", float("nan")),
         f"first_interior_contact_strain_{name}": s.get("first_interior_strut_contact_strain", float("nan")),
         f"strain_reached_{name}": s["max_strain_reached"],
+        **({} if s["success"] else {f"stopped_{name}": s["message"]}),
         f"buckling_strain_{name}": s.get("buckling_strain", float("nan")),
         f"elements_{name}": len(model.elements),
         f"closest_axes_over_diameter_{name}": s.get("closest_strut_axes_over_diameter", float("nan")),
