@@ -267,6 +267,38 @@ def test_stabilised_steps_stay_on_the_static_path_of_a_buckled_column():
     assert damped.dissipated > 0 and static.dissipated == 0
 
 
+def test_stabilised_steps_converge_to_beta_and_the_last_step_to_the_tolerance(monkeypatch):
+    # the shallow arch under a dead load of 1.5x its limit load (from apex displacement control,
+    # as above): the static step at the limit point fails and the stabilised steps carry it
+    # through the snap. Those short of the end converge to beta (pcslab.fem.paths.step_tolerance),
+    # the last one to Newton's tolerance, and the end state is the one of a path whose every step
+    # converges to the tolerance (the inverted arch, a unique state at this load), to round-off
+    import pcslab.fem.paths as paths
+    from pcslab.fem.newton import TOLERANCE
+
+    m, planar, apex = shallow_arch()
+    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
+    loads = []
+    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
+    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+    beta = 1e-3
+
+    def run():
+        p, last = CorotationalProblem(m, planar, F), []
+        history = p.solve(steps=10, stabilisation=beta, callback=lambda pr, rep: last.append(rep.residuals[-1]))
+        assert history.success and history.stabilised_steps > 0
+        return p, np.array(last)
+
+    loose, residuals = run()
+    assert residuals.max() < beta and residuals[-1] < TOLERANCE
+    assert (residuals > TOLERANCE).sum() >= 3  # stabilised steps that stopped at beta
+    monkeypatch.setattr(paths, "step_tolerance", lambda tolerance, beta, final: tolerance)
+    tight, residuals = run()
+    assert residuals.max() < TOLERANCE
+    assert loose.U[apex, 1] < -8.0  # through the snap: the apex below the arch's far side
+    np.testing.assert_allclose(loose.U, tight.U, rtol=0, atol=1e-6 * np.abs(tight.U).max())
+
+
 def test_arc_length_follows_a_snap_back_under_displacement_control():
     # the shallow arch pushed down through a soft spring (a thin vertical strut, stiffness 0.3x
     # the arch's steepest softening) whose top end is driven: past the arch's limit point the

@@ -18,6 +18,16 @@ from pcslab.fem.state import State
 STABILISED_RUN = 8
 
 
+def step_tolerance(tolerance: float, beta: float, final: bool) -> float:
+    """Newton's tolerance for one step: ``tolerance``, or for a stabilised step short of the end,
+    ``beta`` itself. Its viscous forces are of relative size ``beta`` along the path
+    (:mod:`pcslab.fem.viscous`), so an out-of-balance of that size moves the path no more than the
+    stabilisation does; the next step starts from the total load's residual, so the error does not
+    accumulate. Abaqus accepts 5e-3 of the time-averaged force in every increment by default
+    (Abaqus Analysis User's Guide, "Convergence criteria for nonlinear problems", R_n^alpha)."""
+    return tolerance if final or beta <= 0 else max(tolerance, beta)
+
+
 @dataclass
 class History:
     """Converged ``states`` and their ``steps`` (Newton results), with the run's statistics;
@@ -81,7 +91,9 @@ def step_load_factor(
     damped = 0  # stabilised steps still to take
     while state.lam < lam_end - 1e-12:
         target = min(lam_end, state.lam + step)
-        report = newton(eqs, state, target, max_iterations, tolerance, stabilisation if damped else 0.0)
+        beta = stabilisation if damped else 0.0
+        tol = step_tolerance(tolerance, beta, final=target >= lam_end - 1e-12)
+        report = newton(eqs, state, target, max_iterations, tol, beta)
         result.newton_iterations += report.iterations
         if report.success:
             state = report.state
