@@ -273,7 +273,7 @@ def test_stabilised_steps_converge_to_beta_and_the_last_step_to_the_tolerance(mo
     # through the snap. Those short of the end converge to beta (pcslab.fem.paths.step_tolerance),
     # the last one to Newton's tolerance, and the end state is the one of a path whose every step
     # converges to the tolerance (the inverted arch, a unique state at this load), to round-off
-    import pcslab.fem.paths as paths
+    from pcslab.fem import paths
     from pcslab.fem.newton import TOLERANCE
 
     m, planar, apex = shallow_arch()
