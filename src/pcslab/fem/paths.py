@@ -82,7 +82,8 @@ def step_load_factor(
 
     ``stabilisation = beta > 0``: a step that fails statically is retried with viscous
     stabilisation (:func:`~pcslab.fem.newton.newton`), and the next ``STABILISED_RUN`` steps keep
-    it; so it acts only through local snap-throughs. ``dissipated``: the viscous work before.
+    it; so it acts only through local snap-throughs; those steps converge to ``beta`` and the last
+    one to ``tolerance`` (:func:`step_tolerance`). ``dissipated``: the viscous work before.
     """
     t0 = time.perf_counter()
     result = History(success=False, message="")
