@@ -113,6 +113,37 @@ def test_crossed_beams_pressed_together_are_two_springs_in_series():
     assert penalty_share < 1e-3
 
 
+@pytest.mark.parametrize("deflection_um", [30.0, 100.0])
+def test_a_beam_pushed_through_another_in_one_step_rests_on_it(deflection_um):
+    # Two clamped beams crossing at mid-span, 0.5 um apart; a force at the upper one's middle that
+    # alone would deflect it 30 or 100 um (beam theory, 192 E I / L^3), far through the lower one.
+    # In one requested load step Newton's first update carries the upper beam through the lower one
+    # (before the step limit: 30 um ended with the upper beam under the lower one, pushed by
+    # contacts on the wrong side; 100 um with no contact at all). The step limit
+    # (StrutContact.step_limit) keeps them on their sides: the answer is that of 40 steps, where
+    # contact is found on the way, and the axes are a diameter apart.
+    L, L_top, D, gap = 100.0, 80.0, 3.0, 0.5
+    m = crossing_beams(90.0, gap_um=gap, D=D, L=L, divisions=10, L_top=L_top)
+    x = m.nodes
+    mid_b = int(np.argmin(np.linalg.norm(x - [0, 0, 0], axis=1)))
+    mid_t = int(np.argmin(np.linalg.norm(x - [0, 0, x[2, 2]], axis=1)))
+    bc = pl.Constraints().fix([0, 1, 2, 3])
+    P = 192 * E * (np.pi * D**4 / 64) / L_top**3 * deflection_um
+    F = pl.Loads().force([mid_t], fz=-P).vector(m.n_dofs)
+    ends = []
+    for steps in (1, 40):
+        contact = StrutContact(m)
+        p = CorotationalProblem(m, bc, F, contributions=[contact])
+        assert p.solve(steps=steps, max_step=1.0).success
+        ends.append(p.U.copy())
+        state = contact.state(p.U)
+        assert state["contact_pairs"] > 0 and 0.95 < state["closest_axes_over_radii"] < 1.0  # touching
+    one, many = ends
+    np.testing.assert_allclose(one, many, rtol=0, atol=1e-6 * np.abs(many).max())
+    above = (x[mid_t, 2] + one[mid_t, 2]) - one[mid_b, 2]  # the upper beam's middle over the lower one's
+    assert 0.95 * D < above < 1.01 * D
+
+
 def test_parallel_beams_pressed_together_touch_uniformly():
     # an upper beam moved straight down onto a lower one, parallel: every point penetrates alike,
     # so the contact pressure is uniform: equal forces on the interior nodes, half at the two

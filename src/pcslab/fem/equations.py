@@ -127,6 +127,16 @@ class Equations:
         changed = [term.settle(U, Rn, lam) for term in self.contributions if hasattr(term, "settle")]  # each
         return any(changed)
 
+    def step_limit(self, U, Rn, du) -> float:
+        """The largest fraction of the Newton update ``du`` that the contributions allow (1: all of
+        it; strut contact cuts an update that would carry struts deep into one another unseen)."""
+        return min((term.step_limit(U, du) for term in self.contributions if hasattr(term, "step_limit")), default=1.0)
+
+    def join(self, U, Rn, lam) -> bool:
+        """After a limited update: contacts that penetrate at ``U`` join the active sets at once."""
+        joined = [term.join(U) for term in self.contributions if hasattr(term, "join")]  # each
+        return any(joined)
+
     def commit(self, state):
         """``state`` is converged and accepted: the contributions record it."""
         for term in self.contributions:

@@ -129,10 +129,20 @@ def newton(
         du[free] = step_f
         if it == 1:
             du[fixed] = du_p
+        # contact: an update that would carry struts deep into one another unseen is cut short, and
+        # the points it brought into contact join at once (not where prescribed dofs move: their
+        # increment is not to be scaled)
+        limit = eqs.step_limit(U, Rn, du) if it > 1 or not du_p.any() else 1.0
+        if limit < 1.0:
+            step_f = limit * step_f
+            du[free] = step_f
+            log.debug("contact: the update cut to %g", limit)
         # line search on the energy along the step, s(a) = du . r(a) (Crisfield 1991, ch. 9):
         # the full step unless |s(1)| > |s(0)| / 2, then secant steps towards s = 0
         alpha = 1.0
         U1, R1 = move(U, Rn, du)
+        if limit < 1.0 and eqs.join(U1, R1, lam_target):
+            since = len(residuals)  # the residual's history starts again with the new set
         at_full_step = None  # forces and tangent at the full step: the next iteration's if it stands
         if it > 1:
             s0 = float(step_f @ r[free])

@@ -52,6 +52,11 @@ LINE_ANGLE = 10.0
 POINT_ANGLE = 20.0
 #: Gauss-Legendre points per element of the line contact
 GAUSS_POINTS = 5
+#: a Newton update may carry two struts not yet in contact this far into each other (a fraction
+#: of their radii's sum) before it is cut short (:meth:`StrutContact.step_limit`) ...
+ONSET_DEPTH = 0.1
+#: ... by halving it at most this many times
+STEP_HALVINGS = 8
 
 
 def _timed(method):
@@ -118,21 +123,8 @@ class StrutContact:
     def _search(self, U: np.ndarray) -> None:
         """Candidate pairs at displacements ``U`` (the active points of pairs that stay kept), and
         their blend from the chords' angle."""
-        from scipy.spatial import cKDTree
-
         x = self.X + U
-        ends = x[self.elements]
-        mid = ends.mean(axis=1)
-        half = 0.5 * np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
-        reach = 2 * half.max() + 2 * self.radius.max() + self.margin
-        pairs = cKDTree(mid).query_pairs(reach, output_type="ndarray").reshape(-1, 2).astype(np.int64)
-        if len(pairs):
-            i, j = pairs[:, 0], pairs[:, 1]
-            e = self.elements
-            shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
-            pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
-            pairs = pairs[self._reference_gap(pairs) > 0]  # touching already: struts at a vertex
-        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
+        pairs = self._candidate_pairs(x)
         n = len(self.elements)
         old_key, new_key = self.pairs[:, 0] * n + self.pairs[:, 1], pairs[:, 0] * n + pairs[:, 1]
         at = np.searchsorted(old_key, new_key)
@@ -152,6 +144,33 @@ class StrutContact:
         blend[kept] = old_blend[at[kept]]
         self.blend = blend
         self._anchor()
+
+    def _candidate_pairs(self, x: np.ndarray, widen: float = 0.0) -> np.ndarray:
+        """``(p, 2)`` element pairs, sorted, whose chords' bounding spheres come within the margin
+        (plus ``widen`` um) at positions ``x``, less those that never touch."""
+        from scipy.spatial import cKDTree
+
+        ends = x[self.elements]
+        mid = ends.mean(axis=1)
+        half = 0.5 * np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+        reach = 2 * half.max() + 2 * self.radius.max() + self.margin + widen
+        pairs = cKDTree(mid).query_pairs(reach, output_type="ndarray").reshape(-1, 2).astype(np.int64)
+        if len(pairs):
+            i, j = pairs[:, 0], pairs[:, 1]
+            e = self.elements
+            shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
+            pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
+            pairs = pairs[self._reference_gap(pairs) > 0]  # touching already: struts at a vertex
+        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
+
+    def _segment_gaps(self, x: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+        """The distance of each pair's chords at positions ``x``, less their radii (um)."""
+        e = self.elements[pairs]
+        p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
+        a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
+        s, t = closest_points(p0, a, q0, b)
+        d = p0 + s[:, None] * a - q0 - t[:, None] * b
+        return np.linalg.norm(d, axis=1) - self.radius[pairs[:, 0]] - self.radius[pairs[:, 1]]
 
     def _anchor(self) -> None:
         """Each contact point's material parameters at the step's start (friction's slip)."""
@@ -173,8 +192,9 @@ class StrutContact:
         angle = np.degrees(np.arccos(np.clip(cos, 0.0, 1.0)))
         return np.clip((POINT_ANGLE - angle) / (POINT_ANGLE - LINE_ANGLE), 0.0, 1.0)
 
-    def _moved_too_far(self, U: np.ndarray) -> bool:
-        return bool(np.max(np.linalg.norm(U - self._built_at, axis=1), initial=0.0) > 0.5 * self.margin)
+    def _moved_too_far(self, U: np.ndarray, beyond: float = 0.0) -> bool:
+        """A node has moved more than half the margin since the search (with ``beyond`` um more to come)."""
+        return bool(np.max(np.linalg.norm(U - self._built_at, axis=1), initial=0.0) + beyond > 0.5 * self.margin)
 
     # -- contact points --------------------------------------------------------------------------
     def _points(self, U: np.ndarray):
@@ -358,6 +378,99 @@ class StrutContact:
         self._left |= leave
         self.active = (self.active | join) & ~leave
         return bool(dropped or join.any() or leave.any())
+
+    @_timed
+    def step_limit(self, U: np.ndarray, du: np.ndarray) -> float:
+        """The largest fraction ``2^-k`` of the Newton update ``du`` ``(n_dofs,)`` from ``U`` that
+        neither carries two struts, not in contact at ``U``, more than ``ONSET_DEPTH`` of their
+        radii into each other, nor through each other (:meth:`_passed_through`). Contact is
+        otherwise seen only near convergence, when a collapsing cell space has pushed struts deep
+        into or through one another (issue 17). In the spirit of the collision-filtered line search
+        of Li et al., "Incremental Potential Contact" (2020), for a penalty."""
+        d = du.reshape(-1, 6)[:, :3]
+        move = float(np.sqrt(np.max(np.einsum("ij,ij->i", d, d), initial=0.0)))
+        if 2 * move <= ONSET_DEPTH * 2 * self.radius.min():
+            return 1.0  # no two struts come closer by more than twice the largest move
+        if self._moved_too_far(U):
+            self._search(U)  # as settle would (a failed step reverts it)
+        n = len(self.elements)
+        touching = self.pairs[self.active.any(axis=1)]
+        touching_keys = np.sort(touching[:, 0] * n + touching[:, 1])
+        x0 = self.X + U
+        alpha = 1.0
+        pairs = None
+        for _ in range(STEP_HALVINGS):
+            x = x0 + alpha * d
+            if pairs is None:  # every pair that comes within reach somewhere along the whole move
+                if alpha * move > 0.5 * self.margin:  # a search midway, its reach widened by the move
+                    pairs = self._candidate_pairs(x0 + 0.5 * alpha * d, widen=alpha * move)
+                else:  # the last search's candidates cover it
+                    pairs = self.pairs
+                R = self.radius[pairs[:, 0]] + self.radius[pairs[:, 1]]
+                # the chords' distance changes by no more than their nodes' moves against each other:
+                # only pairs that move towards the allowed depth can reach it
+                e = self.elements[pairs]
+                relative = np.linalg.norm(d[e[:, 0]][:, :, None] - d[e[:, 1]][:, None, :], axis=-1).max(axis=(1, 2))
+                g0 = self._segment_gaps(x0, pairs)
+                near = alpha * relative > g0 + ONSET_DEPTH * R
+                pairs, R, g0, relative = pairs[near], R[near], g0[near], relative[near]
+                seen = np.zeros(len(pairs), dtype=bool)  # in contact already: only their crossing counts
+                if len(pairs) and len(touching_keys):
+                    keys = pairs[:, 0] * n + pairs[:, 1]
+                    at = np.searchsorted(touching_keys, keys)
+                    seen = (at < len(touching_keys)) & (touching_keys[np.minimum(at, len(touching_keys) - 1)] == keys)
+            deep = ~seen & (self._segment_gaps(x, pairs) < -ONSET_DEPTH * R) & (g0 >= -ONSET_DEPTH * R)
+            bad = deep | self._passed_through(x0, x, pairs)
+            if not bad.any():
+                return alpha
+            # a shorter move: the pairs in trouble on this one are those to watch
+            pairs, R, g0, seen = pairs[bad], R[bad], g0[bad], seen[bad]
+            alpha *= 0.5
+        return alpha
+
+    def _passed_through(self, x0: np.ndarray, x1: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+        """Pairs whose struts cross through each other on the straight move from positions ``x0``
+        to ``x1``: one chord's line changes sides of the other's, the sign of
+        ``(q0 - p0) . (a x b)``, and at the moment it does (interpolated linearly between the two
+        ends) the chords are closer than their radii. Crossing chords only: nearly parallel ones,
+        within ``LINE_ANGLE``, are left to the depth test."""
+        e = self.elements[pairs]
+        ends0, ends1 = x0[e], x1[e]  # (p, 2, 2, 3): pair, element, node
+
+        def side(ends):
+            p0, q0 = ends[:, 0, 0], ends[:, 1, 0]
+            a, b = ends[:, 0, 1] - p0, ends[:, 1, 1] - q0
+            normal = np.cross(a, b)
+            crossing = np.linalg.norm(normal, axis=1) > np.sin(np.radians(LINE_ANGLE)) * np.linalg.norm(
+                a, axis=1
+            ) * np.linalg.norm(b, axis=1)
+            return np.einsum("ij,ij->i", q0 - p0, normal), crossing
+
+        T0, crossing0 = side(ends0)
+        T1, crossing1 = side(ends1)
+        flips = crossing0 & crossing1 & (T0 * T1 < 0)
+        out = np.zeros(len(pairs), dtype=bool)
+        if flips.any():
+            when = (T0[flips] / (T0[flips] - T1[flips]))[:, None, None, None]
+            at = ends0[flips] + when * (ends1[flips] - ends0[flips])
+            p0, q0 = at[:, 0, 0], at[:, 1, 0]
+            a, b = at[:, 0, 1] - p0, at[:, 1, 1] - q0
+            s_, t_ = closest_points(p0, a, q0, b)
+            dist = np.linalg.norm(p0 + s_[:, None] * a - q0 - t_[:, None] * b, axis=1)
+            out[flips] = dist < self.radius[pairs[flips, 0]] + self.radius[pairs[flips, 1]]
+        return out
+
+    @_timed
+    def join(self, U: np.ndarray) -> bool:
+        """After a limited Newton update: the points that penetrate at ``U`` join the set now, so
+        the next iteration pushes them apart (the candidates renewed first if nodes moved beyond
+        half the margin). True if the set changed."""
+        if self._moved_too_far(U):
+            self._search(U)
+        _, on, gap, _, _ = self._points(U)
+        join = ~self.active & on & (gap < 0)
+        self.active |= join
+        return bool(join.any())
 
     def revert(self) -> None:
         """The candidates, blend and active set of the last converged state (a step starts from
