@@ -152,9 +152,11 @@ def test_a_compression_with_strut_friction_reports_it(tmp_path):
     (s, rough), (smooth_summary, smooth) = runs["rough"], runs["smooth"]
     assert s["strut_friction"] == 0.3 and s["sticking_points"] + s["slipping_points"] >= 1
     assert s["strut_friction_force_uN"] > 0 and "slipping_points" not in smooth_summary
-    elastic = rough["strain"] < s["buckling_strain"]
-    before = rough["strain"] < s["first_strut_contact_strain"]
+    # the strains both runs stopped at (their stabilised steps may differ past buckling)
+    both = rough.merge(smooth, on="strain", suffixes=("_rough", "_smooth"))
+    elastic = both["strain"] < s["buckling_strain"]
+    before = both["strain"] < s["first_strut_contact_strain"]
     assert elastic.sum() >= 3 and before.sum() > 10
-    np.testing.assert_allclose(rough["stress_Pa"][elastic], smooth["stress_Pa"][elastic], rtol=1e-6)
-    np.testing.assert_allclose(rough["stress_Pa"][before], smooth["stress_Pa"][before], rtol=3e-3)
+    np.testing.assert_allclose(both["stress_Pa_rough"][elastic], both["stress_Pa_smooth"][elastic], rtol=1e-6)
+    np.testing.assert_allclose(both["stress_Pa_rough"][before], both["stress_Pa_smooth"][before], rtol=3e-3)
     assert s["E_star_Pa"] == pytest.approx(smooth_summary["E_star_Pa"], rel=1e-8)

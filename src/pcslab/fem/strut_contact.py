@@ -145,15 +145,15 @@ class StrutContact:
         self.blend = blend
         self._anchor()
 
-    def _candidate_pairs(self, x: np.ndarray, widen: float = 0.0) -> np.ndarray:
+    def _candidate_pairs(self, x: np.ndarray) -> np.ndarray:
         """``(p, 2)`` element pairs, sorted, whose chords' bounding spheres come within the margin
-        (plus ``widen`` um) at positions ``x``, less those that never touch."""
+        at positions ``x``, less those that never touch."""
         from scipy.spatial import cKDTree
 
         ends = x[self.elements]
         mid = ends.mean(axis=1)
         half = 0.5 * np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
-        reach = 2 * half.max() + 2 * self.radius.max() + self.margin + widen
+        reach = 2 * half.max() + 2 * self.radius.max() + self.margin
         pairs = cKDTree(mid).query_pairs(reach, output_type="ndarray").reshape(-1, 2).astype(np.int64)
         if len(pairs):
             i, j = pairs[:, 0], pairs[:, 1]
@@ -162,6 +162,10 @@ class StrutContact:
             pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
             pairs = pairs[self._reference_gap(pairs) > 0]  # touching already: struts at a vertex
         return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
+
+    def _longest_chord(self, x: np.ndarray) -> float:
+        ends = x[self.elements]
+        return float(np.sqrt(np.max(np.sum((ends[:, 1] - ends[:, 0]) ** 2, axis=1), initial=0.0)))
 
     def _segment_gaps(self, x: np.ndarray, pairs: np.ndarray) -> np.ndarray:
         """The distance of each pair's chords at positions ``x``, less their radii (um)."""
@@ -397,15 +401,23 @@ class StrutContact:
         touching = self.pairs[self.active.any(axis=1)]
         touching_keys = np.sort(touching[:, 0] * n + touching[:, 1])
         x0 = self.X + U
+        longest = self._longest_chord(x0)
         alpha = 1.0
         pairs = None
         for _ in range(STEP_HALVINGS):
             x = x0 + alpha * d
-            if pairs is None:  # every pair that comes within reach somewhere along the whole move
-                if alpha * move > 0.5 * self.margin:  # a search midway, its reach widened by the move
-                    pairs = self._candidate_pairs(x0 + 0.5 * alpha * d, widen=alpha * move)
-                else:  # the last search's candidates cover it
-                    pairs = self.pairs
+            if pairs is None and self._longest_chord(x) > 2 * longest:
+                alpha *= 0.5  # an update that stretches an element two-fold is no state to search
+                continue
+            if pairs is None:
+                pairs = self.pairs  # within half the margin of the move, they cover all of it
+                if alpha * move > 0.5 * self.margin:  # and those near at its end (not a search widened
+                    # by the move: a collapsing cell space moves nodes by 100 um in one update, and
+                    # so many pairs would not fit in memory; pairs that pass each other far from
+                    # both ends of such a move are not seen)
+                    ahead = self._candidate_pairs(x)
+                    keys = np.union1d(pairs[:, 0] * n + pairs[:, 1], ahead[:, 0] * n + ahead[:, 1])
+                    pairs = np.stack([keys // n, keys % n], axis=1)
                 R = self.radius[pairs[:, 0]] + self.radius[pairs[:, 1]]
                 # the chords' distance changes by no more than their nodes' moves against each other:
                 # only pairs that move towards the allowed depth can reach it
