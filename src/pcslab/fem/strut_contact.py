@@ -160,7 +160,7 @@ class StrutContact:
             e = self.elements
             shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
             pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
-            pairs = pairs[self._reference_gap(pairs) > 0]  # touching already: struts at a vertex
+            pairs = pairs[self._segment_gaps(self.X, pairs) > 0]  # touching already: struts at a vertex
         return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
 
     def _longest_chord(self, x: np.ndarray) -> float:
@@ -179,14 +179,6 @@ class StrutContact:
     def _anchor(self) -> None:
         """Each contact point's material parameters at the step's start (friction's slip)."""
         *_, self.S0, self.T0 = self._points(self._U_start)
-
-    def _reference_gap(self, pairs: np.ndarray) -> np.ndarray:
-        e = self.elements
-        p0, q0 = self.X[e[pairs[:, 0], 0]], self.X[e[pairs[:, 1], 0]]
-        a, b = self.X[e[pairs[:, 0], 1]] - p0, self.X[e[pairs[:, 1], 1]] - q0
-        s, t = closest_points(p0, a, q0, b)
-        d = p0 + s[:, None] * a - q0 - t[:, None] * b
-        return np.linalg.norm(d, axis=1) - self.radius[pairs[:, 0]] - self.radius[pairs[:, 1]]
 
     def _blend(self, x: np.ndarray) -> np.ndarray:
         e = self.elements[self.pairs]
