@@ -59,6 +59,14 @@ ONSET_DEPTH = 0.1
 STEP_HALVINGS = 8
 
 
+def _in_sorted(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
+    """Which of ``keys`` are in ``sorted_keys``, and where: ``(found, index)``."""
+    at = np.searchsorted(sorted_keys, keys)
+    if not len(sorted_keys):
+        return np.zeros(len(keys), dtype=bool), at
+    return sorted_keys[np.minimum(at, len(sorted_keys) - 1)] == keys, at
+
+
 def _timed(method):
     """Add the method's wall time to ``self.elapsed_s`` (the contact's share of a run)."""
 
@@ -127,8 +135,7 @@ class StrutContact:
         pairs = self._candidate_pairs(x)
         n = len(self.elements)
         old_key, new_key = self.pairs[:, 0] * n + self.pairs[:, 1], pairs[:, 0] * n + pairs[:, 1]
-        at = np.searchsorted(old_key, new_key)
-        kept = (at < len(old_key)) & (old_key[np.minimum(at, len(old_key) - 1)] == new_key) if len(old_key) else at < 0
+        kept, at = _in_sorted(new_key, old_key)
 
         def carried(values, dtype=bool):  # the old pairs' values on the new list
             out = np.zeros((len(pairs),) + values.shape[1:], dtype=dtype)
@@ -188,9 +195,8 @@ class StrutContact:
         angle = np.degrees(np.arccos(np.clip(cos, 0.0, 1.0)))
         return np.clip((POINT_ANGLE - angle) / (POINT_ANGLE - LINE_ANGLE), 0.0, 1.0)
 
-    def _moved_too_far(self, U: np.ndarray, beyond: float = 0.0) -> bool:
-        """A node has moved more than half the margin since the search (with ``beyond`` um more to come)."""
-        return bool(np.max(np.linalg.norm(U - self._built_at, axis=1), initial=0.0) + beyond > 0.5 * self.margin)
+    def _moved_too_far(self, U: np.ndarray) -> bool:
+        return bool(np.max(np.linalg.norm(U - self._built_at, axis=1), initial=0.0) > 0.5 * self.margin)
 
     # -- contact points --------------------------------------------------------------------------
     def _points(self, U: np.ndarray):
@@ -402,7 +408,7 @@ class StrutContact:
                 alpha *= 0.5  # an update that stretches an element two-fold is no state to search
                 continue
             if pairs is None:
-                pairs = self.pairs  # within half the margin of the move, they cover all of it
+                pairs = self.pairs  # the last search's candidates
                 if alpha * move > 0.5 * self.margin:  # and those near at its end (not a search widened
                     # by the move: a collapsing cell space moves nodes by 100 um in one update, and
                     # so many pairs would not fit in memory; pairs that pass each other far from
@@ -417,12 +423,8 @@ class StrutContact:
                 relative = np.linalg.norm(d[e[:, 0]][:, :, None] - d[e[:, 1]][:, None, :], axis=-1).max(axis=(1, 2))
                 g0 = self._segment_gaps(x0, pairs)
                 near = alpha * relative > g0 + ONSET_DEPTH * R
-                pairs, R, g0, relative = pairs[near], R[near], g0[near], relative[near]
-                seen = np.zeros(len(pairs), dtype=bool)  # in contact already: only their crossing counts
-                if len(pairs) and len(touching_keys):
-                    keys = pairs[:, 0] * n + pairs[:, 1]
-                    at = np.searchsorted(touching_keys, keys)
-                    seen = (at < len(touching_keys)) & (touching_keys[np.minimum(at, len(touching_keys) - 1)] == keys)
+                pairs, R, g0 = pairs[near], R[near], g0[near]
+                seen = _in_sorted(pairs[:, 0] * n + pairs[:, 1], touching_keys)[0]  # in contact: only crossing counts
             deep = ~seen & (self._segment_gaps(x, pairs) < -ONSET_DEPTH * R) & (g0 >= -ONSET_DEPTH * R)
             bad = deep | self._passed_through(x0, x, pairs)
             if not bad.any():
