@@ -28,15 +28,16 @@ iterations makes Newton cycle between the two sides of a touching point.
 Not modelled: at a bend of a nearly parallel partner, a Gauss point that projects onto both of
 its elements near the bend is counted twice, and one that projects beyond both is missed.
 
-**Candidates.** Element pairs whose chords' bounding spheres come within ``margin_um`` (a
-KD-tree of the element midpoints, never all pairs), rebuilt when a node has moved more than
-half the margin since. Never in contact: elements that share a node, elements of one strut, and
+**Candidates.** Element pairs whose struts' surfaces come within ``margin_um`` (the pairs of a
+KD-tree of the element midpoints, never all pairs, sifted by the chords' distance), rebuilt when
+a node has moved more than half the margin since. Never in contact: elements that share a node, elements of one strut, and
 pairs already closer than their radii in the reference geometry (struts meeting at a vertex).
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import time
 
 import numpy as np
@@ -153,8 +154,8 @@ class StrutContact:
         self._anchor()
 
     def _candidate_pairs(self, x: np.ndarray) -> np.ndarray:
-        """``(p, 2)`` element pairs, sorted, whose chords' bounding spheres come within the margin
-        at positions ``x``, less those that never touch."""
+        """``(p, 2)`` element pairs, sorted, whose surfaces come within the margin at positions
+        ``x`` (the chords' bounding spheres first, by a KD-tree), less those that never touch."""
         from scipy.spatial import cKDTree
 
         ends = x[self.elements]
@@ -168,6 +169,9 @@ class StrutContact:
             shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
             pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
             pairs = pairs[self._segment_gaps(self.X, pairs) > 0]  # touching already: struts at a vertex
+            # within the margin now: no chord point moves more than its nodes, so a pair farther apart
+            # cannot touch before some node has moved half the margin, which renews the search
+            pairs = pairs[self._segment_gaps(x, pairs) < self.margin]
         return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
 
     def _longest_chord(self, x: np.ndarray) -> float:
@@ -263,6 +267,12 @@ class StrutContact:
         R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
         dist = np.maximum(np.linalg.norm(d, axis=1), 1e-9 * R)  # axes crossing: a diverging iterate
         g = dist - R
+        import os
+        if os.environ.get("ONESIDED"):
+            open_ = g > 0
+            g = np.minimum(g, 0.0)
+        else:
+            open_ = np.zeros(len(g), bool)
         n = d / dist[:, None]
         kw = self.k * w
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
@@ -298,7 +308,7 @@ class StrutContact:
         proj = (np.eye(3) - n[:, :, None] * n[:, None, :]) / dist[:, None, None]  # dn/dd
         c_s = np.concatenate([-n, n, zero, zero], axis=1)  # d(A^T n)/ds
         c_t = np.concatenate([zero, zero, n, -n], axis=1)  # d(A^T n)/dt
-        H = nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
+        H = (~open_)[:, None, None] * nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
             np.einsum("cik,cij,cjl->ckl", A, proj, J)
             + c_s[:, :, None] * ds[:, None, :]
             + c_t[:, :, None] * dt[:, None, :]
