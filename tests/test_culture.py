@@ -419,6 +419,64 @@ def test_the_cell_tension_tangent_is_the_derivative_of_its_residual():
     np.testing.assert_allclose(r[:, :3].sum(axis=0), 0.0, atol=1e-15)  # self-equilibrated
 
 
+@pytest.mark.parametrize("span_um", [2.0, 0.5, 0.0])
+def test_a_pull_shorter_than_its_shortest_span_is_a_spring_with_a_consistent_tangent(span_um):
+    # below the shortest span (3 um here) the pull is F d / s, a spring to zero length: its tangent
+    # (F / s) I is the derivative of the residual, there and at the cable side; the force at the
+    # shortest span is F on both sides (the potential is C1), and at zero span it is zero
+    from pcslab.fem.cell_tension import Pulls
+
+    F, s = 0.04, 3.0
+    X = np.array([[0.0, 0.0, 0.0], [span_um, 0.0, 0.0], [0.0, 5.0, 0.0]])
+    pulls = Pulls([0, 0], [1, 2], [F, F], shortest_um=s)
+    U = np.zeros((3, 3))
+    r = pulls.residual(X, U, 18).reshape(3, 6)
+    np.testing.assert_allclose(r[1, :3], [F * span_um / s, 0, 0], atol=1e-15)  # at B: pulled towards A
+    K = pulls.tangent(X, U, 18).toarray()
+    np.testing.assert_allclose(K, K.T, atol=1e-15)
+    h = 1e-7
+    for dof in range(9):
+        node, axis = divmod(dof, 3)
+        Up, Um = U.copy(), U.copy()
+        Up[node, axis] += h
+        Um[node, axis] -= h
+        fd = (pulls.residual(X, Up, 18) - pulls.residual(X, Um, 18)) / (2 * h)
+        np.testing.assert_allclose(K[:, 6 * node + axis], fd, atol=1e-8)
+    at_s = [
+        Pulls([0], [1], [F], shortest_um=s).residual(np.array([[0.0, 0, 0], [s + e, 0, 0]]), np.zeros((2, 3)), 12)[6]
+        for e in (-1e-9, 1e-9)
+    ]
+    np.testing.assert_allclose(at_s, [F, F], rtol=1e-8)
+
+
+@pytest.mark.parametrize("force_uN", [1.0, 5.0])
+def test_a_cell_pulling_two_bars_together_rests_where_they_hold_it(force_uN):
+    # two collinear bars, L = 100 um, fixed at their far ends, their free ends g0 = 10 um apart and
+    # pulled together by one cell (axial only: the corotational bar is exact for N = EA (l - l0) /
+    # l0, each a spring k = EA / L). At 1 uN the cable holds: each end moves F / k, the span is
+    # g0 - 2 F / k = 4.3 um. At 5 uN a constant force would pull the ends onto each other and
+    # through (no equilibrium); below the shortest span s = 3 um it is a spring F l / s, which rests
+    # at l = k g0 / (2 F / s + k) = 0.96 um
+    from pcslab.fem.cell_tension import CellTension, Pulls
+    from pcslab.fem.nonlinear import CorotationalProblem
+
+    L, g0, D, s = 100.0, 10.0, 3.0, 3.0
+    pts = np.array([[-g0 / 2 - L, 0, 0], [-g0 / 2, 0, 0], [g0 / 2, 0, 0], [g0 / 2 + L, 0, 0]])
+    model = pl.Model(
+        pl.mesh_lattice(pl.custom_lattice(pts, [[0, 1], [2, 3]]), 1), pl.CircularSection(D), pl.LinearElastic(5.0, 0.3)
+    )
+    bc = pl.Constraints().fix([0, 3]).fix([1, 2], ["uy", "uz", "rx", "ry", "rz"])
+    tension = CellTension(model.nodes)
+    tension.step_to(Pulls([1], [2], [force_uN], shortest_um=s))
+    p = CorotationalProblem(model, bc, contributions=(tension,))
+    res = p.solve(steps=4)
+    assert res.success, res.message
+    k = 5.0 * np.pi * D**2 / 4 / L
+    span = g0 - 2 * force_uN / k if g0 - 2 * force_uN / k >= s else k * g0 / (2 * force_uN / s + k)
+    tips = model.nodes[[1, 2], 0] + p.U[[1, 2], 0]
+    np.testing.assert_allclose(tips[1] - tips[0], span, rtol=1e-6)
+
+
 def test_corotational_cells_at_small_forces_are_the_linear_ones():
     # the first step (the static study's placement) in large displacements tends to the linear
     # one as the force does, with a difference of second order: relative to the answer it scales

@@ -13,6 +13,15 @@ it needed 156 iterations and stabilised steps at 20 nN where it needs a few. The
 sparsity pattern then changes with the cells' attachments, so each time step of a culture redoes
 the factorisation's analysis.
 
+**Below a span ``shortest_um``** the cable becomes a linear spring of zero rest length with the
+same force at that span, ``F d / shortest_um``: the potential ``F (l^2 + s^2) / (2 s)`` meets
+``F l`` with its slope at ``l = s``. A constant force along ``e`` has no limit as A and B meet,
+and its stiffness ``F / l`` none either: a cell whose struts give way pulls its two attachment
+points onto each other and through, and Newton cannot follow (a 3^3 culture stopped at day 4.8 so,
+one span at 0.001 um). The spring ends that at a state the struts can hold. The culture sets
+``shortest_um`` to the struts' diameter: closer than that the two struts would touch, which no
+culture models yet.
+
 Between two sets of pulls (the cells pulling before and after a time step's re-attachments) the
 load factor ``lam`` blends them, ``(1 - lam) before + lam after``, so the adaptive load stepping
 of :func:`~pcslab.fem.paths.step_load_factor` can take a time step in several if it must.
@@ -35,17 +44,21 @@ def pair_forces(n_dofs: int, a, b, pull_at_a: np.ndarray) -> np.ndarray:
 
 
 class Pulls:
-    """Node pairs ``a``, ``b`` ``(n,)`` pulled together by ``force_uN`` ``(n,)``."""
+    """Node pairs ``a``, ``b`` ``(n,)`` pulled together by ``force_uN`` ``(n,)``; below a span of
+    ``shortest_um`` as a spring to zero length (see the module's notes)."""
 
-    def __init__(self, a=(), b=(), force_uN=()):
+    def __init__(self, a=(), b=(), force_uN=(), shortest_um: float = 0.0):
         self.a = np.asarray(a, dtype=np.int64)
         self.b = np.asarray(b, dtype=np.int64)
         self.force_uN = np.broadcast_to(np.asarray(force_uN, float), self.a.shape).copy()
+        self.shortest_um = float(shortest_um)
 
     def _lines(self, X, U):
+        """The A-B vectors ``d``, their lengths and the pulls' ``F / max(l, s)``: the force at A is
+        that factor times ``d``."""
         d = X[self.b] + U[self.b] - X[self.a] - U[self.a]
         length = np.linalg.norm(d, axis=1)
-        return d / length[:, None], length
+        return d, length, self.force_uN / np.maximum(length, self.shortest_um)
 
     def _dofs(self) -> np.ndarray:
         """The translation dofs of A then B, ``(n, 6)``."""
@@ -56,15 +69,18 @@ class Pulls:
         """Their contribution to the residual: minus the forces they apply, ``(n_dofs,)``."""
         if not len(self.a):
             return np.zeros(n_dofs)
-        e, _ = self._lines(X, U)
-        return -pair_forces(n_dofs, self.a, self.b, self.force_uN[:, None] * e)  # at A, towards B
+        d, _, per_um = self._lines(X, U)
+        return -pair_forces(n_dofs, self.a, self.b, per_um[:, None] * d)  # at A, towards B
 
     def tangent(self, X: np.ndarray, U: np.ndarray, n_dofs: int) -> sp.csr_matrix:
-        """The Hessian of ``F l``: ``F / l (I - e e^T)`` on A-A and B-B, its negative on A-B."""
+        """The Hessian of ``F l``: ``F / l (I - e e^T)`` on A-A and B-B, its negative on A-B; below
+        the shortest span the spring's ``F / s I``."""
         if not len(self.a):
             return sp.csr_matrix((n_dofs, n_dofs))
-        e, length = self._lines(X, U)
-        P = (np.eye(3)[None] - e[:, :, None] * e[:, None, :]) * (self.force_uN / length)[:, None, None]
+        d, length, per_um = self._lines(X, U)
+        cable = length >= self.shortest_um
+        e = d / np.where(length > 0, length, 1.0)[:, None]
+        P = per_um[:, None, None] * (np.eye(3)[None] - cable[:, None, None] * e[:, :, None] * e[:, None, :])
         blocks = np.block([[P, -P], [-P, P]])  # (n, 6, 6)
         dofs = self._dofs()
         rows = np.repeat(dofs, 6, axis=1).ravel()

@@ -37,7 +37,6 @@ pairs already closer than their radii in the reference geometry (struts meeting 
 from __future__ import annotations
 
 import functools
-import os
 import time
 
 import numpy as np
@@ -267,12 +266,6 @@ class StrutContact:
         R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
         dist = np.maximum(np.linalg.norm(d, axis=1), 1e-9 * R)  # axes crossing: a diverging iterate
         g = dist - R
-        import os
-        if os.environ.get("ONESIDED"):
-            open_ = g > 0
-            g = np.minimum(g, 0.0)
-        else:
-            open_ = np.zeros(len(g), bool)
         n = d / dist[:, None]
         kw = self.k * w
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
@@ -308,7 +301,7 @@ class StrutContact:
         proj = (np.eye(3) - n[:, :, None] * n[:, None, :]) / dist[:, None, None]  # dn/dd
         c_s = np.concatenate([-n, n, zero, zero], axis=1)  # d(A^T n)/ds
         c_t = np.concatenate([zero, zero, n, -n], axis=1)  # d(A^T n)/dt
-        H = (~open_)[:, None, None] * nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
+        H = nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
             np.einsum("cik,cij,cjl->ckl", A, proj, J)
             + c_s[:, :, None] * ds[:, None, :]
             + c_t[:, :, None] * dt[:, None, :]

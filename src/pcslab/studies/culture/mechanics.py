@@ -92,6 +92,9 @@ class CorotationalMechanics:
         self.beams.rest = self.rest
         p = study.model.properties
         self.EA, self.EI, self.c = p.E * p.A, p.E * np.minimum(p.Iy, p.Iz), p.c
+        # a pull shorter than the struts' diameter fades as a spring (pcslab.fem.cell_tension): its two
+        # struts would touch there
+        self.shortest_pull_um = 2.0 * float(np.min(p.c))
         self.steps, self.stabilisation = steps, stabilisation
         self.newton_iterations, self.load_steps, self.stabilised_steps = 0, 0, 0
         self.d_l = np.zeros_like(self.rest)
@@ -99,7 +102,7 @@ class CorotationalMechanics:
     def solve(self, a, b, pull_direction: np.ndarray, force_uN: float) -> np.ndarray:
         from pcslab.fem.cell_tension import Pulls
 
-        self.tension.step_to(Pulls(a, b, force_uN))
+        self.tension.step_to(Pulls(a, b, force_uN, self.shortest_pull_um))
         self.problem.state = self.problem.state.at(0.0)
         history = self.problem.solve(steps=self.steps, stabilisation=self.stabilisation, min_step=MIN_SUBSTEP)
         if not history.success:
@@ -148,7 +151,9 @@ class CorotationalMechanics:
         from pcslab.fem.cell_tension import Pulls
         from pcslab.fem.state import State
 
-        self.tension.after = Pulls(arrays["pulls_a"], arrays["pulls_b"], arrays["pulls_force_uN"])
+        self.tension.after = Pulls(
+            arrays["pulls_a"], arrays["pulls_b"], arrays["pulls_force_uN"], self.shortest_pull_um
+        )
         self.rest[:] = arrays["rest_local"]
         self.d_l = np.array(arrays["d_l"])
         self.problem.state = State(np.array(arrays["U"]), np.array(arrays["Rn"]), 0.0)
