@@ -22,8 +22,8 @@ at each step's start and held through its Newton iterations, so the tangent stay
 **Active set.** Each pair has ``1 + 2 GAUSS_POINTS`` contact points (its point contact, each
 chord's Gauss points). As for the plates (:mod:`pcslab.fem.plate_contact`), the points in
 contact are a set held through Newton's iterations, where each acts both ways (``W`` for either
-sign of ``g``), and updated near convergence: points that penetrate join, points pulled apart or
-slid off their element leave, each at most once a step. A penalty switched on and off within the
+sign of ``g``, up to ``RELEASE_GAP`` apart), and updated near convergence: points that penetrate
+join, points pulled apart or slid off their element leave, each at most once a step. A penalty switched on and off within the
 iterations makes Newton cycle between the two sides of a touching point.
 Not modelled: at a bend of a nearly parallel partner, a Gauss point that projects onto both of
 its elements near the bend is counted twice, and one that projects beyond both is missed.
@@ -57,6 +57,11 @@ GAUSS_POINTS = 5
 ONSET_DEPTH = 0.1
 #: ... by halving it at most this many times
 STEP_HALVINGS = 8
+#: a point of the active set that a Newton iteration has pulled this far apart (a fraction of the
+#: radii's sum) acts with no force in that iteration; it leaves the set at the next settle. Acting
+#: both ways, a penalty pulled a point back over gaps of tens of um in a collapsing cell space, with
+#: forces of thousands of cell forces (F_c = 100 nN, issue 17)
+RELEASE_GAP = ONSET_DEPTH
 
 
 def _in_sorted(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
@@ -267,7 +272,7 @@ class StrutContact:
         dist = np.maximum(np.linalg.norm(d, axis=1), 1e-9 * R)  # axes crossing: a diverging iterate
         g = dist - R
         n = d / dist[:, None]
-        kw = self.k * w
+        kw = np.where(g > RELEASE_GAP * R, 0.0, self.k * w)  # released: pulled well apart
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
         f = (kw * g)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3): k w g A^T n
         f = f.reshape(-1, 12)
