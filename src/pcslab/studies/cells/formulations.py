@@ -33,6 +33,12 @@ class LinearFormulation:
 #: +0.7 %, geomean +1.3 %, %AC -2.0 % (docs/benchmarks.md); ``reduce=False`` keeps them all
 REDUCED_EVERY = 2
 
+#: strut contact between the cells' struts: the penalty is this times the stiffest element's E A / L
+#: (:func:`~pcslab.fem.plate_contact.contact_penalty`), not the plates' 1e3. A 100 nN contact force
+#: then overlaps 0.015 um, 0.5 % of a 3 um strut. At the plates' factor a new contact's force was a
+#: thousand cell forces and more, and Newton did not converge at F_c = 100 nN (docs/validation.md)
+CONTACT_PENALTY_FACTOR = 1.0
+
 
 class CorotationalFormulation:
     """Large displacements: the cell forces applied in adaptive load steps, so struts can buckle.
@@ -89,9 +95,11 @@ class CorotationalFormulation:
                 )
             struts = None
             if self.contact:  # folded struts touch (pcslab.fem.strut_contact)
+                from pcslab.fem.plate_contact import contact_penalty
                 from pcslab.fem.strut_contact import StrutContact
 
-                struts = StrutContact(model, friction=self.strut_friction)
+                penalty = contact_penalty(model, CONTACT_PENALTY_FACTOR)
+                struts = StrutContact(model, penalty=penalty, friction=self.strut_friction)
             p = CorotationalProblem(model, constraints, f, contributions=(struts,) if struts else ())
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
             if not res.success:
