@@ -395,6 +395,23 @@ def test_the_first_contraction_of_a_free_floating_scaffold_is_bettis():
 # -- large displacements --
 
 
+def _translations(n_nodes: int) -> np.ndarray:
+    """The translation dofs of ``n_nodes`` nodes, in order."""
+    return (6 * np.arange(n_nodes)[:, None] + np.arange(3)).ravel()
+
+
+def _translation_differences(residual, U: np.ndarray, h: float) -> np.ndarray:
+    """``d residual / d translations`` of ``residual(U)`` by central differences, one column per
+    translation dof in the order of :func:`_translations`."""
+    columns = []
+    for node, axis in np.ndindex(*U.shape):
+        up, down = U.copy(), U.copy()
+        up[node, axis] += h
+        down[node, axis] -= h
+        columns.append((residual(up) - residual(down)) / (2 * h))
+    return np.stack(columns, axis=1)
+
+
 def test_the_cell_tension_tangent_is_the_derivative_of_its_residual():
     from pcslab.fem.cell_tension import CellTension, Pulls
 
@@ -407,14 +424,8 @@ def test_the_cell_tension_tangent_is_the_derivative_of_its_residual():
     for lam in (1.0, 0.3):
         K = term.tangent(U, None, lam).toarray()
         np.testing.assert_allclose(K, K.T, atol=1e-15)  # conservative: the Hessian of sum F l
-        h = 1e-6
-        for dof in range(15):
-            node, axis = divmod(dof, 3)
-            Up, Um = U.copy(), U.copy()
-            Up[node, axis] += h
-            Um[node, axis] -= h
-            fd = (term.residual(Up, None, lam) - term.residual(Um, None, lam)) / (2 * h)
-            np.testing.assert_allclose(K[:, 6 * node + axis], fd, atol=1e-9)
+        fd = _translation_differences(lambda V, lam=lam: term.residual(V, None, lam), U, 1e-6)
+        np.testing.assert_allclose(K[:, _translations(5)], fd, atol=1e-9)
     r = term.residual(U, None, 1.0).reshape(5, 6)
     np.testing.assert_allclose(r[:, :3].sum(axis=0), 0.0, atol=1e-15)  # self-equilibrated
 
@@ -434,14 +445,8 @@ def test_a_pull_shorter_than_its_shortest_span_is_a_spring_with_a_consistent_tan
     np.testing.assert_allclose(r[1, :3], [F * span_um / s, 0, 0], atol=1e-15)  # at B: pulled towards A
     K = pulls.tangent(X, U, 18).toarray()
     np.testing.assert_allclose(K, K.T, atol=1e-15)
-    h = 1e-7
-    for dof in range(9):
-        node, axis = divmod(dof, 3)
-        Up, Um = U.copy(), U.copy()
-        Up[node, axis] += h
-        Um[node, axis] -= h
-        fd = (pulls.residual(X, Up, 18) - pulls.residual(X, Um, 18)) / (2 * h)
-        np.testing.assert_allclose(K[:, 6 * node + axis], fd, atol=1e-8)
+    fd = _translation_differences(lambda V: pulls.residual(X, V, 18), U, 1e-7)
+    np.testing.assert_allclose(K[:, _translations(3)], fd, atol=1e-8)
     at_s = [
         Pulls([0], [1], [F], shortest_um=s).residual(np.array([[0.0, 0, 0], [s + e, 0, 0]]), np.zeros((2, 3)), 12)[6]
         for e in (-1e-9, 1e-9)
