@@ -23,15 +23,17 @@ at each step's start and held through its Newton iterations, so the tangent stay
 chord's Gauss points). As for the plates (:mod:`pcslab.fem.plate_contact`), the points in
 contact are a set held through Newton's iterations, where each acts both ways (``W`` for either
 sign of ``g``, up to ``RELEASE_GAP`` apart), and updated near convergence: points that penetrate
-join, points pulled apart or slid off their element leave, each at most once a step. A penalty switched on and off within the
-iterations makes Newton cycle between the two sides of a touching point.
+join, points pulled apart or slid off their element leave, each at most once a step. A penalty
+switched on and off within the iterations makes Newton cycle between the two sides of a touching
+point.
 Not modelled: at a bend of a nearly parallel partner, a Gauss point that projects onto both of
 its elements near the bend is counted twice, and one that projects beyond both is missed.
 
 **Candidates.** Element pairs whose struts' surfaces come within ``margin_um`` (the pairs of a
 KD-tree of the element midpoints, never all pairs, sifted by the chords' distance), rebuilt when
-a node has moved more than half the margin since. Never in contact: elements that share a node, elements of one strut, and
-pairs already closer than their radii in the reference geometry (struts meeting at a vertex).
+a node has moved more than half the margin since. Never in contact: elements that share a node,
+elements of one strut, and pairs already closer than their radii in the reference geometry
+(struts meeting at a vertex).
 """
 
 from __future__ import annotations
