@@ -402,6 +402,11 @@ def test_argparse_mistakes_are_one_line_naming_the_command(tmp_path, capsys, arg
             "strut_friction 0.3 acts between touching struts",
         ),
         (["cells", "--strut-friction", "-1"], "strut_friction: Input should be greater than or equal to 0 (got -1"),
+        (
+            ["cells", "--formulation", "corotational", "--contact-penalty-factor", "10"],
+            "contact_penalty_factor 10.0 sets the strut contact's penalty: add contact",
+        ),
+        (["cells", "--contact-penalty-factor", "0"], "contact_penalty_factor: Input should be greater than 0 (got 0"),
         (["compress", "--steps", "100000000"], "steps: Input should be less than or equal to 100000"),
     ],
 )

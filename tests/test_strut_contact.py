@@ -290,6 +290,30 @@ def test_closest_points_of_segments_are_the_brute_force_minimum():
     np.testing.assert_allclose(got, brute, rtol=0, atol=1e-4 * np.abs(brute).max())
 
 
+def test_a_cell_run_whose_struts_overlap_warns_with_the_overlap_and_the_penalty(caplog):
+    # a cell solve's contact at its end overlapping 10 % of a 3 um strut (over the 5 % bound): its
+    # summary says so, with the measured overlap and the penalty factor to raise, and logs it; at
+    # 1 % it does not
+    from types import SimpleNamespace
+
+    from pcslab.studies.cells.formulations import _contact_summary
+
+    model = SimpleNamespace(section=pl.CircularSection(3.0))
+
+    def struts(depth_um):
+        state = {"contact_pairs": 2, "max_strut_penetration_um": depth_um, "closest_axes_over_radii": 0.9}
+        return SimpleNamespace(state=lambda U: state, elapsed_s=0.0, mu=0.0)
+
+    with caplog.at_level("WARNING"):
+        deep = _contact_summary(struts(0.3), model, None, 1.0)
+    assert deep["max_strut_penetration_over_diameter"] == pytest.approx(0.1, rel=1e-12)
+    assert deep["strut_contact_warning"] == (
+        "struts overlapped by up to 0.3 um (10.0 % of their diameter): raise contact_penalty_factor (now 1)"
+    )
+    assert deep["strut_contact_warning"] in caplog.text
+    assert "strut_contact_warning" not in _contact_summary(struts(0.03), model, None, 1.0)
+
+
 def test_a_penalty_too_small_for_the_struts_warns_with_the_overlap(caplog):
     # an overlap of 10 % of the diameter at some point of the curve: the report says so, with the
     # measured overlap and the flag that helps, and logs it

@@ -78,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
     print_summary(summary, out, console)
     if "buckled_struts" in summary:
         console.print(f"buckled struts: {summary['buckled_struts']}")
+    if summary.get("strut_contact_warning"):
+        console.print(f"[bold yellow]strut contact[/]: {summary['strut_contact_warning']}")
     if not summary["valid"]:
         hint = (
             "use --formulation corotational, fewer or weaker cells, or stiffer struts"

@@ -64,6 +64,9 @@ STEP_HALVINGS = 8
 #: both ways, a penalty pulled a point back over gaps of tens of um in a collapsing cell space, with
 #: forces of thousands of cell forces (F_c = 100 nN, issue 17)
 RELEASE_GAP = ONSET_DEPTH
+#: a converged contact deeper than this share of the strut diameter is visible interpenetration: the
+#: run warns that the penalty is too small
+PENETRATION_WARNING = 0.05
 
 
 def _in_sorted(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:

@@ -158,10 +158,6 @@ def crush(
     )
 
 
-#: a strut contact deeper than this share of the strut diameter is visible interpenetration
-PENETRATION_WARNING = 0.05
-
-
 #: half the strain window of the secant tangent modulus that finds the densification onset: wide
 #: enough to step over the reloading after single snap-throughs, whose slope is about E*
 ONSET_HALF_WINDOW = 0.025
@@ -245,6 +241,8 @@ def strut_contact_report(
             if k in contacts[-1]
         },
     }
+    from pcslab.fem.strut_contact import PENETRATION_WARNING
+
     if report["max_strut_penetration_over_diameter"] > PENETRATION_WARNING:
         report["strut_contact_warning"] = (
             f"struts overlapped by up to {depth.max():.3g} um ({100 * depth.max() / diameter:.1f} % of their "

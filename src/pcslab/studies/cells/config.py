@@ -49,6 +49,13 @@ class CellsConfig(AnalysisConfig):
     contact: bool = Field(
         False, description="strut-strut contact (corotational): folded struts touch instead of passing through"
     )
+    contact_penalty_factor: float | None = Field(
+        None,
+        gt=0,
+        le=1e8,
+        description="strut contact penalty over the stiffest element's E A / L (with contact; default 1: "
+        "a 100 nN contact force overlaps 0.5 % of a 3 um strut)",
+    )
     strut_friction: float = Field(
         0.0,
         ge=0,
@@ -64,6 +71,11 @@ class CellsConfig(AnalysisConfig):
             raise ValueError(
                 f"contact acts in large displacements only (formulation {self.formulation!r}); add "
                 "formulation 'corotational' or leave contact out"
+            )
+        if self.contact_penalty_factor is not None and not self.contact:
+            raise ValueError(
+                f"contact_penalty_factor {self.contact_penalty_factor} sets the strut contact's penalty: add "
+                "contact, or leave contact_penalty_factor out"
             )
         if self.strut_friction > 0 and not self.contact:
             raise ValueError(

@@ -7,10 +7,14 @@ runs)``, ``runs`` one dict per load case of what the solve took (empty for a lin
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from pcslab.errors import ModelError
 from pcslab.fem.dofs import DOFS_PER_NODE, nodal
+
+log = logging.getLogger(__name__)
 
 
 class LinearFormulation:
@@ -66,10 +70,12 @@ class CorotationalFormulation:
         reduce: bool = True,
         contact: bool = False,
         strut_friction: float = 0.0,
+        contact_penalty_factor: float | None = None,
     ):
         self.model, self.constraints, self.steps = model, constraints, steps
         self.stabilisation, self.reduce, self.contact = stabilisation, reduce, contact
         self.strut_friction = strut_friction
+        self.contact_penalty_factor = contact_penalty_factor or CONTACT_PENALTY_FACTOR
 
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
@@ -98,7 +104,7 @@ class CorotationalFormulation:
                 from pcslab.fem.plate_contact import contact_penalty
                 from pcslab.fem.strut_contact import StrutContact
 
-                penalty = contact_penalty(model, CONTACT_PENALTY_FACTOR)
+                penalty = contact_penalty(model, self.contact_penalty_factor)
                 struts = StrutContact(model, penalty=penalty, friction=self.strut_friction)
             p = CorotationalProblem(model, constraints, f, contributions=(struts,) if struts else ())
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
@@ -112,7 +118,7 @@ class CorotationalFormulation:
                     "newton_iterations": res.newton_iterations,
                     "stabilised_steps": res.stabilised_steps,
                     "stabilisation_energy_ratio": res.dissipated_energy / work if work > 0 else 0.0,
-                    **(_contact_summary(struts, model, p.U) if struts else {}),
+                    **(_contact_summary(struts, model, p.U, self.contact_penalty_factor) if struts else {}),
                 }
             )
             if reduction is not None:
@@ -121,13 +127,26 @@ class CorotationalFormulation:
         return U, R, runs
 
 
-def _contact_summary(struts, model, U) -> dict:
-    """A cell solve's strut contact at its end: pairs touching, deepest overlap, closest axes."""
+def _contact_summary(struts, model, U, penalty_factor: float) -> dict:
+    """A cell solve's strut contact at its end: pairs touching, deepest overlap, closest axes; a
+    warning where the overlap shows that the penalty is too small."""
+    from pcslab.fem.strut_contact import PENETRATION_WARNING
+
     state = struts.state(U)
+    diameter = 2 * model.section.outer_radius_um
+    overlap = state["max_strut_penetration_um"] / diameter
+    warning = {}
+    if overlap > PENETRATION_WARNING:
+        warning["strut_contact_warning"] = (
+            f"struts overlapped by up to {state['max_strut_penetration_um']:.3g} um ({100 * overlap:.1f} % of their "
+            f"diameter): raise contact_penalty_factor (now {penalty_factor:g})"
+        )
+        log.warning("%s", warning["strut_contact_warning"])
     return {
         "strut_contact": True,
         "strut_contact_pairs": state["contact_pairs"],
-        "max_strut_penetration_over_diameter": state["max_strut_penetration_um"] / (2 * model.section.outer_radius_um),
+        "max_strut_penetration_over_diameter": overlap,
+        **warning,
         "closest_strut_axes_over_diameter": state["closest_axes_over_radii"],
         "strut_contact_s": struts.elapsed_s,
         "strut_friction": struts.mu,

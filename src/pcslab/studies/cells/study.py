@@ -127,7 +127,11 @@ class CellStudy:
                 )
             # the model carries its material
             self.solver = CorotationalFormulation(
-                self.model, self.constraints, contact=cfg.contact, strut_friction=cfg.strut_friction
+                self.model,
+                self.constraints,
+                contact=cfg.contact,
+                strut_friction=cfg.strut_friction,
+                contact_penalty_factor=cfg.contact_penalty_factor,
             )
         t2 = time.perf_counter()
         self.timings = {"build_s": t1 - t0, "factor_s": t2 - t1}
