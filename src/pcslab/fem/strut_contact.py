@@ -69,6 +69,19 @@ RELEASE_GAP = ONSET_DEPTH
 PENETRATION_WARNING = 0.05
 
 
+def overlap_warning(depth_um: float, diameter_um: float, penalty: str) -> str | None:
+    """The warning of a run whose struts overlapped by ``depth_um`` at most, if that is visible
+    interpenetration (over ``PENETRATION_WARNING`` of the diameter); ``penalty`` says what the
+    penalty factor was (``"default 1e3"``, ``"now 1"``)."""
+    share = depth_um / diameter_um
+    if share <= PENETRATION_WARNING:
+        return None
+    return (
+        f"struts overlapped by up to {depth_um:.3g} um ({100 * share:.1f} % of their diameter): "
+        f"raise contact_penalty_factor ({penalty})"
+    )
+
+
 def _in_sorted(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
     """Which of ``keys`` are in ``sorted_keys``, and where: ``(found, index)``."""
     at = np.searchsorted(sorted_keys, keys)

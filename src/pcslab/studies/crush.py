@@ -241,14 +241,12 @@ def strut_contact_report(
             if k in contacts[-1]
         },
     }
-    from pcslab.fem.strut_contact import PENETRATION_WARNING
+    from pcslab.fem.strut_contact import overlap_warning
 
-    if report["max_strut_penetration_over_diameter"] > PENETRATION_WARNING:
-        report["strut_contact_warning"] = (
-            f"struts overlapped by up to {depth.max():.3g} um ({100 * depth.max() / diameter:.1f} % of their "
-            "diameter): raise contact_penalty_factor (default 1e3)"
-        )
-        log.warning("%s", report["strut_contact_warning"])
+    warning = overlap_warning(float(depth.max()), diameter, "default 1e3")
+    if warning:
+        report["strut_contact_warning"] = warning
+        log.warning("%s", warning)
     report["curve"] = {
         "strut_contact_pairs": pairs,
         "strut_contact_energy_uN_um": energy,

@@ -75,7 +75,9 @@ class CorotationalFormulation:
         self.model, self.constraints, self.steps = model, constraints, steps
         self.stabilisation, self.reduce, self.contact = stabilisation, reduce, contact
         self.strut_friction = strut_friction
-        self.contact_penalty_factor = contact_penalty_factor or CONTACT_PENALTY_FACTOR
+        self.contact_penalty_factor = (
+            CONTACT_PENALTY_FACTOR if contact_penalty_factor is None else contact_penalty_factor
+        )
 
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
@@ -130,18 +132,16 @@ class CorotationalFormulation:
 def _contact_summary(struts, model, U, penalty_factor: float) -> dict:
     """A cell solve's strut contact at its end: pairs touching, deepest overlap, closest axes; a
     warning where the overlap shows that the penalty is too small."""
-    from pcslab.fem.strut_contact import PENETRATION_WARNING
+    from pcslab.fem.strut_contact import overlap_warning
 
     state = struts.state(U)
     diameter = 2 * model.section.outer_radius_um
     overlap = state["max_strut_penetration_um"] / diameter
     warning = {}
-    if overlap > PENETRATION_WARNING:
-        warning["strut_contact_warning"] = (
-            f"struts overlapped by up to {state['max_strut_penetration_um']:.3g} um ({100 * overlap:.1f} % of their "
-            f"diameter): raise contact_penalty_factor (now {penalty_factor:g})"
-        )
-        log.warning("%s", warning["strut_contact_warning"])
+    text = overlap_warning(state["max_strut_penetration_um"], diameter, f"now {penalty_factor:g}")
+    if text:
+        warning["strut_contact_warning"] = text
+        log.warning("%s", text)
     return {
         "strut_contact": True,
         "strut_contact_pairs": state["contact_pairs"],
