@@ -289,7 +289,7 @@ def test_same_seed_same_numbers_and_a_resumed_run_ends_bit_for_bit(tmp_path):
         ({"migration_speed_um_per_h": -1.0}, "migration_speed_um_per_h"),
         ({"doubling_time_h": -5.0}, "doubling_time_h"),
         ({"tau_h": 0.1}, "tau_h 0.1 h is shorter than the time step"),
-        ({"formulation": "corotational", "contact": True}, "contact in a culture is not built yet"),
+        ({"contact": True}, "contact acts in large displacements only"),
     ],
 )
 def test_bad_culture_keys_are_refused_naming_the_key(keys, message):
@@ -322,7 +322,7 @@ TINY = [
         (["--tau-h", "0"], "tau_h"),
         (["--doubling-time-h", "-1"], "doubling_time_h"),
         (["--remodelling", "plastic"], "remodelling"),
-        (["--formulation", "corotational", "--contact"], "contact in a culture"),
+        (["--contact"], "contact acts in large displacements only"),
     ],
 )
 def test_the_command_refuses_bad_keys_in_one_line(tmp_path, capsys, flags, key):
@@ -539,6 +539,23 @@ def test_corotational_without_remodelling_nothing_stays_and_resuming_is_bit_for_
     assert resumed.summary["resumed_at_step"] == 4
     pd.testing.assert_frame_equal(whole.series, resumed.series, check_exact=True)
     assert whole.summary["newton_iterations"] > 0
+
+
+def test_corotational_cells_that_fold_struts_onto_each_other_touch_and_resume_bit_for_bit(tmp_path):
+    # 30 cells of 100 nN through a 2^3 scaffold fold struts onto one another from the first pull:
+    # with contact, no two axes come closer than 0.95 of the diameter at any step, and a run
+    # stopped and resumed from its checkpoint (its contact state with it) ends as one that ran through
+    keys = {"cells": 2, "divisions": 2, "fine_divisions": 4, "cell_count": 30, "cell_force_nn": 100.0}
+    keys.update(seeding="uniform", max_separation_um=60.0, formulation="corotational", steps_per_cycle=1)
+    cfg = CultureConfig(**keys, days=0.25, contact=True)
+    whole = run_culture(Culture(cfg), out=tmp_path / "a")
+    assert whole.summary["finished"] and (whole.series["strut_contact_pairs"] > 0).all()
+    assert whole.series["closest_strut_axes_over_diameter"].min() > 0.95
+    assert whole.summary["max_strut_penetration_over_diameter"] < 0.05
+    run_culture(Culture(cfg), out=tmp_path / "b", stop_after_step=3)
+    resumed = run_culture(Culture(cfg), out=tmp_path / "b")
+    assert resumed.summary["resumed_at_step"] == 3
+    pd.testing.assert_frame_equal(whole.series, resumed.series, check_exact=True)
 
 
 def test_a_disc_culture_measures_its_rim_and_faces():

@@ -264,6 +264,28 @@ def test_a_failed_step_after_a_new_search_starts_again_from_the_committed_contac
     np.testing.assert_array_equal(contact.residual(U, Rn, 0.0), committed)
 
 
+def test_a_contact_loaded_from_its_arrays_goes_on_as_the_one_that_saved_them():
+    # a checkpoint's round trip (a culture's resumption): the same forces, tangent and state, bit for
+    # bit, and the same answer to the next step's settle; a fresh contact would know no contact
+    m = crossing_beams(90.0)
+    U = np.zeros((m.n_nodes, 3))
+    U[m.nodes[:, 2] > 1, 2] -= 0.5
+    Rn = identity(m.n_nodes)
+    saved = StrutContact(m, friction=0.3)
+    saved.settle(U, Rn, 0.0)
+    saved.commit(U, Rn, 0.0)
+    loaded = StrutContact(m, friction=0.3)
+    assert not loaded.active.any()
+    loaded.load(saved.arrays())
+    moved = U.copy()
+    moved[m.nodes[:, 2] > 1, 0] += 0.2  # sliding: friction counts its slip from the step's start
+    np.testing.assert_array_equal(saved.residual(moved, Rn, 0.0), loaded.residual(moved, Rn, 0.0))
+    np.testing.assert_array_equal(saved.tangent(moved, Rn, 0.0).toarray(), loaded.tangent(moved, Rn, 0.0).toarray())
+    assert saved.settle(moved, Rn, 0.0) == loaded.settle(moved, Rn, 0.0)
+    assert saved.state(moved) == loaded.state(moved)
+    assert saved.state(moved)["sticking_points"] + saved.state(moved)["slipping_points"] > 0
+
+
 def test_no_buckling_point_no_densification_onset():
     from pcslab.studies.crush import densification_onset
 
@@ -296,7 +318,7 @@ def test_a_cell_run_whose_struts_overlap_warns_with_the_overlap_and_the_penalty(
     # 1 % it does not
     from types import SimpleNamespace
 
-    from pcslab.studies.cells.formulations import _contact_summary
+    from pcslab.studies.cells.formulations import strut_contact_summary
 
     model = SimpleNamespace(section=pl.CircularSection(3.0))
 
@@ -305,13 +327,13 @@ def test_a_cell_run_whose_struts_overlap_warns_with_the_overlap_and_the_penalty(
         return SimpleNamespace(state=lambda U: state, elapsed_s=0.0, mu=0.0)
 
     with caplog.at_level("WARNING"):
-        deep = _contact_summary(struts(0.3), model, None, 1.0)
+        deep = strut_contact_summary(struts(0.3), model, None, 1.0)
     assert deep["max_strut_penetration_over_diameter"] == pytest.approx(0.1, rel=1e-12)
     assert deep["strut_contact_warning"] == (
         "struts overlapped by up to 0.3 um (10.0 % of their diameter): raise contact_penalty_factor (now 1)"
     )
     assert deep["strut_contact_warning"] in caplog.text
-    assert "strut_contact_warning" not in _contact_summary(struts(0.03), model, None, 1.0)
+    assert "strut_contact_warning" not in strut_contact_summary(struts(0.03), model, None, 1.0)
 
 
 def test_a_penalty_too_small_for_the_struts_warns_with_the_overlap(caplog):

@@ -69,6 +69,7 @@ def print_summary(summary: dict, out: Path, console, title: str = "Cell-matrix s
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from pcslab.cli.written import print_strut_contact_warning
     from pcslab.studies.cells import CellsConfig
 
     cfg = config_from_args(CellsConfig, args, section="cells")
@@ -78,8 +79,7 @@ def run(args: argparse.Namespace) -> int:
     print_summary(summary, out, console)
     if "buckled_struts" in summary:
         console.print(f"buckled struts: {summary['buckled_struts']}")
-    if summary.get("strut_contact_warning"):
-        console.print(f"[bold yellow]strut contact[/]: {summary['strut_contact_warning']}")
+    print_strut_contact_warning(console, summary)
     if not summary["valid"]:
         hint = (
             "use --formulation corotational, fewer or weaker cells, or stiffer struts"

@@ -276,7 +276,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from pcslab.cli.written import results_line
+    from pcslab.cli.written import print_strut_contact_warning, results_line
     from pcslab.studies.compression import CompressionConfig
 
     cfg = config_from_args(CompressionConfig, args, section="compression")
@@ -319,8 +319,7 @@ def run(args: argparse.Namespace) -> int:
                     else ""
                 )
             )
-            if s.get("strut_contact_warning"):
-                console.print(f"[bold yellow]strut contact[/]: {s['strut_contact_warning']}")
+            print_strut_contact_warning(console, s)
         if not s["success"]:
             console.print(
                 f"[bold yellow]stopped at strain {s['max_strain_reached']:.3g} of {cfg.strain:g}[/]: {s['message']}"

@@ -24,6 +24,11 @@ SUMMARY_ROWS = (
     ("remodelling", lambda s: s["remodelling"]),
     ("solve time (s)", lambda s: f"{s['timings']['solve_s']:.3g}"),
 )
+#: with contact, beside them
+CONTACT_ROWS = (
+    ("strut pairs touching at the end", lambda s: f"{s['strut_contact_pairs']}"),
+    ("closest strut axes / diameter", lambda s: f"{s['closest_strut_axes_over_diameter']:.3f}"),
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from pcslab.cli.written import results_line
+    from pcslab.cli.written import print_strut_contact_warning, results_line
     from pcslab.io.progress import progress
     from pcslab.studies.culture import Culture, CultureConfig, run_culture
     from pcslab.studies.culture.output import write_culture_outputs
@@ -60,10 +65,11 @@ def run(args: argparse.Namespace) -> int:
     table.add_column("quantity")
     table.add_column("value", justify="right")
     if "final_cells" in summary:  # a run that stopped at its first step has no rows
-        for label, fmt in SUMMARY_ROWS:
+        for label, fmt in SUMMARY_ROWS + (CONTACT_ROWS if summary.get("strut_contact") else ()):
             table.add_row(label, fmt(summary))
         console.print(table)
     console.print(results_line(out, summary["files"]))
+    print_strut_contact_warning(console, summary)
     if summary.get("stopped"):
         console.print(
             f"[bold red]STOPPED[/]: {summary['stopped']}. The results up to there are kept in {out}; "

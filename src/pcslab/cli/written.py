@@ -1,4 +1,5 @@
-"""The closing line of a command: where its results are and the files it wrote, as written."""
+"""The closing lines of a command: where its results are and the files it wrote, as written, and
+the warnings beside them."""
 
 from __future__ import annotations
 
@@ -22,6 +23,12 @@ def written_names(out: Path, files) -> list[str]:
 def results_line(out: Path, files) -> str:
     """``results in OUT/ (a, b, c)``: the files this run wrote (no picture skipped by --no-plot)."""
     return f"results in {out}/ ({', '.join(written_names(out, files))})"
+
+
+def print_strut_contact_warning(console, summary: dict) -> None:
+    """The run's strut contact warning (visible overlap: the penalty too small), if it has one."""
+    if summary.get("strut_contact_warning"):
+        console.print(f"[bold yellow]strut contact[/]: {summary['strut_contact_warning']}")
 
 
 def _relative(out: Path, path: Path) -> str:

@@ -504,18 +504,19 @@ class StrutContact:
         self.active |= join
         return bool(join.any())
 
+    #: a converged state, beside the displacements: the candidates, their active points and blend,
+    #: where the search was built, and friction's anchors (a failed step goes back to them)
+    STEP_START = ("pairs", "active", "blend", "_built_at", "S0", "T0", "Q0")
+
     def revert(self) -> None:
         """The candidates, blend and active set of the last converged state (a step starts from
         them, whatever a failed step's search changed)."""
-        pairs, active, blend, built_at, S0, T0, Q0 = self._step_start
-        self.pairs, self.active, self.blend, self._built_at = pairs.copy(), active.copy(), blend.copy(), built_at.copy()
-        self.S0, self.T0, self.Q0 = S0.copy(), T0.copy(), Q0.copy()
+        for name, value in self._step_start.items():
+            setattr(self, name, value.copy())
         self._left = np.zeros_like(self.active)
 
     def _keep_step_start(self) -> None:
-        self._step_start = tuple(
-            v.copy() for v in (self.pairs, self.active, self.blend, self._built_at, self.S0, self.T0, self.Q0)
-        )
+        self._step_start = {name: getattr(self, name).copy() for name in self.STEP_START}
         self._left = np.zeros_like(self.active)
 
     @_timed
@@ -533,6 +534,25 @@ class StrutContact:
         else:
             self._anchor()
         self.blend = self._blend(self.X + U)
+        self._keep_step_start()
+
+    # -- a checkpoint ----------------------------------------------------------------------------
+    #: friction's points that slipped and stuck at the last converged step (what it reports)
+    FRICTION_COUNTS = ("slipping_points", "sticking_points")
+
+    def arrays(self) -> dict:
+        """The last converged state (:attr:`STEP_START`, where its step began, friction's counts),
+        for a checkpoint: :meth:`load` of it goes on as this object would, bit for bit."""
+        state = {**self._step_start, "_U_start": self._U_start}
+        state.update({name: getattr(self, name, 0) for name in self.FRICTION_COUNTS})
+        return {name.lstrip("_"): np.array(value, copy=True) for name, value in state.items()}
+
+    def load(self, arrays: dict) -> None:
+        """Go on from a state of :meth:`arrays`."""
+        for name in (*self.STEP_START, "_U_start"):
+            setattr(self, name, np.array(arrays[name.lstrip("_")], copy=True))
+        for name in self.FRICTION_COUNTS:
+            setattr(self, name, int(arrays[name]))
         self._keep_step_start()
 
     # -- what it did -----------------------------------------------------------------------------

@@ -44,6 +44,21 @@ REDUCED_EVERY = 2
 CONTACT_PENALTY_FACTOR = 1.0
 
 
+def cell_contact_penalty_factor(value: float | None) -> float:
+    """The cells' strut contact penalty factor: ``value``, or ``CONTACT_PENALTY_FACTOR``."""
+    return CONTACT_PENALTY_FACTOR if value is None else float(value)
+
+
+def cell_strut_contact(model, penalty_factor: float | None = None, friction: float = 0.0):
+    """Strut contact where cells fold ``model``: penalty ``penalty_factor`` (default
+    ``CONTACT_PENALTY_FACTOR``) times the stiffest element's E A / L, Coulomb's ``friction``."""
+    from pcslab.fem.plate_contact import contact_penalty
+    from pcslab.fem.strut_contact import StrutContact
+
+    penalty = contact_penalty(model, cell_contact_penalty_factor(penalty_factor))
+    return StrutContact(model, penalty=penalty, friction=friction)
+
+
 class CorotationalFormulation:
     """Large displacements: the cell forces applied in adaptive load steps, so struts can buckle.
 
@@ -75,9 +90,7 @@ class CorotationalFormulation:
         self.model, self.constraints, self.steps = model, constraints, steps
         self.stabilisation, self.reduce, self.contact = stabilisation, reduce, contact
         self.strut_friction = strut_friction
-        self.contact_penalty_factor = (
-            CONTACT_PENALTY_FACTOR if contact_penalty_factor is None else contact_penalty_factor
-        )
+        self.contact_penalty_factor = cell_contact_penalty_factor(contact_penalty_factor)
 
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
@@ -103,11 +116,7 @@ class CorotationalFormulation:
                 )
             struts = None
             if self.contact:  # folded struts touch (pcslab.fem.strut_contact)
-                from pcslab.fem.plate_contact import contact_penalty
-                from pcslab.fem.strut_contact import StrutContact
-
-                penalty = contact_penalty(model, self.contact_penalty_factor)
-                struts = StrutContact(model, penalty=penalty, friction=self.strut_friction)
+                struts = cell_strut_contact(model, self.contact_penalty_factor, self.strut_friction)
             p = CorotationalProblem(model, constraints, f, contributions=(struts,) if struts else ())
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
             if not res.success:
@@ -120,7 +129,7 @@ class CorotationalFormulation:
                     "newton_iterations": res.newton_iterations,
                     "stabilised_steps": res.stabilised_steps,
                     "stabilisation_energy_ratio": res.dissipated_energy / work if work > 0 else 0.0,
-                    **(_contact_summary(struts, model, p.U, self.contact_penalty_factor) if struts else {}),
+                    **(strut_contact_summary(struts, model, p.U, self.contact_penalty_factor) if struts else {}),
                 }
             )
             if reduction is not None:
@@ -129,11 +138,12 @@ class CorotationalFormulation:
         return U, R, runs
 
 
-def _contact_summary(struts, model, U, penalty_factor: float) -> dict:
+def strut_contact_summary(struts, model, U, penalty_factor: float | None) -> dict:
     """A cell solve's strut contact at its end: pairs touching, deepest overlap, closest axes; a
     warning where the overlap shows that the penalty is too small."""
     from pcslab.fem.strut_contact import overlap_warning
 
+    penalty_factor = cell_contact_penalty_factor(penalty_factor)
     state = struts.state(U)
     diameter = 2 * model.section.outer_radius_um
     overlap = state["max_strut_penetration_um"] / diameter

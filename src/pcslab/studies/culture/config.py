@@ -81,10 +81,6 @@ class CultureConfig(CellsConfig):
             raise ValueError(f"cell_capacity {self.cell_capacity} is below the seeded cell_count {self.cell_count}")
         if (self.disc_diameter_mm is None) != (self.disc_thickness_mm is None):
             raise ValueError("give disc_diameter_mm and disc_thickness_mm together (a disc), or neither (a box)")
-        if self.contact:
-            raise ValueError(
-                "contact in a culture is not built yet (its contact set is not in the checkpoints); leave contact out"
-            )
         return self
 
     @property

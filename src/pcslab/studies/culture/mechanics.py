@@ -11,7 +11,9 @@ up as arrays for a checkpoint.
   a remodelled strut keeps its length and its bend in any rotation; a cell pulls along the
   current A-B line with a constant force (:mod:`pcslab.fem.cell_tension`), so a free-floating
   scaffold needs no more than its 3-2-1 supports. Each time step is a Newton solve from the last
-  one's state, in adaptive sub-steps if it must.
+  one's state, in adaptive sub-steps if it must. With ``contact`` struts that the cells fold onto
+  each other touch (:mod:`pcslab.fem.strut_contact`, the cells' penalty), and the contact's state
+  is in the checkpoints too.
 """
 
 from __future__ import annotations
@@ -59,10 +61,18 @@ class LinearMechanics:
     def arrays(self) -> dict:
         return {"rest_d": self.rest.d, "u": self.u}
 
+    def reference_arrays(self) -> dict:
+        """:meth:`arrays` of the scaffold as built: no displacement, no remodelling."""
+        return {k: np.zeros_like(v) for k, v in self.arrays().items()}
+
     def load(self, arrays: dict) -> None:
         self.rest.d = np.array(arrays["rest_d"])
         self.u = np.array(arrays["u"])
         self.strain = None
+
+    def measure(self) -> dict:
+        """What the time series records of the mechanics beside the contraction: nothing more."""
+        return {}
 
     def runs(self) -> dict:
         return {}
@@ -79,6 +89,7 @@ class CorotationalMechanics:
     def __init__(self, study, cfg, steps: int = 1, stabilisation: float = 1e-3):
         from pcslab.fem.cell_tension import CellTension
         from pcslab.fem.nonlinear import CorotationalProblem
+        from pcslab.studies.cells.formulations import cell_strut_contact
 
         self.model = study.model
         self.cfg = cfg
@@ -86,7 +97,11 @@ class CorotationalMechanics:
 
         self.rigid = RigidMotionFit(study.mesh.nodes) if study.free_floating else None
         self.tension = CellTension(study.model.nodes)
-        self.problem = CorotationalProblem(study.model, study.constraints, contributions=(self.tension,))
+        self.contact = None
+        if cfg.contact:  # folded struts touch (pcslab.fem.strut_contact)
+            self.contact = cell_strut_contact(study.model, cfg.contact_penalty_factor, cfg.strut_friction)
+        contributions = (self.tension,) if self.contact is None else (self.tension, self.contact)
+        self.problem = CorotationalProblem(study.model, study.constraints, contributions=contributions)
         self.beams = self.problem.equations.beams
         self.rest = np.zeros((len(study.model.elements), 7))
         self.beams.rest = self.rest
@@ -98,6 +113,7 @@ class CorotationalMechanics:
         self.steps, self.stabilisation = steps, stabilisation
         self.newton_iterations, self.load_steps, self.stabilised_steps = 0, 0, 0
         self.d_l = np.zeros_like(self.rest)
+        self._reference = {k: np.array(v, copy=True) for k, v in self.arrays().items()}  # as built
 
     def solve(self, a, b, pull_direction: np.ndarray, force_uN: float) -> np.ndarray:
         from pcslab.fem.cell_tension import Pulls
@@ -145,7 +161,12 @@ class CorotationalMechanics:
             "pulls_a": pulls.a,
             "pulls_b": pulls.b,
             "pulls_force_uN": pulls.force_uN,
+            **({} if self.contact is None else {f"contact_{k}": v for k, v in self.contact.arrays().items()}),
         }
+
+    def reference_arrays(self) -> dict:
+        """:meth:`arrays` of the scaffold as built: no displacement, no pulls, no remodelling."""
+        return {k: np.array(v, copy=True) for k, v in self._reference.items()}
 
     def load(self, arrays: dict) -> None:
         from pcslab.fem.cell_tension import Pulls
@@ -157,10 +178,29 @@ class CorotationalMechanics:
         self.rest[:] = arrays["rest_local"]
         self.d_l = np.array(arrays["d_l"])
         self.problem.state = State(np.array(arrays["U"]), np.array(arrays["Rn"]), 0.0)
+        if self.contact is not None:
+            self.contact.load({k[len("contact_") :]: v for k, v in arrays.items() if k.startswith("contact_")})
+
+    def measure(self) -> dict:
+        """Beside the contraction, with contact: the pairs touching and the closest two axes."""
+        if self.contact is None:
+            return {}
+        state = self.contact.state(self.problem.U)
+        return {
+            "strut_contact_pairs": state["contact_pairs"],
+            "closest_strut_axes_over_diameter": state["closest_axes_over_radii"],
+        }
 
     def runs(self) -> dict:
+        from pcslab.studies.cells.formulations import strut_contact_summary
+
+        contact = {}
+        if self.contact is not None:
+            factor = self.cfg.contact_penalty_factor
+            contact = strut_contact_summary(self.contact, self.model, self.problem.U, factor)
         return {
             "newton_iterations": self.newton_iterations,
             "load_steps": self.load_steps,
             "stabilised_steps": self.stabilised_steps,
+            **contact,
         }

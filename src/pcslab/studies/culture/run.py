@@ -83,9 +83,7 @@ class Culture:
         pairs = self.study.place(cfg.seed) if cfg.seeding == "cell-spaces" else self.uniform_seeding()
         rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 18]))  # the culture's own stream
         pop = Population.seeded(pairs, self.mesh.nodes, cfg.cycle_h, rng)
-        fresh = {k: np.zeros_like(v) for k, v in self.mechanics.arrays().items()}
-        if "Rn" in fresh:
-            fresh["Rn"][:] = np.eye(3)
+        fresh = self.mechanics.reference_arrays()
         return CultureState(step=0, population=pop, mechanics=fresh, u=np.zeros(self.model.n_dofs), rng=rng)
 
     def uniform_seeding(self):
@@ -144,6 +142,7 @@ class Culture:
         u = self.mechanics.solve(pop.a[pulling], pop.b[pulling], pop.pull[pulling], cfg.cell_force_nn * 1e-3)
         t2 = time.perf_counter()
         row = self.measure(t_h, pop, pulling, u, self.mechanics.fibre_strain())
+        row.update(self.mechanics.measure())
         row["remodelling_elements"] = self.mechanics.remodel(dt)
         pop.last_active = active
         row["births"] = pop.divide(dt, cfg.doubling_time_h, cfg.capacity(), cfg.cycle_h, rng)
