@@ -74,6 +74,11 @@ def test_a_sum_beyond_the_pattern_is_the_plain_sum_and_keeps_explicit_zeros():
         K_rows = np.repeat(np.arange(180), np.diff(K.indptr))
         assert set(zip(rows.tolist(), cols.tolist())) <= stored  # E's zeros too
         assert set(zip(K_rows.tolist(), K.indices.tolist())) <= stored
+    # a second contribution (a strut contact after the cells' pulls) sums onto the union
+    F = sp.coo_matrix((rng.normal(size=200), (rng.integers(0, 180, 200), rng.integers(0, 180, 200))), shape=(180, 180))
+    for _ in range(2):
+        got = pattern.add(pattern.add(K.copy(), E), F)
+        np.testing.assert_allclose(got.toarray(), (K + E + F).toarray(), rtol=0, atol=1e-14)
 
 
 def test_each_part_follows_a_new_pattern():

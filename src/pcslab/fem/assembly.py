@@ -105,31 +105,48 @@ class SparsityPattern:
 
     def _union(self, K: sp.csr_matrix, key: np.ndarray, values: np.ndarray) -> sp.csr_matrix:
         K.sort_indices()
+        on_pattern = len(K.data) == self.nnz  # K's keys are this pattern's, known and sorted
         cached = getattr(self, "_last_union", None)
-        if not (
+        same = (
             cached is not None
-            and np.array_equal(cached[0], K.indptr)
-            and np.array_equal(cached[1], K.indices)
-            and np.array_equal(cached[2], key)
-        ):
-            if len(K.data) == self.nnz:  # K on this pattern: its keys are known, and sorted
-                k_keys = self.keys
-                new = np.unique(key)
-                at = np.minimum(np.searchsorted(k_keys, new), self.nnz - 1)
-                new = new[k_keys[at] != new]
-                union = np.insert(k_keys, np.searchsorted(k_keys, new), new)
-            else:
-                rows = np.repeat(np.arange(self.n, dtype=np.int64), np.diff(K.indptr))
-                k_keys = rows * self.n + K.indices
-                union = np.union1d(k_keys, key)
-            r, c = np.divmod(union, self.n)
-            indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=self.n))])
-            structure = (c.astype(np.int32), indptr, np.searchsorted(union, k_keys), np.searchsorted(union, key))
-            self._last_union = (K.indptr.copy(), K.indices.copy(), key.copy(), structure)
-        indices, indptr, at_k, at_extra = self._last_union[3]
-        data = np.bincount(at_extra, weights=values, minlength=len(indices))
-        data[at_k] += K.data
+            and cached[0] == on_pattern
+            and np.array_equal(cached[1], key)
+            and (on_pattern or (np.array_equal(cached[2], K.indptr) and np.array_equal(cached[3], K.indices)))
+        )
+        if not same:
+            structure = self._inserted(key) if on_pattern else self._merged(K, key)
+            self._last_union = (on_pattern, key.copy(), K.indptr.copy(), K.indices.copy(), structure)
+        indices, indptr, at_k, at_extra = self._last_union[4]
+        data = np.zeros(len(indices))
+        data[at_k] = K.data
+        np.add.at(data, at_extra, values)
         return sp.csr_matrix((data, indices, indptr), shape=(self.n, self.n))
+
+    def _inserted(self, key: np.ndarray):
+        """The union's structure of this pattern and ``key``: the new keys inserted among the
+        pattern's, every pattern entry shifted by the new ones before it (no search of the pattern
+        in the union: a culture's new pulls, every time step, on 15 million entries)."""
+        new = np.unique(key)
+        at = np.minimum(np.searchsorted(self.keys, new), self.nnz - 1)
+        new = new[self.keys[at] != new]
+        before = np.searchsorted(self.keys, new)  # each new key goes before this pattern entry
+        at_k = np.arange(self.nnz) + np.cumsum(np.bincount(before, minlength=self.nnz + 1))[: self.nnz]
+        at_new = before + np.arange(len(new))
+        union = np.empty(self.nnz + len(new), dtype=np.int64)
+        union[at_k], union[at_new] = self.keys, new
+        indices = np.empty(len(union), dtype=np.int32)
+        indices[at_k], indices[at_new] = self.indices, new % self.n
+        added = np.concatenate([[0], np.cumsum(np.bincount(new // self.n, minlength=self.n))])
+        return indices, self.indptr + added, at_k, np.searchsorted(union, key)
+
+    def _merged(self, K: sp.csr_matrix, key: np.ndarray):
+        """The union's structure of ``K``'s pattern (not this one) and ``key``."""
+        rows = np.repeat(np.arange(self.n, dtype=np.int64), np.diff(K.indptr))
+        k_keys = rows * self.n + K.indices
+        union = np.union1d(k_keys, key)
+        r, c = np.divmod(union, self.n)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=self.n))])
+        return c.astype(np.int32), indptr, np.searchsorted(union, k_keys), np.searchsorted(union, key)
 
 
 def add_same_pattern(a: sp.csr_matrix, b: sp.csr_matrix) -> sp.csr_matrix:

@@ -67,14 +67,18 @@ class UpperSymmetricPart:
 
     def _analyse(self, K: sp.csr_matrix) -> None:
         n = K.shape[0]
-        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(K.indptr))
-        cols = K.indices.astype(np.int64)
-        keys = rows * n + cols  # ascending: CSR with sorted indices
-        mirror = np.minimum(np.searchsorted(keys, cols * n + rows), len(keys) - 1)
+        # the transpose of the entries' numbers: scipy's counting sort, where a search of every
+        # mirrored key among the keys took 4x as long (15 million entries: a culture's time step)
+        numbered = sp.csr_matrix((np.arange(K.nnz, dtype=np.float64), K.indices, K.indptr), shape=K.shape)
+        transposed = numbered.T.tocsr()
+        transposed.sort_indices()
         self._pattern = (K.indptr.copy(), K.indices.copy())
-        if not np.array_equal(keys[mirror], cols * n + rows):
+        if not (np.array_equal(transposed.indptr, K.indptr) and np.array_equal(transposed.indices, K.indices)):
             self._upper = None
             return
+        mirror = transposed.data.astype(np.int64)  # entry (i, j) of K^T is entry (j, i) of K
+        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(K.indptr))
+        cols = K.indices
         up = cols >= rows
         self._upper, self._mirror = np.flatnonzero(up), mirror[up]
         indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[up], minlength=n))])
