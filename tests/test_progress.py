@@ -16,6 +16,20 @@ def test_plain_lines_come_once_per_tenth_and_at_the_end(capsys, monkeypatch):
     assert "about" in lines[5] and "s left" in lines[5]
 
 
+def test_the_time_left_is_this_runs_rate_not_what_a_resumed_run_found_done(capsys, monkeypatch):
+    # a run resumed at 500 of 1,000 then does 1 item a second: 100 items on, 400 are left, 400 s
+    clock = iter(float(t) for t in range(1000))
+    monkeypatch.setattr(progress_module.time, "perf_counter", lambda: next(clock))
+    monkeypatch.setattr(progress_module, "PLAIN_EVERY_S", 1e9)
+    with progress_module.progress("culture", total=1000, unit="steps") as update:
+        update(500)  # at t = 1 (0: the start): the checkpoint's steps
+        for done in range(501, 601):
+            update(done)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert "left" not in lines[0]  # no rate of its own yet
+    assert lines[1].startswith("culture: 600 of 1000 steps (101 s, about 400 s left)"), lines
+
+
 def test_a_fractional_total_is_told_in_percent(capsys):
     with progress_module.progress("crush", total=0.8) as update:
         update(0.4, note="strain 0.4")

@@ -88,6 +88,7 @@ class _PlainLines:
         self.start = self.last_time = time.perf_counter()
         self.last_tenth = -1
         self.done = 0.0
+        self.base = None  # (time, done) of the first update: the rate is this run's from there on
 
     def __call__(self, done, total=None, note: str = "") -> None:
         if total is not None:
@@ -98,6 +99,8 @@ class _PlainLines:
         finished = bool(self.total) and done >= self.total
         if done <= 0:  # nothing done yet is no news (and an error soon after stays the only line)
             return
+        if self.base is None:  # a resumed run's first update counts what it found done, at once
+            self.base = (now, done)
         if finished or tenth > self.last_tenth or now - self.last_time >= PLAIN_EVERY_S:
             self.last_tenth, self.last_time = max(tenth, self.last_tenth), now
             print(self._line(now, note), file=sys.stderr, flush=True)
@@ -113,5 +116,7 @@ class _PlainLines:
             if float(self.total).is_integer()
             else f"{100 * fraction:.0f} %"
         )
-        left = f", about {elapsed * (1 - fraction) / fraction:.0f} s left" if 0 < fraction < 1 else ""
+        t0, done0 = self.base
+        rate = (self.done - done0) / (now - t0) if now > t0 and self.done > done0 else 0.0
+        left = f", about {(self.total - self.done) / rate:.0f} s left" if rate and 0 < fraction < 1 else ""
         return f"{self.label}: {amount} ({elapsed:.0f} s{left})" + (f"; {note}" if note else "")

@@ -231,6 +231,8 @@ def run_culture(culture: Culture, out=None, update=None, stop_after_step: int | 
     total = cfg.n_steps
     t_start = time.perf_counter()
     stopped = None
+    if update is not None and resumed_at:  # what the checkpoint holds, told before the first step
+        update(resumed_at, total, f"resumed at day {resumed_at * cfg.time_step_h / 24:.1f}")
     for n in range(state.step, total):
         try:
             row = culture.step(state)
