@@ -59,6 +59,44 @@ def test_tangent_is_the_derivative_of_the_forces(angle, offset):
     np.testing.assert_allclose(K, K.T, rtol=0, atol=1e-12 * np.abs(K).max())  # a Hessian
 
 
+def test_the_smooth_law_meets_the_penalty_with_its_force_and_stiffness():
+    # phi' = g below -band / 2 (the penalty), 0 beyond +band / 2, and the cubic between them meets
+    # both with phi' and phi'' (a C2 energy); phi'' is the derivative of phi' (central differences)
+    from pcslab.fem.strut_contact import smooth_penalty
+
+    band, eps = 0.3, 1e-9
+    for g in (-0.15, 0.15):
+        (below, above), (c_below, c_above) = smooth_penalty(np.array([g - eps, g + eps]), band)
+        np.testing.assert_allclose(below, above, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(c_below, c_above, rtol=0, atol=1e-8)
+    g = np.linspace(-0.4, 0.3, 71)
+    slope, curvature = smooth_penalty(g, band)
+    np.testing.assert_array_equal(slope[g < -0.15], g[g < -0.15])
+    np.testing.assert_array_equal(curvature[g < -0.15], 1.0)
+    assert not slope[g >= 0.15].any() and not curvature[g >= 0.15].any()
+    h = 1e-7
+    fd = (smooth_penalty(g + h, band)[0] - smooth_penalty(g - h, band)[0]) / (2 * h)
+    np.testing.assert_allclose(curvature, fd, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("angle", [90.0, 15.0, 0.0])  # point, blended, line contact
+@pytest.mark.parametrize("overlap_um", [0.05, 0.5])  # within the smooth onset, beyond it
+def test_the_smooth_laws_tangent_is_the_derivative_of_its_forces(angle, overlap_um):
+    # reference: central differences; the smooth law has no set: every point within its onset acts
+    m = crossing_beams(angle)
+    contact = StrutContact(m, smooth_band=0.1)  # an onset of +-0.15 um on struts of 3 um
+    rng = np.random.default_rng(0)
+    U = rng.normal(scale=0.01, size=(m.n_nodes, 3))
+    U[m.nodes[:, 2] > 1, 2] -= 0.2 + overlap_um
+    Rn = identity(m.n_nodes)
+    assert not contact.settle(U, Rn, 0.0)  # nothing to settle
+    K = contact.tangent(U, Rn, 0.0).toarray()
+    assert np.abs(contact.residual(U, Rn, 0.0)).max() > 0
+    fd = central_differences(contact, m, U, Rn)
+    np.testing.assert_allclose(K, fd, rtol=0, atol=1e-7 * np.abs(K).max())
+    np.testing.assert_allclose(K, K.T, rtol=0, atol=1e-12 * np.abs(K).max())
+
+
 def test_a_rigid_motion_turns_the_forces_and_changes_nothing_else():
     m = crossing_beams(60.0, offset_um=3.0)
     rng = np.random.default_rng(1)
@@ -111,6 +149,48 @@ def test_crossed_beams_pressed_together_are_two_springs_in_series():
     np.testing.assert_allclose(p.U[mid_t, 2] + delta, F / k_t, rtol=1e-3)  # bowed up between its supports
     penalty_share = (1 / contact.k) / (1 / k_b + 1 / k_t)
     assert penalty_share < 1e-3
+
+
+def test_crossed_beams_pressed_together_with_the_smooth_law_rest_where_it_balances_them():
+    # the springs in series of the test above, with the smooth law at the cells' penalty
+    # (1 x E A / L): the contact force F closes the gap to g = gap - delta + F (1/k_b + 1/k_t), and
+    # F = -4 k phi'(g): the beams cross at a node of each, where two elements of each meet, so four
+    # pairs touch there (the module's notes). The root of that one equation is the reference
+    from scipy.optimize import brentq
+
+    from pcslab.fem.plate_contact import contact_penalty
+    from pcslab.fem.strut_contact import smooth_penalty
+
+    L, L_top, gap, D, band = 100.0, 80.0, 0.05, 3.0, 0.1
+    m = crossing_beams(90.0, gap_um=gap, D=D, L=L, divisions=10, L_top=L_top)
+    x = m.nodes
+    mid_b = int(np.argmin(np.linalg.norm(x - [0, 0, 0], axis=1)))
+    inertia = np.pi * D**4 / 64
+    k_b, k_t = (48 * E * inertia / length**3 for length in (L, L_top))
+    k = contact_penalty(m, 1.0)
+    for delta in (0.1, 0.3):  # the contact's force within the onset, and beyond it
+        bc = (
+            pl.Constraints()
+            .fix([0], ["ux", "uy", "uz", "rx"])
+            .fix([1], ["uy", "uz"])
+            .fix([2], ["ux", "uy", "ry"])
+            .fix([3], ["ux"])
+            .prescribe([2, 3], "uz", -delta)
+        )
+        contact = StrutContact(m, penalty=k, smooth_band=band)
+        p = CorotationalProblem(m, bc, contributions=[contact])
+        assert p.solve(steps=4).success
+
+        def balance(F, delta=delta):
+            g = gap - delta + F * (1 / k_b + 1 / k_t)
+            return F + 4 * k * float(smooth_penalty(np.array(g), band * D)[0])
+
+        F = brentq(
+            balance, 0.0, (delta - gap + band * D / 2) / (1 / k_b + 1 / k_t), xtol=1e-15
+        )  # g = band / 2: no force
+        assert contact.state(p.U)["contact_pairs"] == 4
+        np.testing.assert_allclose(p.reactions()[[0, 1], 2].sum(), F, rtol=1e-3)
+        np.testing.assert_allclose(-p.U[mid_b, 2], F / k_b, rtol=1e-3)
 
 
 @pytest.mark.parametrize("deflection_um", [30.0, 100.0])

@@ -29,6 +29,12 @@ point.
 Not modelled: at a bend of a nearly parallel partner, a Gauss point that projects onto both of
 its elements near the bend is counted twice, and one that projects beyond both is missed.
 
+**Smooth law** (``smooth_band``, the cells' contact). No set: every point within an onset of
+``smooth_band`` of the radii's sum about touching acts, at every evaluation, with an energy whose
+force and stiffness are continuous (:func:`smooth_penalty`), so no set changes near convergence.
+A contact pressed by more than ``k band / 2`` sits where the penalty alone puts it; a lighter one
+a little apart, within half the onset.
+
 **Candidates.** Element pairs whose struts' surfaces come within ``margin_um`` (the pairs of a
 KD-tree of the element midpoints, never all pairs, sifted by the chords' distance), rebuilt when
 a node has moved more than half the margin since. Never in contact: elements that share a node,
@@ -82,6 +88,19 @@ def overlap_warning(depth_um: float, diameter_um: float, penalty: str) -> str | 
     )
 
 
+def smooth_penalty(g: np.ndarray, band: np.ndarray):
+    """The smooth law's ``phi'(g)`` and ``phi''(g)`` (the energy ``k w phi(g)``): the penalty's
+    ``phi = g^2 / 2`` below ``-band / 2``, nothing beyond ``+band / 2``, and between them the cubic
+    that meets both with its force and stiffness, ``phi' = -(band / 2 - g)^2 / (2 band)``. A contact
+    pressed by more than ``k band / 2`` sits where the penalty alone puts it."""
+    half = 0.5 * band
+    onset = g > -half
+    slope = np.where(onset, -((half - g) ** 2) / (2 * band), g)
+    curvature = np.where(onset, (half - g) / band, 1.0)
+    apart = g >= half
+    return np.where(apart, 0.0, slope), np.where(apart, 0.0, curvature)
+
+
 def _in_sorted(keys: np.ndarray, sorted_keys: np.ndarray) -> np.ndarray:
     """Which of ``keys`` are in ``sorted_keys``, and where: ``(found, index)``."""
     at = np.searchsorted(sorted_keys, keys)
@@ -111,13 +130,21 @@ class StrutContact:
     (:func:`~pcslab.fem.plate_contact.contact_penalty`, 1e3 x the stiffest element's E A / L).
     ``margin_um``: the candidate search's reach beyond touching (default: the largest diameter).
     ``friction``: Coulomb's coefficient between struts (:mod:`pcslab.fem.strut_friction`; 0:
-    frictionless, whose tangent is symmetric).
+    frictionless, whose tangent is symmetric). ``smooth_band``: the smooth law's onset, a share of
+    the radii's sum (frictionless only); None: the active set.
     """
 
     #: the penalty energy's Hessian, with the blend held through a step
     symmetric_tangent = True
 
-    def __init__(self, model, penalty: float | None = None, margin_um: float | None = None, friction: float = 0.0):
+    def __init__(
+        self,
+        model,
+        penalty: float | None = None,
+        margin_um: float | None = None,
+        friction: float = 0.0,
+        smooth_band: float | None = None,
+    ):
         from pcslab.fem.plate_contact import contact_penalty
         from pcslab.model.model import graded_area_scale
 
@@ -128,6 +155,11 @@ class StrutContact:
         if not self.mu >= 0:
             raise InputError(f"the strut friction coefficient must be 0 or more, got {friction}")
         self.symmetric_tangent = self.mu == 0.0  # slip's tangent is not
+        self.band = None if smooth_band is None else float(smooth_band)
+        if self.band is not None and not (self.band > 0 and self.mu == 0):
+            raise InputError(
+                f"a smooth contact takes a positive band and no friction, got {smooth_band}, mu {friction}"
+            )
         self.X = np.asarray(model.nodes, float)
         self.elements = np.asarray(model.elements, dtype=np.int64)
         # the outer radius of each element's section, graded along the strut (the area's scale goes as
@@ -258,9 +290,18 @@ class StrutContact:
         gap = np.linalg.norm(d, axis=-1) - R
         return W, on, gap, S, T
 
-    def _active_points(self, x: np.ndarray):
-        """The active points at positions ``x``: pair, ``s``, ``t``, free flags, weight and slot."""
-        pair, slot = np.nonzero(self.active)
+    def _touching(self, U: np.ndarray) -> np.ndarray:
+        """``(pairs, slots)`` the points that act at ``U``: the active set's, or in the smooth law
+        those within its onset."""
+        if self.band is None:
+            return self.active
+        _, on, gap, _, _ = self._points(U)
+        R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
+        return on & (gap < 0.5 * self.band * R[:, None])
+
+    def _active_points(self, x: np.ndarray, acting: np.ndarray):
+        """The ``acting`` points at positions ``x``: pair, ``s``, ``t``, free flags, weight and slot."""
+        pair, slot = np.nonzero(acting)
         e = self.elements[self.pairs[pair]]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
         a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
@@ -283,7 +324,7 @@ class StrutContact:
     def _evaluate(self, U: np.ndarray, tangent: bool):
         """The forces ``(c, 12)`` of the active points and their four nodes ``(c, 4)``; with
         ``tangent`` also the Hessians summed per pair, ``(p, 12, 12)``, and those pairs' nodes."""
-        pair, e, p0, q0, a, b, s, t, free_s, free_t, w, slot = self._active_points(self.X + U)
+        pair, e, p0, q0, a, b, s, t, free_s, free_t, w, slot = self._active_points(self.X + U, self._touching(U))
         nodes = e.reshape(-1, 4)
         d = p0 + s[:, None] * a - q0 - t[:, None] * b
         R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
@@ -291,8 +332,9 @@ class StrutContact:
         g = dist - R
         n = d / dist[:, None]
         kw = np.where(g > RELEASE_GAP * R, 0.0, self.k * w)  # released: pulled well apart
+        slope, curvature = (g, 1.0) if self.band is None else smooth_penalty(g, self.band * R)
         shape = np.stack([1 - s, s, -(1 - t), -t], axis=1)  # A's blocks' factors
-        f = (kw * g)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3): k w g A^T n
+        f = (kw * slope)[:, None, None] * shape[:, :, None] * n[:, None, :]  # (c, 4, 3): k w phi'(g) A^T n
         f = f.reshape(-1, 12)
         if self.mu > 0:
             args = self._friction_arguments(U, pair, slot, nodes, s, t, free_s, free_t, R, kw)
@@ -324,7 +366,7 @@ class StrutContact:
         proj = (np.eye(3) - n[:, :, None] * n[:, None, :]) / dist[:, None, None]  # dn/dd
         c_s = np.concatenate([-n, n, zero, zero], axis=1)  # d(A^T n)/ds
         c_t = np.concatenate([zero, zero, n, -n], axis=1)  # d(A^T n)/dt
-        H = nA[:, :, None] * nA[:, None, :] + g[:, None, None] * (
+        H = np.asarray(curvature)[..., None, None] * nA[:, :, None] * nA[:, None, :] + slope[:, None, None] * (
             np.einsum("cik,cij,cjl->ckl", A, proj, J)
             + c_s[:, :, None] * ds[:, None, :]
             + c_t[:, :, None] * dt[:, None, :]
@@ -357,7 +399,7 @@ class StrutContact:
     def _friction_now(self, U: np.ndarray):
         """The tangential forces ``q (c, 3)`` of the active points at ``U``, their pair and slot, and
         which slip."""
-        pair, e, *_, s, t, free_s, free_t, w, slot = self._active_points(self.X + U)
+        pair, e, *_, s, t, free_s, free_t, w, slot = self._active_points(self.X + U, self.active)
         R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
         args = self._friction_arguments(U, pair, slot, e.reshape(-1, 4), s, t, free_s, free_t, R, self.k * w)
         _, q, slipping = friction_forces(*args, self.mu)
@@ -394,7 +436,10 @@ class StrutContact:
     def settle(self, U: np.ndarray, Rn: np.ndarray, lam: float) -> bool:
         """Near convergence: points that penetrate join the set; points pulled apart, or slid off
         their element, leave it, each at most once a step. A node that moved beyond half the margin
-        since the search brings a new search first. True if the set changed (Newton iterates on)."""
+        since the search brings a new search first. True if the set changed (Newton iterates on).
+        The smooth law has no set: only the search, if it changed the forces."""
+        if self.band is not None:
+            return self._renewed(U)
         dropped = False
         if self._moved_too_far(U):
             before = int(self.active.sum())
@@ -406,6 +451,15 @@ class StrutContact:
         self._left |= leave
         self.active = (self.active | join) & ~leave
         return bool(dropped or join.any() or leave.any())
+
+    def _renewed(self, U: np.ndarray) -> bool:
+        """The smooth law's candidates renewed if a node moved beyond half the margin; True if that
+        changed the forces at ``U``."""
+        if not self._moved_too_far(U):
+            return False
+        before = self._assemble(*self._evaluate(U, tangent=False))[0]
+        self._search(U)
+        return not np.array_equal(before, self._assemble(*self._evaluate(U, tangent=False))[0])
 
     @_timed
     def step_limit(self, U: np.ndarray, du: np.ndarray) -> float:
@@ -422,7 +476,7 @@ class StrutContact:
         if self._moved_too_far(U):
             self._search(U)  # as settle would (a failed step reverts it)
         n = len(self.elements)
-        touching = self.pairs[self.active.any(axis=1)]
+        touching = self.pairs[self._touching(U).any(axis=1)]
         touching_keys = np.sort(touching[:, 0] * n + touching[:, 1])
         x0 = self.X + U
         longest = self._longest_chord(x0)
@@ -496,7 +550,9 @@ class StrutContact:
     def join(self, U: np.ndarray) -> bool:
         """After a limited Newton update: the points that penetrate at ``U`` join the set now, so
         the next iteration pushes them apart (the candidates renewed first if nodes moved beyond
-        half the margin). True if the set changed."""
+        half the margin). True if the set changed (the smooth law: if a new search changed the forces)."""
+        if self.band is not None:
+            return self._renewed(U)
         if self._moved_too_far(U):
             self._search(U)
         _, on, gap, _, _ = self._points(U)
@@ -561,7 +617,7 @@ class StrutContact:
         and the closest approach of any two candidates' axes over the sum of their radii (1:
         touching; the segments' distance, whatever the active set)."""
         W, _, gap, _, _ = self._points(U)
-        touching = self.active
+        touching = self._touching(U)
         pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
         R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
         axes = gap[:, 0] + R  # slot 0's gap: the segments' distance less the radii

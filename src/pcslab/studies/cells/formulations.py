@@ -42,6 +42,9 @@ REDUCED_EVERY = 2
 #: then overlaps 0.015 um, 0.5 % of a 3 um strut. At the plates' factor a new contact's force was a
 #: thousand cell forces and more, and Newton did not converge at F_c = 100 nN (docs/validation.md)
 CONTACT_PENALTY_FACTOR = 1.0
+#: the smooth law's band (a share of the radii's sum; :func:`~pcslab.fem.strut_contact.smooth_penalty`),
+#: or None: the active set
+CONTACT_SMOOTH_BAND = None
 
 
 def cell_contact_penalty_factor(value: float | None) -> float:
@@ -56,7 +59,7 @@ def cell_strut_contact(model, penalty_factor: float | None = None, friction: flo
     from pcslab.fem.strut_contact import StrutContact
 
     penalty = contact_penalty(model, cell_contact_penalty_factor(penalty_factor))
-    return StrutContact(model, penalty=penalty, friction=friction)
+    return StrutContact(model, penalty=penalty, friction=friction, smooth_band=CONTACT_SMOOTH_BAND)
 
 
 class CorotationalFormulation:
