@@ -294,8 +294,8 @@ def test_cells_where_nothing_touches_are_the_same_with_contact():
 def test_cells_that_fold_the_lattice_touch_instead_of_passing_through(monkeypatch):
     # 30 cells of 100 nN in a 100 um cell space of a 2^3 scaffold: struts meet; with contact they
     # touch (no two axes closer than 0.95 of the diameter) and the scaffold contracts less. The
-    # cells' penalty (1 x E A / L) and ten times it give the same answer: the penalty's error is
-    # small against the folding's (36.18 against 36.17 %, 46.09 % without contact)
+    # cells' penalty (1 x E A / L, the smooth law) and ten times it give the same answer: the
+    # penalty's error is small against the folding's (38.27 against 38.34 %, 46.09 % without contact)
     from pcslab.studies.cells import formulations
 
     keys = {"cell_count": 30, "cell_space_radius_um": 100}
@@ -306,7 +306,7 @@ def test_cells_that_fold_the_lattice_touch_instead_of_passing_through(monkeypatc
     assert with_contact["percent_area_contraction"] < without["percent_area_contraction"]
     monkeypatch.setattr(formulations, "CONTACT_PENALTY_FACTOR", 10 * formulations.CONTACT_PENALTY_FACTOR)
     stiffer = _cells(True, **keys)
-    assert stiffer["max_strut_penetration_over_diameter"] < with_contact["max_strut_penetration_over_diameter"]
+    assert stiffer["closest_strut_axes_over_diameter"] > 0.95
     for key in ("percent_area_contraction", "k_ce_median_N_per_m"):
         np.testing.assert_allclose(stiffer[key], with_contact[key], rtol=5e-3)
 

@@ -299,9 +299,10 @@ class StrutContact:
         R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
         return on & (gap < 0.5 * self.band * R[:, None])
 
-    def _active_points(self, x: np.ndarray, acting: np.ndarray):
-        """The ``acting`` points at positions ``x``: pair, ``s``, ``t``, free flags, weight and slot."""
-        pair, slot = np.nonzero(acting)
+    def _active_points(self, x: np.ndarray, acting: np.ndarray | None = None):
+        """The ``acting`` points (default: the active set) at positions ``x``: pair, ``s``, ``t``,
+        free flags, weight and slot."""
+        pair, slot = np.nonzero(self.active if acting is None else acting)
         e = self.elements[self.pairs[pair]]
         p0, q0 = x[e[:, 0, 0]], x[e[:, 1, 0]]
         a, b = x[e[:, 0, 1]] - p0, x[e[:, 1, 1]] - q0
@@ -399,7 +400,7 @@ class StrutContact:
     def _friction_now(self, U: np.ndarray):
         """The tangential forces ``q (c, 3)`` of the active points at ``U``, their pair and slot, and
         which slip."""
-        pair, e, *_, s, t, free_s, free_t, w, slot = self._active_points(self.X + U, self.active)
+        pair, e, *_, s, t, free_s, free_t, w, slot = self._active_points(self.X + U)
         R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
         args = self._friction_arguments(U, pair, slot, e.reshape(-1, 4), s, t, free_s, free_t, R, self.k * w)
         _, q, slipping = friction_forces(*args, self.mu)

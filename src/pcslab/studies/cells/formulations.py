@@ -42,9 +42,12 @@ REDUCED_EVERY = 2
 #: then overlaps 0.015 um, 0.5 % of a 3 um strut. At the plates' factor a new contact's force was a
 #: thousand cell forces and more, and Newton did not converge at F_c = 100 nN (docs/validation.md)
 CONTACT_PENALTY_FACTOR = 1.0
-#: the smooth law's band (a share of the radii's sum; :func:`~pcslab.fem.strut_contact.smooth_penalty`),
-#: or None: the active set
-CONTACT_SMOOTH_BAND = None
+#: the cells' contact takes the smooth law (:func:`~pcslab.fem.strut_contact.smooth_penalty`) with an
+#: onset of this share of the radii's sum (+-5 % of a strut's diameter about touching): no set to
+#: change near convergence, where the active set's changes crawled. C_n = 4,000 then runs to its
+#: end with contact (23 minutes, shared), and the folding case of the tests agrees to 0.2 % at
+#: 0.3, 1 and 10 x the penalty (docs/validation.md, "Strut contact")
+CONTACT_SMOOTH_BAND = 0.1
 
 
 def cell_contact_penalty_factor(value: float | None) -> float:
