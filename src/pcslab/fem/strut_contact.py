@@ -228,6 +228,10 @@ class StrutContact:
             pairs = pairs[self._segment_gaps(x, pairs) < self.margin]
         return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
 
+    def _radii(self, pairs: np.ndarray) -> np.ndarray:
+        """The sum of each pair's two radii (um): the axes' distance at touching."""
+        return self.radius[pairs[:, 0]] + self.radius[pairs[:, 1]]
+
     def _longest_chord(self, x: np.ndarray) -> float:
         ends = x[self.elements]
         return float(np.sqrt(np.max(np.sum((ends[:, 1] - ends[:, 0]) ** 2, axis=1), initial=0.0)))
@@ -286,7 +290,7 @@ class StrutContact:
             on[:, i] = line & (t_k >= 0) & (t_k < 1)  # projections onto the segment only
             on[:, j] = line & (s_k >= 0) & (s_k < 1)
         d = p0[:, None] + S[..., None] * a[:, None] - q0[:, None] - T[..., None] * b[:, None]
-        R = (self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]])[:, None]
+        R = self._radii(self.pairs)[:, None]
         gap = np.linalg.norm(d, axis=-1) - R
         return W, on, gap, S, T
 
@@ -296,7 +300,7 @@ class StrutContact:
         if self.band is None:
             return self.active
         _, on, gap, _, _ = self._points(U)
-        R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
+        R = self._radii(self.pairs)
         return on & (gap < 0.5 * self.band * R[:, None])
 
     def _active_points(self, x: np.ndarray, acting: np.ndarray | None = None):
@@ -328,7 +332,7 @@ class StrutContact:
         pair, e, p0, q0, a, b, s, t, free_s, free_t, w, slot = self._active_points(self.X + U, self._touching(U))
         nodes = e.reshape(-1, 4)
         d = p0 + s[:, None] * a - q0 - t[:, None] * b
-        R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
+        R = self._radii(self.pairs[pair])
         dist = np.maximum(np.linalg.norm(d, axis=1), 1e-9 * R)  # axes crossing: a diverging iterate
         g = dist - R
         n = d / dist[:, None]
@@ -401,7 +405,7 @@ class StrutContact:
         """The tangential forces ``q (c, 3)`` of the active points at ``U``, their pair and slot, and
         which slip."""
         pair, e, *_, s, t, free_s, free_t, w, slot = self._active_points(self.X + U)
-        R = self.radius[self.pairs[pair, 0]] + self.radius[self.pairs[pair, 1]]
+        R = self._radii(self.pairs[pair])
         args = self._friction_arguments(U, pair, slot, e.reshape(-1, 4), s, t, free_s, free_t, R, self.k * w)
         _, q, slipping = friction_forces(*args, self.mu)
         return q, pair, slot, slipping
@@ -497,7 +501,7 @@ class StrutContact:
                     ahead = self._candidate_pairs(x)
                     keys = np.union1d(pairs[:, 0] * n + pairs[:, 1], ahead[:, 0] * n + ahead[:, 1])
                     pairs = np.stack([keys // n, keys % n], axis=1)
-                R = self.radius[pairs[:, 0]] + self.radius[pairs[:, 1]]
+                R = self._radii(pairs)
                 # the chords' distance changes by no more than their nodes' moves against each other:
                 # only pairs that move towards the allowed depth can reach it
                 e = self.elements[pairs]
@@ -544,7 +548,7 @@ class StrutContact:
             a, b = at[:, 0, 1] - p0, at[:, 1, 1] - q0
             s_, t_ = closest_points(p0, a, q0, b)
             dist = np.linalg.norm(p0 + s_[:, None] * a - q0 - t_[:, None] * b, axis=1)
-            out[flips] = dist < self.radius[pairs[flips, 0]] + self.radius[pairs[flips, 1]]
+            out[flips] = dist < self._radii(pairs[flips])
         return out
 
     @_timed
@@ -620,7 +624,7 @@ class StrutContact:
         W, _, gap, _, _ = self._points(U)
         touching = self._touching(U)
         pen = np.where(touching, np.minimum(gap, 0.0), 0.0)
-        R = self.radius[self.pairs[:, 0]] + self.radius[self.pairs[:, 1]]
+        R = self._radii(self.pairs)
         axes = gap[:, 0] + R  # slot 0's gap: the segments' distance less the radii
         return {
             "contact_pairs": int(touching.any(axis=1).sum()),
