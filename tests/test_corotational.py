@@ -299,6 +299,74 @@ def test_stabilised_steps_converge_to_beta_and_the_last_step_to_the_tolerance(mo
     np.testing.assert_allclose(loose.U, tight.U, rtol=0, atol=1e-6 * np.abs(tight.U).max())
 
 
+def test_a_stabilised_run_that_cannot_go_on_starts_again_with_more_stabilisation():
+    # the shallow arch under 1.5x its limit load, as above, with far too little damping
+    # (beta = 1e-7) for the snap: its stabilised steps fall below the smallest step and it stops.
+    # With max_stabilisation the run starts again from the step its stabilised run began with,
+    # with 10x the damping, and ends at the inverted arch of the run with enough damping from the
+    # start (the unique state at this load), to round-off; its end is in static balance (a static
+    # Newton after the raised run)
+    from pcslab.fem.newton import TOLERANCE
+
+    m, planar, apex = shallow_arch()
+    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
+    loads = []
+    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
+    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+
+    def run(beta, cap=None):
+        p = CorotationalProblem(m, planar, F)
+        return p, p.solve(steps=10, stabilisation=beta, min_step=1e-4, max_stabilisation=cap)
+
+    reference, enough = run(1e-3)
+    assert enough.success and enough.raised_stabilisation_steps == 0
+    _, stuck = run(1e-7)
+    assert not stuck.success and "raised" not in stuck.message
+    raised, history = run(1e-7, cap=1e-3)
+    assert history.success
+    assert history.raised_stabilisation_steps > 0 and 1e-7 < history.largest_stabilisation <= 1e-3
+    assert raised.U[apex, 1] < -8.0  # through the snap
+    assert not history.unbalanced_end and history.steps[-1].residuals[-1] < TOLERANCE
+    np.testing.assert_allclose(raised.U, reference.U, rtol=0, atol=1e-6 * np.abs(reference.U).max())
+
+
+def test_the_stabilisation_is_raised_tenfold_up_to_its_cap_and_back_after_each_run(monkeypatch):
+    # the driver's rule with a Newton that converges only with a stabilisation of 1e-3 or more:
+    # from 1e-5 it is raised to 1e-4, then 1e-3, where every step of the run converges; the next
+    # run starts from 1e-5 again. Its end, under a raised stabilisation, is given a static Newton,
+    # which this one fails: the history says so. Capped at 1e-4 it stops, and says how far it
+    # raised it
+    from pcslab.fem import paths
+    from pcslab.fem.newton import NewtonResult
+    from pcslab.fem.state import State
+
+    taken = []
+
+    def newton(eqs, state, lam, max_iterations, tolerance, beta):
+        taken.append(beta)
+        ok = beta >= 1e-3
+        return NewtonResult(lam, 1, [0.0 if ok else 1.0], ok, state.at(lam) if ok else state)
+
+    class Solver:
+        def reset(self):
+            pass
+
+    eqs = type("Equations", (), {"linear_solver": Solver()})()
+    monkeypatch.setattr(paths, "newton", newton)
+    start = State.initial(1)
+    capped = paths.step_load_factor(eqs, start, steps=4, min_step=0.1, stabilisation=1e-5, max_stabilisation=1e-4)
+    assert not capped.success and "stabilisation raised to 0.0001" in capped.message
+    assert max(taken) == pytest.approx(1e-4, rel=1e-12)
+    taken.clear()
+    history = paths.step_load_factor(eqs, start, steps=4, min_step=0.1, stabilisation=1e-5, max_stabilisation=1e-2)
+    assert history.success and history.largest_stabilisation == pytest.approx(1e-3, rel=1e-12)
+    assert history.raised_stabilisation_steps == history.stabilised_steps == len(history.steps)
+    assert max(taken) == pytest.approx(1e-3, rel=1e-12)  # never beyond what converged
+    assert taken[-1] == 0.0 and history.unbalanced_end
+    # each static failure starts a run at 1e-5 again: 0 (static), 1e-5 (and its halvings), 1e-4 ...
+    assert taken[:2] == [0.0, 1e-5]
+
+
 def test_arc_length_follows_a_snap_back_under_displacement_control():
     # the shallow arch pushed down through a soft spring (a thin vertical strut, stiffness 0.3x
     # the arch's steepest softening) whose top end is driven: past the arch's limit point the

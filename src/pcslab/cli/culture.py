@@ -29,6 +29,11 @@ CONTACT_ROWS = (
     ("strut pairs touching at the end", lambda s: f"{s['strut_contact_pairs']}"),
     ("closest strut axes / diameter", lambda s: f"{s['closest_strut_axes_over_diameter']:.3f}"),
 )
+#: in large displacements, where a time step needed more viscous stabilisation to go on
+RAISED_STABILISATION_ROWS = (
+    ("time steps with raised stabilisation", lambda s: f"{s['time_steps_with_raised_stabilisation']}"),
+    ("of those, ending out of static balance", lambda s: f"{s['time_steps_ending_unbalanced']}"),
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -65,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
     table.add_column("quantity")
     table.add_column("value", justify="right")
     if "final_cells" in summary:  # a run that stopped at its first step has no rows
-        for label, fmt in SUMMARY_ROWS + (CONTACT_ROWS if summary.get("strut_contact") else ()):
+        rows = SUMMARY_ROWS + (CONTACT_ROWS if summary.get("strut_contact") else ())
+        rows += RAISED_STABILISATION_ROWS if summary.get("time_steps_with_raised_stabilisation") else ()
+        for label, fmt in rows:
             table.add_row(label, fmt(summary))
         console.print(table)
     console.print(results_line(out, summary["files"]))

@@ -105,6 +105,7 @@ class CorotationalProblem:
         stabilisation: float = 0.0,
         lam_end: float = 1.0,
         first_step: float | None = None,
+        max_stabilisation: float | None = None,
     ) -> History:
         """To ``lam_end`` in adaptive steps (:func:`~pcslab.fem.paths.step_load_factor`);
         ``callback(problem, report)`` after each converged step. Its viscous work is
@@ -128,6 +129,7 @@ class CorotationalProblem:
             lam_end,
             first_step,
             self.dissipated,
+            max_stabilisation,
         )
         return history
 

@@ -17,6 +17,10 @@ from pcslab.fem.state import State
 #: steps that keep the viscous stabilisation once a static step has failed
 STABILISED_RUN = 8
 
+#: a stabilised run whose step fell below the smallest starts again with this many times the
+#: stabilisation, up to the driver's ``max_stabilisation`` (:func:`step_load_factor`)
+STABILISATION_RAISE = 10.0
+
 
 def step_tolerance(tolerance: float, beta: float, final: bool) -> float:
     """Newton's tolerance for one step: ``tolerance``, or for a stabilised step short of the end,
@@ -42,6 +46,11 @@ class History:
     elapsed_s: float = 0.0
     dissipated_energy: float = 0.0
     stabilised_steps: int = 0  # converged steps taken with it (a failed static step starts a run of them)
+    raised_stabilisation_steps: int = 0  # of those, the ones taken with a raised stabilisation
+    largest_stabilisation: float = 0.0  # the largest a converged step took
+    #: the end reached under a raised stabilisation, whose static balance (:func:`step_load_factor`)
+    #: Newton could not restore: its viscous forces are in it
+    unbalanced_end: bool = False
 
     @property
     def last(self) -> State | None:
@@ -60,6 +69,9 @@ class History:
             elapsed_s=self.elapsed_s + later.elapsed_s,
             dissipated_energy=later.dissipated_energy,
             stabilised_steps=self.stabilised_steps + later.stabilised_steps,
+            raised_stabilisation_steps=self.raised_stabilisation_steps + later.raised_stabilisation_steps,
+            largest_stabilisation=max(self.largest_stabilisation, later.largest_stabilisation),
+            unbalanced_end=later.unbalanced_end,
         )
 
 
@@ -76,6 +88,7 @@ def step_load_factor(
     lam_end: float = 1.0,
     first_step: float | None = None,
     dissipated: float = 0.0,
+    max_stabilisation: float | None = None,
 ) -> History:
     """From ``state`` to ``lam_end`` in adaptive load-factor steps (the first ``1 / steps`` or
     ``first_step``; halved on failure, grown by 1.5 after fast convergence, at most ``max_step``).
@@ -84,45 +97,80 @@ def step_load_factor(
     stabilisation (:func:`~pcslab.fem.newton.newton`), and the next ``STABILISED_RUN`` steps keep
     it; so it acts only through local snap-throughs; those steps converge to ``beta`` and the last
     one to ``tolerance`` (:func:`step_tolerance`). ``dissipated``: the viscous work before.
+
+    ``max_stabilisation``: a stabilised run whose step falls below ``min_step`` is not the end: it
+    starts again from its last converged state, at the step it started with, with
+    ``STABILISATION_RAISE`` times its stabilisation while that stays within ``max_stabilisation``;
+    the next run starts from ``stabilisation`` again. Newton could not follow the path there even
+    damped (a 3^3 culture folded a vertex onto a strut in the smooth contact law's onset, issue
+    18); a stronger damping carries it over. Its steps converge to the raised ``beta``, and their
+    viscous forces are of that size along the path: the history counts them. A path that ends
+    under a raised stabilisation ends with a static Newton at ``lam_end`` from there, so that its
+    end is in balance without them; where that does not converge the end keeps them, and the
+    history says so (``unbalanced_end``).
     """
     t0 = time.perf_counter()
     result = History(success=False, message="")
     step = first_step or 1.0 / steps
     max_step = max_step or 4.0 / steps
     damped = 0  # stabilised steps still to take
+    last_beta = 0.0  # the stabilisation of the last converged step
+    beta_run = stabilisation  # this stabilised run's (raised after it failed at the smallest step)
+    run_step = step  # the step this stabilised run started with
     while state.lam < lam_end - 1e-12:
         target = min(lam_end, state.lam + step)
-        beta = stabilisation if damped else 0.0
+        beta = beta_run if damped else 0.0
         tol = step_tolerance(tolerance, beta, final=target >= lam_end - 1e-12)
         report = newton(eqs, state, target, max_iterations, tol, beta)
         result.newton_iterations += report.iterations
         if report.success:
-            state = report.state
+            state, last_beta = report.state, beta
             dissipated += report.dissipated
             result.load_factors.append(state.lam)
             result.steps.append(report)
             result.states.append(state)
             if damped:
                 result.stabilised_steps += 1
+                result.raised_stabilisation_steps += int(beta_run > stabilisation)
+                result.largest_stabilisation = max(result.largest_stabilisation, beta_run)
                 damped -= 1
+                if not damped:
+                    beta_run = stabilisation
             if on_step:
                 on_step(state, report, dissipated)
             if report.iterations <= 5:
                 step = min(step * 1.5, max_step)
         elif stabilisation > 0 and not damped:
-            damped = STABILISED_RUN  # the same step again, stabilised
+            damped, run_step = STABILISED_RUN, step  # the same step again, stabilised
         else:
             step *= 0.5
         if not report.success:
             eqs.linear_solver.reset()  # a fresh analysis (scaling, matching) for the retry
+            raised = beta_run * STABILISATION_RAISE
+            if step < min_step and damped and max_stabilisation and raised <= max_stabilisation * (1 + 1e-9):
+                beta_run, damped, step = raised, STABILISED_RUN, run_step
+                continue
             if step < min_step:
                 result.message = (
                     f"no convergence beyond load factor {state.lam:.6g}: the step fell below "
                     f"{min_step:g} (last residuals {[f'{r:.2e}' for r in report.residuals[-3:]]})"
                 )
+                if beta_run > stabilisation:
+                    result.message += f", with the stabilisation raised to {beta_run:g}"
                 result.elapsed_s = time.perf_counter() - t0
                 result.dissipated_energy = dissipated
                 return result
+    if last_beta > stabilisation:  # its viscous forces, of relative size last_beta, taken out
+        report = newton(eqs, state, lam_end, max_iterations, tolerance, 0.0)
+        result.newton_iterations += report.iterations
+        result.unbalanced_end = not report.success
+        if report.success:
+            state = report.state
+            result.load_factors.append(state.lam)
+            result.steps.append(report)
+            result.states.append(state)
+            if on_step:
+                on_step(state, report, dissipated)
     result.success = True
     result.message = (
         f"converged to load factor {lam_end:.6g} in {len(result.steps)} steps, {result.newton_iterations} iterations"

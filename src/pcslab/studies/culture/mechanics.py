@@ -82,6 +82,12 @@ class LinearMechanics:
 #: given up (a step that needs more is told, not crawled through)
 MIN_SUBSTEP = 1e-3
 
+#: a time step whose stabilised sub-steps fall below ``MIN_SUBSTEP`` goes on with up to this
+#: stabilisation (100x the default, in two raises; :func:`~pcslab.fem.paths.step_load_factor`; the
+#: end of the step is then taken back to static balance). Without it a 3^3
+#: culture stopped at day 5.19, where cells folded a vertex onto a strut (docs/validation.md)
+MAX_STABILISATION = 0.1
+
 
 class CorotationalMechanics:
     name = "corotational"
@@ -112,6 +118,9 @@ class CorotationalMechanics:
         self.shortest_pull_um = 2.0 * float(np.min(p.c))
         self.steps, self.stabilisation = steps, stabilisation
         self.newton_iterations, self.load_steps, self.stabilised_steps = 0, 0, 0
+        self.raised_stabilisation_steps, self.largest_stabilisation = 0, 0.0
+        self.step_stabilisation = 0.0  # the largest stabilisation the last time step took
+        self.step_unbalanced = False  # its end kept a raised stabilisation's viscous forces
         self.d_l = np.zeros_like(self.rest)
         self._reference = {k: np.array(v, copy=True) for k, v in self.arrays().items()}  # as built
 
@@ -120,7 +129,12 @@ class CorotationalMechanics:
 
         self.tension.step_to(Pulls(a, b, force_uN, self.shortest_pull_um))
         self.problem.state = self.problem.state.at(0.0)
-        history = self.problem.solve(steps=self.steps, stabilisation=self.stabilisation, min_step=MIN_SUBSTEP)
+        history = self.problem.solve(
+            steps=self.steps,
+            stabilisation=self.stabilisation,
+            min_step=MIN_SUBSTEP,
+            max_stabilisation=MAX_STABILISATION,
+        )
         if not history.success:
             raise ModelError(
                 f"the large-displacement time step did not converge: {history.message}; try more "
@@ -129,6 +143,10 @@ class CorotationalMechanics:
         self.newton_iterations += history.newton_iterations
         self.load_steps += len(history.steps)
         self.stabilised_steps += history.stabilised_steps
+        self.raised_stabilisation_steps += history.raised_stabilisation_steps
+        self.largest_stabilisation = max(self.largest_stabilisation, history.largest_stabilisation)
+        self.step_stabilisation = history.largest_stabilisation
+        self.step_unbalanced = history.unbalanced_end
         _, _, self.d_l = self.beams.forces(self.problem.U, self.problem.Rn, tangent=False)
         u = self.problem.displacement_vector()
         # as the linear analysis reports them: less the best-fitting (small) rigid motion that the
@@ -182,11 +200,15 @@ class CorotationalMechanics:
             self.contact.load({k[len("contact_") :]: v for k, v in arrays.items() if k.startswith("contact_")})
 
     def measure(self) -> dict:
-        """Beside the contraction, with contact: the pairs touching and the closest two axes."""
+        """Beside the contraction: the largest viscous stabilisation the time step took (0: none),
+        whether its end kept a raised one's viscous forces, and with contact the pairs touching and
+        the closest two axes."""
+        stabilisation = {"viscous_stabilisation": self.step_stabilisation, "unbalanced_end": self.step_unbalanced}
         if self.contact is None:
-            return {}
+            return stabilisation
         state = self.contact.state(self.problem.U)
         return {
+            **stabilisation,
             "strut_contact_pairs": state["contact_pairs"],
             "closest_strut_axes_over_diameter": state["closest_axes_over_radii"],
         }
@@ -202,5 +224,7 @@ class CorotationalMechanics:
             "newton_iterations": self.newton_iterations,
             "load_steps": self.load_steps,
             "stabilised_steps": self.stabilised_steps,
+            "raised_stabilisation_steps": self.raised_stabilisation_steps,
+            "largest_stabilisation": self.largest_stabilisation,
             **contact,
         }

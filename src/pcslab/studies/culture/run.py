@@ -301,6 +301,10 @@ def culture_summary(culture: Culture, state: CultureState, series, resumed_at, e
         ):
             summary[f"final_{key}"] = last[key].item() if hasattr(last[key], "item") else last[key]
         summary["max_percent_diameter_contraction"] = float(series["percent_diameter_contraction"].max())
+        if "viscous_stabilisation" in series:  # the time steps whose stabilisation was raised to go on
+            raised = series["viscous_stabilisation"] > culture.mechanics.stabilisation
+            summary["time_steps_with_raised_stabilisation"] = int(raised.sum())
+            summary["time_steps_ending_unbalanced"] = int(series["unbalanced_end"].fillna(False).astype(bool).sum())
         summary["linear_valid"] = bool(series["linear_valid"].all())
         if not summary["linear_valid"]:
             first = series.loc[~series["linear_valid"], "time_d"].iloc[0]
