@@ -174,6 +174,7 @@ class StrutContact:
         self.active = np.zeros((0, self.slots), dtype=bool)
         self.elapsed_s = 0.0  # the time spent in the contact terms and their search
         self._U_start = np.zeros_like(self.X)  # the step's start, where friction's slip is counted from
+        self._touching_as_built = self._keys(self._nearby_pairs(self.X, 0.0))  # struts at a vertex
         self._search(np.zeros_like(self.X))
         self._keep_step_start()
 
@@ -209,24 +210,44 @@ class StrutContact:
 
     def _candidate_pairs(self, x: np.ndarray) -> np.ndarray:
         """``(p, 2)`` element pairs, sorted, whose surfaces come within the margin at positions
-        ``x`` (the chords' bounding spheres first, by a KD-tree), less those that never touch."""
+        ``x``, less those that never touch (sharing a node, on one strut, or touching as built)."""
+        pairs = self._nearby_pairs(x, self.margin, exclude=self._touching_as_built)
+        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
+
+    def _nearby_pairs(self, x: np.ndarray, within_um: float, exclude: np.ndarray | None = None) -> np.ndarray:
+        """``(p, 2)`` element pairs ``i < j`` on different struts, sharing no node and not in the
+        sorted keys ``exclude``, whose surfaces at positions ``x`` are less than ``within_um``
+        apart (their chords' distance less their radii; the chords' bounding spheres first, by a
+        KD-tree of the midpoints, never all pairs)."""
         from scipy.spatial import cKDTree
 
         ends = x[self.elements]
         mid = ends.mean(axis=1)
         half = 0.5 * np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
-        reach = 2 * half.max() + 2 * self.radius.max() + self.margin
+        reach = 2 * half.max() + 2 * self.radius.max() + within_um
         pairs = cKDTree(mid).query_pairs(reach, output_type="ndarray").reshape(-1, 2).astype(np.int64)
-        if len(pairs):
-            i, j = pairs[:, 0], pairs[:, 1]
-            e = self.elements
-            shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
-            pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
-            pairs = pairs[self._segment_gaps(self.X, pairs) > 0]  # touching already: struts at a vertex
-            # within the margin now: no chord point moves more than its nodes, so a pair farther apart
-            # cannot touch before some node has moved half the margin, which renews the search
-            pairs = pairs[self._segment_gaps(x, pairs) < self.margin]
-        return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else pairs
+        if not len(pairs):
+            return pairs
+        i, j = pairs[:, 0], pairs[:, 1]
+        # no chord point lies farther than its half length from its midpoint: a pair whose
+        # midpoints are farther apart than both halves, both radii and the distance cannot come
+        # that close (the chords' distance below would drop it; this finds it cheaply)
+        bound = half[i] + half[j] + self.radius[i] + self.radius[j] + within_um
+        near = np.linalg.norm(mid[i] - mid[j], axis=1) < bound * (1 + 1e-9)
+        pairs = pairs[near]
+        i, j = pairs[:, 0], pairs[:, 1]
+        e = self.elements
+        shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
+        pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
+        if exclude is not None:
+            pairs = pairs[~_in_sorted(self._keys(pairs), exclude)[0]]
+        # within the distance now: no chord point moves more than its nodes, so a pair farther
+        # apart cannot touch before some node has moved half the margin, which renews the search
+        return pairs[self._segment_gaps(x, pairs) < within_um]
+
+    def _keys(self, pairs: np.ndarray) -> np.ndarray:
+        """Sorted keys ``i n + j`` of element pairs ``(i, j)``."""
+        return np.sort(pairs[:, 0] * len(self.elements) + pairs[:, 1])
 
     def _radii(self, pairs: np.ndarray) -> np.ndarray:
         """The sum of each pair's two radii (um): the axes' distance at touching."""
