@@ -392,6 +392,39 @@ def test_closest_points_of_segments_are_the_brute_force_minimum():
     np.testing.assert_allclose(got, brute, rtol=0, atol=1e-4 * np.abs(brute).max())
 
 
+def test_the_candidate_search_finds_exactly_the_pairs_of_an_all_pairs_check():
+    # reference: every element pair of a 2^3 Kelvin lattice (6 elements per strut, 8 um thick, so
+    # that elements near a vertex overlap as built), squashed to a
+    # tenth of its height and shaken, tested one by one: different struts, no shared node, not
+    # touching as built, surfaces within the margin. The search (KD-tree, the midpoints' bound,
+    # the pairs touching as built found once) must return exactly these
+    from pcslab.fem.segments import closest_points
+
+    model = pl.Model(
+        pl.mesh_lattice(pl.lattice("kelvin", 110.0, 2), 6), pl.CircularSection(8.0), pl.LinearElastic(5.0, 0.3)
+    )
+    contact = StrutContact(model)
+    X, e = contact.X, contact.elements
+    rng = np.random.default_rng(3)
+    U = rng.normal(scale=2.0, size=X.shape)
+    U[:, 2] -= 0.9 * (X[:, 2] - X[:, 2].min())
+
+    def gaps(x, i, j):
+        p0, q0 = x[e[i, 0]], x[e[j, 0]]
+        s_, t_ = closest_points(p0, x[e[i, 1]] - p0, q0, x[e[j, 1]] - q0)
+        d = p0 + s_[:, None] * (x[e[i, 1]] - p0) - q0 - t_[:, None] * (x[e[j, 1]] - q0)
+        return np.linalg.norm(d, axis=1) - contact.radius[i] - contact.radius[j]
+
+    i, j = np.triu_indices(len(e), k=1)
+    apart = (contact.strut[i] != contact.strut[j]) & ~(e[j, :, None] == e[i, None, :]).any(axis=(1, 2))
+    i, j = i[apart], j[apart]
+    keep = (gaps(X, i, j) >= 0) & (gaps(X + U, i, j) < contact.margin)
+    expected = np.stack([i[keep], j[keep]], axis=1)
+    found = contact._candidate_pairs(X + U)
+    assert len(expected) > 100  # the squash brings many struts within the margin
+    np.testing.assert_array_equal(found, expected)
+
+
 def test_a_cell_run_whose_struts_overlap_warns_with_the_overlap_and_the_penalty(caplog):
     # a cell solve's contact at its end overlapping 10 % of a 3 um strut (over the 5 % bound): its
     # summary says so, with the measured overlap and the penalty factor to raise, and logs it; at

@@ -240,7 +240,7 @@ class StrutContact:
         shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
         pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
         if exclude is not None:
-            pairs = pairs[~_in_sorted(self._keys(pairs), exclude)[0]]
+            pairs = pairs[~_in_sorted(pairs[:, 0] * len(e) + pairs[:, 1], exclude)[0]]
         # within the distance now: no chord point moves more than its nodes, so a pair farther
         # apart cannot touch before some node has moved half the margin, which renews the search
         return pairs[self._segment_gaps(x, pairs) < within_um]
