@@ -174,7 +174,7 @@ class StrutContact:
         self.active = np.zeros((0, self.slots), dtype=bool)
         self.elapsed_s = 0.0  # the time spent in the contact terms and their search
         self._U_start = np.zeros_like(self.X)  # the step's start, where friction's slip is counted from
-        self._touching_as_built = self._keys(self._nearby_pairs(self.X, 0.0))  # struts at a vertex
+        self._touching_as_built = np.sort(self._keys(self._nearby_pairs(self.X, 0.0)))  # struts at a vertex
         self._search(np.zeros_like(self.X))
         self._keep_step_start()
 
@@ -189,8 +189,7 @@ class StrutContact:
         their blend from the chords' angle."""
         x = self.X + U
         pairs = self._candidate_pairs(x)
-        n = len(self.elements)
-        old_key, new_key = self.pairs[:, 0] * n + self.pairs[:, 1], pairs[:, 0] * n + pairs[:, 1]
+        old_key, new_key = self._keys(self.pairs), self._keys(pairs)
         kept, at = _in_sorted(new_key, old_key)
 
         def carried(values, dtype=bool):  # the old pairs' values on the new list
@@ -240,14 +239,14 @@ class StrutContact:
         shares = (e[i, 0] == e[j, 0]) | (e[i, 0] == e[j, 1]) | (e[i, 1] == e[j, 0]) | (e[i, 1] == e[j, 1])
         pairs = pairs[~shares & (self.strut[i] != self.strut[j])]
         if exclude is not None:
-            pairs = pairs[~_in_sorted(pairs[:, 0] * len(e) + pairs[:, 1], exclude)[0]]
+            pairs = pairs[~_in_sorted(self._keys(pairs), exclude)[0]]
         # within the distance now: no chord point moves more than its nodes, so a pair farther
         # apart cannot touch before some node has moved half the margin, which renews the search
         return pairs[self._segment_gaps(x, pairs) < within_um]
 
     def _keys(self, pairs: np.ndarray) -> np.ndarray:
-        """Sorted keys ``i n + j`` of element pairs ``(i, j)``."""
-        return np.sort(pairs[:, 0] * len(self.elements) + pairs[:, 1])
+        """The keys ``i n + j`` of element pairs ``(i, j)``, in their order (sorted where they are)."""
+        return pairs[:, 0] * len(self.elements) + pairs[:, 1]
 
     def _radii(self, pairs: np.ndarray) -> np.ndarray:
         """The sum of each pair's two radii (um): the axes' distance at touching."""
@@ -503,7 +502,7 @@ class StrutContact:
             self._search(U)  # as settle would (a failed step reverts it)
         n = len(self.elements)
         touching = self.pairs[self._touching(U).any(axis=1)]
-        touching_keys = np.sort(touching[:, 0] * n + touching[:, 1])
+        touching_keys = np.sort(self._keys(touching))
         x0 = self.X + U
         longest = self._longest_chord(x0)
         alpha = 1.0
@@ -520,7 +519,7 @@ class StrutContact:
                     # so many pairs would not fit in memory; pairs that pass each other far from
                     # both ends of such a move are not seen)
                     ahead = self._candidate_pairs(x)
-                    keys = np.union1d(pairs[:, 0] * n + pairs[:, 1], ahead[:, 0] * n + ahead[:, 1])
+                    keys = np.union1d(self._keys(pairs), self._keys(ahead))
                     pairs = np.stack([keys // n, keys % n], axis=1)
                 R = self._radii(pairs)
                 # the chords' distance changes by no more than their nodes' moves against each other:
@@ -530,7 +529,7 @@ class StrutContact:
                 g0 = self._segment_gaps(x0, pairs)
                 near = alpha * relative > g0 + ONSET_DEPTH * R
                 pairs, R, g0 = pairs[near], R[near], g0[near]
-                seen = _in_sorted(pairs[:, 0] * n + pairs[:, 1], touching_keys)[0]  # in contact: only crossing counts
+                seen = _in_sorted(self._keys(pairs), touching_keys)[0]  # in contact: only crossing counts
             deep = ~seen & (self._segment_gaps(x, pairs) < -ONSET_DEPTH * R) & (g0 >= -ONSET_DEPTH * R)
             bad = deep | self._passed_through(x0, x, pairs)
             if not bad.any():
