@@ -301,8 +301,13 @@ def run(args: argparse.Namespace) -> int:
             f"E* = {s['E_star_Pa']:.5g} Pa; plateau {s['plateau_modulus_Pa']:.4g} Pa (R2 {s['plateau_r2']:.4f}); "
             f"buckling at strain {s['buckling_strain']:.3g}, {s['buckling_stress_Pa']:.4g} Pa; strain reached "
             f"{s['max_strain_reached']:.3g}" + (f" ({s['message']})" if s["success"] else "") + "; stabilisation work "
-            f"{100 * (s['stabilisation_energy_ratio'] or 0):.2g} % of the plate's; "
-            f"{s['plate_contact_nodes']} nodes in contact with the plates at the end, the deepest "
+            f"{100 * (s['stabilisation_energy_ratio'] or 0):.2g} % of the plate's"
+            + (
+                f" ({s['raised_stabilisation_steps']} steps with it raised 10x to go on); "
+                if s.get("raised_stabilisation_steps")
+                else "; "
+            )
+            + f"{s['plate_contact_nodes']} nodes in contact with the plates at the end, the deepest "
             f"{s['max_plate_penetration_um']:.2g} um beyond its plane"
         )
         if s.get("strut_contact"):

@@ -31,6 +31,11 @@ log = logging.getLogger(__name__)
 #: nominal strain of the first step of a crush; E* is the slope of the points up to 2.5 times it
 INITIAL_STRAIN = 0.002
 
+#: a crush whose stabilised steps cannot go on raises its stabilisation this many times, once, for
+#: those steps (:func:`~pcslab.fem.paths.step_load_factor`): the 6^3 corner to 0.9 with strut
+#: contact stopped at 0.78 strain so, where a run at 10x the stabilisation throughout reaches 0.9
+RAISED_STABILISATION = 10.0
+
 
 def crush(
     spec,
@@ -108,7 +113,13 @@ def crush(
         first,
         lam_cr,
         arc_length,
-        {"steps": steps, "callback": record, "max_iterations": max_iterations, "stabilisation": stabilisation},
+        {
+            "steps": steps,
+            "callback": record,
+            "max_iterations": max_iterations,
+            "stabilisation": stabilisation,
+            "max_stabilisation": RAISED_STABILISATION * stabilisation if stabilisation > 0 else None,
+        },
     )
     if snapshot_dir is not None and snapshot_every:
         if not snapshots or snapshots[-1][1] != strains[-1]:
@@ -146,6 +157,7 @@ def crush(
         plates=tuple(plates),
         stabilisation_energy_ratio=ratio,
         stabilised_steps=result.stabilised_steps,
+        raised_stabilisation_steps=result.raised_stabilisation_steps,
         bifurcation_strain=float("nan") if lam_cr is None else lam_cr * strain,
         contact_nodes=np.array(touching),
         plate_contact_nodes=touching[-1],

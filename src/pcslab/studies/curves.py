@@ -89,6 +89,7 @@ class CompressionResult:
     snapshots: list | None = None
     stabilisation_energy_ratio: float | None = None  # large strain: viscous work / plate work
     stabilised_steps: int = 0
+    raised_stabilisation_steps: int = 0  # large strain: of those, taken with a raised stabilisation
     bifurcation_strain: float | None = None  # large strain: first bifurcation, linear buckling
     plate_contact_nodes: int | None = None  # large strain: nodes beyond a plate's plane at the end
     max_plate_penetration_um: float | None = None  # large strain: the deepest of them over the run
@@ -131,6 +132,7 @@ class CompressionResult:
                 newton_iterations=self.newton_iterations,
                 stabilisation_energy_ratio=self.stabilisation_energy_ratio,
                 stabilised_steps=self.stabilised_steps,
+                raised_stabilisation_steps=self.raised_stabilisation_steps,
                 bifurcation_strain=self.bifurcation_strain,
                 plate_contact_nodes=self.plate_contact_nodes,
                 max_plate_penetration_um=self.max_plate_penetration_um,
