@@ -117,6 +117,14 @@ def step_load_factor(
     last_beta = 0.0  # the stabilisation of the last converged step
     beta_run = stabilisation  # this stabilised run's (raised after it failed at the smallest step)
     run_step = step  # the step this stabilised run started with
+
+    def keep(report, dissipated):  # a converged step: on the path, and told
+        result.load_factors.append(report.state.lam)
+        result.steps.append(report)
+        result.states.append(report.state)
+        if on_step:
+            on_step(report.state, report, dissipated)
+
     while state.lam < lam_end - 1e-12:
         target = min(lam_end, state.lam + step)
         beta = beta_run if damped else 0.0
@@ -126,9 +134,7 @@ def step_load_factor(
         if report.success:
             state, last_beta = report.state, beta
             dissipated += report.dissipated
-            result.load_factors.append(state.lam)
-            result.steps.append(report)
-            result.states.append(state)
+            keep(report, dissipated)
             if damped:
                 result.stabilised_steps += 1
                 result.raised_stabilisation_steps += int(beta_run > stabilisation)
@@ -136,8 +142,6 @@ def step_load_factor(
                 damped -= 1
                 if not damped:
                     beta_run = stabilisation
-            if on_step:
-                on_step(state, report, dissipated)
             if report.iterations <= 5:
                 step = min(step * 1.5, max_step)
         elif stabilisation > 0 and not damped:
@@ -166,11 +170,7 @@ def step_load_factor(
         result.unbalanced_end = not report.success
         if report.success:
             state = report.state
-            result.load_factors.append(state.lam)
-            result.steps.append(report)
-            result.states.append(state)
-            if on_step:
-                on_step(state, report, dissipated)
+            keep(report, dissipated)
     result.success = True
     result.message = (
         f"converged to load factor {lam_end:.6g} in {len(result.steps)} steps, {result.newton_iterations} iterations"

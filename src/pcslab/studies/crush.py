@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pcslab.fem.paths import STABILISATION_RAISE
 from pcslab.io.series import write_pvd, write_snapshot
 from pcslab.studies.curves import CompressionResult, curve_landmarks
 
@@ -30,11 +31,6 @@ log = logging.getLogger(__name__)
 
 #: nominal strain of the first step of a crush; E* is the slope of the points up to 2.5 times it
 INITIAL_STRAIN = 0.002
-
-#: a crush whose stabilised steps cannot go on raises its stabilisation this many times, once, for
-#: those steps (:func:`~pcslab.fem.paths.step_load_factor`): the 6^3 corner to 0.9 with strut
-#: contact stopped at 0.78 strain so, where a run at 10x the stabilisation throughout reaches 0.9
-RAISED_STABILISATION = 10.0
 
 
 def crush(
@@ -118,7 +114,9 @@ def crush(
             "callback": record,
             "max_iterations": max_iterations,
             "stabilisation": stabilisation,
-            "max_stabilisation": RAISED_STABILISATION * stabilisation if stabilisation > 0 else None,
+            # stabilised steps that cannot go on raise it once (pcslab.fem.paths.STABILISATION_RAISE): the
+            # 6^3 corner to 0.9 with strut contact stopped at 0.78 strain without, and reaches 0.9 so
+            "max_stabilisation": STABILISATION_RAISE * stabilisation if stabilisation > 0 else None,
         },
     )
     if snapshot_dir is not None and snapshot_every:
