@@ -52,6 +52,34 @@ def test_upper_symmetric_part_is_the_triangle_of_the_mean_with_the_transpose(sym
         assert got.has_sorted_indices
 
 
+@pytest.mark.parametrize("n_nodes, n_elements", [(1, 2), (6, 9), (40, 150)])
+def test_the_pattern_assembles_what_scipys_coo_sum_does(n_nodes, n_elements):
+    # reference: scipy's COO sum of every element's 12 x 12 matrix at its dofs; the pattern's CSR
+    # is sorted, with each pair of connected nodes' whole 6 x 6 block stored (zeros too). Repeated
+    # elements, a zero-length element and unconnected nodes (rows left empty) included
+    from pcslab.fem.assembly import SparsityPattern
+    from pcslab.fem.dofs import element_dofs
+
+    rng = np.random.default_rng(n_nodes)
+    elements = rng.integers(0, n_nodes, size=(n_elements, 2))
+    elements[0] = elements[1]
+    elements[-1] = [0, 0]
+    n_dofs = 6 * (n_nodes + 2)
+    k = rng.normal(size=(n_elements, 12, 12))
+    k[1] = 0.0
+    pattern = SparsityPattern(elements, n_dofs)
+    K = pattern.matrix(k)
+    dofs = element_dofs(elements)
+    rows, cols = np.repeat(dofs, 12, axis=1).ravel(), np.tile(dofs, (1, 12)).ravel()
+    expected = sp.coo_matrix((k.ravel(), (rows, cols)), shape=(n_dofs, n_dofs)).tocsr()
+    np.testing.assert_allclose(K.toarray(), expected.toarray(), rtol=0, atol=1e-13)
+    assert K.has_sorted_indices
+    stored = set(zip(rows.tolist(), cols.tolist()))
+    K_rows = np.repeat(np.arange(n_dofs), np.diff(K.indptr))
+    assert set(zip(K_rows.tolist(), K.indices.tolist())) == stored  # every element's entries, no more
+    np.testing.assert_array_equal(pattern.keys, K_rows * n_dofs + K.indices)
+
+
 def test_a_sum_beyond_the_pattern_is_the_plain_sum_and_keeps_explicit_zeros():
     # reference: scipy's K + E; the union of the two patterns keeps E's explicit zeros (a strut
     # contact's pairs about to touch), so a factorisation's analysis can be reused

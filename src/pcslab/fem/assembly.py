@@ -72,17 +72,33 @@ class SparsityPattern:
     """The CSR structure of the global matrix, built once; assembly is then one ``bincount``."""
 
     def __init__(self, elements: np.ndarray, n_dofs: int):
-        dofs = element_dofs(elements)
-        rows = np.repeat(dofs, 12, axis=1).ravel()
-        cols = np.tile(dofs, (1, 12)).ravel()
-        key = rows.astype(np.int64) * n_dofs + cols
-        unique, self.position = np.unique(key, return_inverse=True)
-        self.keys = unique
-        self.nnz = len(unique)
+        # from the nodal blocks (:func:`_block_pattern`, 4 keys an element, not 144): row 6a+i of
+        # CSR holds node a's blocks in column order, 6 entries each, so an element's entry (a, i;
+        # b, j) lies at 36 start[a] + 6 i deg[a] + 6 (its block's rank in a's row) + j
+        n_nodes = n_dofs // 6
+        block_ptr, block_cols, block_at = _block_pattern(np.asarray(elements), n_nodes)
+        degree = np.diff(block_ptr)
+        pairs = np.asarray(elements, dtype=np.int64)
+        node = pairs[:, [0, 0, 1, 1]]  # the row node of blocks ii, ij, ji, jj
+        block_start = (36 * block_ptr[node] + 6 * (block_at - block_ptr[node])).reshape(-1, 2, 1, 2, 1)
+        row_stride = (6 * degree[pairs]).reshape(-1, 2, 1, 1, 1)
+        # (e, la, i, lb, j): an element matrix's (e, 12, 12) entries in their flattened order
+        self.position = (block_start + row_stride * np.arange(6).reshape(6, 1, 1) + np.arange(6)).reshape(-1)
+        self.nnz = 36 * int(block_ptr[-1])
         self.n = n_dofs
-        r, c = np.divmod(unique, n_dofs)
-        self.indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n_dofs))])
-        self.indices = c.astype(np.int32)
+        row_count = np.zeros(n_dofs, dtype=np.int64)
+        row_count[: 6 * n_nodes] = np.repeat(6 * degree, 6)
+        self.indptr = np.concatenate([[0], np.cumsum(row_count)])
+        row_node = np.repeat(np.arange(n_nodes), degree)  # each block's row node, blocks in CSR order
+        block = np.arange(len(block_cols))
+        i, j = np.arange(6)[:, None], np.arange(6)
+        at = (36 * block_ptr[row_node] + 6 * (block - block_ptr[row_node]))[:, None, None] + (6 * degree[row_node])[
+            :, None, None
+        ] * i + j
+        self.indices = np.empty(self.nnz, dtype=np.int32)
+        self.indices[at] = (6 * block_cols[:, None, None] + j).astype(np.int32)  # the same in each of the 6 rows
+        rows = np.repeat(np.arange(n_dofs, dtype=np.int64), row_count)
+        self.keys = rows * n_dofs + self.indices
 
     def matrix(self, k_elements: np.ndarray) -> sp.csr_matrix:
         data = np.bincount(self.position, weights=k_elements.reshape(-1), minlength=self.nnz)
