@@ -160,3 +160,20 @@ def test_a_compression_with_strut_friction_reports_it(tmp_path):
     np.testing.assert_allclose(both["stress_Pa_rough"][elastic], both["stress_Pa_smooth"][elastic], rtol=1e-6)
     np.testing.assert_allclose(both["stress_Pa_rough"][before], both["stress_Pa_smooth"][before], rtol=3e-3)
     assert s["E_star_Pa"] == pytest.approx(smooth_summary["E_star_Pa"], rel=1e-8)
+
+
+def test_cells_with_strut_friction_run_on_the_active_set():
+    # found in review: the cells' contact took the smooth law, which refuses friction, so a cell run
+    # with --strut-friction stopped in the solve. Friction now takes the active set (its points
+    # stick or slip). 10 cells of 100 nN that fold nothing: the numbers of the run without contact
+    # (no contact, no force) up to Newton's tolerance, since friction's tangent is factorised by LU,
+    # not LDL^T, and the two stop at different iterates (3e-8 relative measured on k_ce)
+    from pcslab.studies.cells import CellsConfig, CellStudy
+
+    keys = {"formulation": "corotational", "cells": 2, "fine_divisions": 4, "cell_force_nn": 100, "cell_count": 10}
+    keys["cell_space_radius_um"] = 80
+    rough = CellStudy(CellsConfig(contact=True, strut_friction=0.3, **keys)).run([0])[0].summary
+    free = CellStudy(CellsConfig(**keys)).run([0])[0].summary
+    assert rough["strut_friction"] == 0.3 and rough["strut_contact_pairs"] == 0
+    for key in ("k_ce_median_N_per_m", "k_ce_q25_N_per_m", "k_ce_q75_N_per_m", "percent_area_contraction"):
+        assert rough[key] == pytest.approx(free[key], rel=1e-5), key

@@ -16,7 +16,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from pcslab.fem.beam import global_stiffness
-from pcslab.fem.dofs import element_dofs
 
 #: elements whose matrices are computed at once (their temporaries stay small)
 BATCH = 32_768
@@ -92,9 +91,11 @@ class SparsityPattern:
         row_node = np.repeat(np.arange(n_nodes), degree)  # each block's row node, blocks in CSR order
         block = np.arange(len(block_cols))
         i, j = np.arange(6)[:, None], np.arange(6)
-        at = (36 * block_ptr[row_node] + 6 * (block - block_ptr[row_node]))[:, None, None] + (6 * degree[row_node])[
-            :, None, None
-        ] * i + j
+        at = (
+            (36 * block_ptr[row_node] + 6 * (block - block_ptr[row_node]))[:, None, None]
+            + (6 * degree[row_node])[:, None, None] * i
+            + j
+        )
         self.indices = np.empty(self.nnz, dtype=np.int32)
         self.indices[at] = (6 * block_cols[:, None, None] + j).astype(np.int32)  # the same in each of the 6 rows
         rows = np.repeat(np.arange(n_dofs, dtype=np.int64), row_count)

@@ -42,7 +42,7 @@ REDUCED_EVERY = 2
 #: then overlaps 0.015 um, 0.5 % of a 3 um strut. At the plates' factor a new contact's force was a
 #: thousand cell forces and more, and Newton did not converge at F_c = 100 nN (docs/validation.md)
 CONTACT_PENALTY_FACTOR = 1.0
-#: the cells' contact takes the smooth law (:func:`~pcslab.fem.strut_contact.smooth_penalty`) with an
+#: the cells' frictionless contact takes the smooth law (:func:`~pcslab.fem.strut_contact.smooth_penalty`) with an
 #: onset of this share of the radii's sum (+-5 % of a strut's diameter about touching): no set to
 #: change near convergence, where the active set's changes crawled. C_n = 4,000 then runs to its
 #: end with contact (23 minutes, shared), and the folding case of the tests agrees to 0.2 % at
@@ -62,7 +62,8 @@ def cell_strut_contact(model, penalty_factor: float | None = None, friction: flo
     from pcslab.fem.strut_contact import StrutContact
 
     penalty = contact_penalty(model, cell_contact_penalty_factor(penalty_factor))
-    return StrutContact(model, penalty=penalty, friction=friction, smooth_band=CONTACT_SMOOTH_BAND)
+    band = CONTACT_SMOOTH_BAND if friction == 0 else None  # friction: the active set, whose points stick or slip
+    return StrutContact(model, penalty=penalty, friction=friction, smooth_band=band)
 
 
 class CorotationalFormulation:
