@@ -135,3 +135,48 @@ def test_a_general_backend_without_the_symmetric_option_still_loads():
         assert isinstance(general_factorizer("plain-test", symmetric=True), Plain)
     finally:
         BACKENDS.pop("plain-test")
+
+
+def test_a_sum_onto_a_pattern_that_holds_the_other_is_scipys_sum_on_that_pattern():
+    # reference: scipy's a + b. b's pattern inside a's (a viscous tangent on the beams' pattern, a
+    # tangent on the beams' and a contact's): the result keeps a's pattern, explicit zeros too, and
+    # the positions found once serve new values; b outside a's pattern: the union, as before
+    from pcslab.fem.assembly import SubpatternSum
+
+    rng = np.random.default_rng(4)
+    a = _matrix(rng)
+    a.data[:5] = 0.0  # explicit zeros stay stored
+    inside = sp.csr_matrix(a, copy=True)
+    inside.data = rng.normal(size=inside.nnz)
+    inside = sp.csr_matrix(sp.triu(inside))  # a part of a's pattern
+    inside.sort_indices()
+    add = SubpatternSum()
+    for _ in range(2):
+        inside.data = rng.normal(size=inside.nnz)
+        got = add(a, inside)
+        np.testing.assert_array_equal(got.indptr, a.indptr)
+        np.testing.assert_array_equal(got.indices, a.indices)
+        np.testing.assert_allclose(got.toarray(), (a + inside).toarray(), rtol=0, atol=1e-15)
+    outside = _matrix(rng, symmetric_pattern=False)
+    got = add(a, outside)
+    np.testing.assert_allclose(got.toarray(), (a + outside).toarray(), rtol=0, atol=1e-15)
+    assert got.nnz >= a.nnz
+
+
+def test_contributions_alternating_their_keys_add_onto_the_pattern_each_at_its_own_positions():
+    # the positions of the last few contributions' keys are kept: two contributions in turn (the
+    # plates and a second term), each checked against scipy's sum
+    from pcslab.fem.assembly import SparsityPattern
+
+    rng = np.random.default_rng(5)
+    elements = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+    pattern = SparsityPattern(elements, 24)
+    diagonal = sp.coo_matrix((np.ones(24), (np.arange(24), np.arange(24))), shape=(24, 24))
+    block = sp.coo_matrix((rng.normal(size=3), ([0, 6, 7], [6, 0, 1])), shape=(24, 24))
+    for _ in range(3):
+        for extra in (diagonal, block):
+            K = pattern.matrix(rng.normal(size=(4, 12, 12)))
+            expected = (K + extra).toarray()
+            got = pattern.add(K, extra)
+            assert got.nnz == pattern.nnz
+            np.testing.assert_allclose(got.toarray(), expected, rtol=0, atol=1e-15)

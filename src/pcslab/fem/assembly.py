@@ -20,6 +20,10 @@ from pcslab.fem.beam import global_stiffness
 #: elements whose matrices are computed at once (their temporaries stay small)
 BATCH = 32_768
 
+#: the contributions' keys whose positions in a pattern are kept (:meth:`SparsityPattern.add`):
+#: one each for the plates, the strut contact and the cells' pulls, and a spare
+POSITION_CACHE = 4
+
 
 def _block_pattern(pairs: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The nodal blocks of two-node elements ``pairs (e, 2)``: ``indptr``, ``indices`` of the block
@@ -114,11 +118,26 @@ class SparsityPattern:
         if not extra.nnz:
             return K
         key = extra.row.astype(np.int64) * self.n + extra.col
-        at = np.minimum(np.searchsorted(self.keys, key), self.nnz - 1)
-        if len(K.data) == self.nnz and np.array_equal(self.keys[at], key):
+        at = self._positions(key) if len(K.data) == self.nnz else None
+        if at is not None:
             np.add.at(K.data, at, extra.data)
             return K
         return self._union(sp.csr_matrix(K), key, extra.data)
+
+    def _positions(self, key: np.ndarray) -> np.ndarray | None:
+        """The positions of ``key`` in this pattern, or None where one is not in it; the last few
+        keys' answers kept (each contribution adds the same keys at every Newton iteration until
+        its active set changes: a search of 15 million entries each time was 2 % of a contact
+        crush)."""
+        cache = self.__dict__.setdefault("_looked_up", [])
+        for known, at in cache:
+            if len(known) == len(key) and np.array_equal(known, key):
+                return at
+        at = np.minimum(np.searchsorted(self.keys, key), self.nnz - 1)
+        at = at if np.array_equal(self.keys[at], key) else None
+        cache.insert(0, (key.copy(), at))
+        del cache[POSITION_CACHE:]
+        return at
 
     def _union(self, K: sp.csr_matrix, key: np.ndarray, values: np.ndarray) -> sp.csr_matrix:
         K.sort_indices()
@@ -164,6 +183,47 @@ class SparsityPattern:
         r, c = np.divmod(union, self.n)
         indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=self.n))])
         return c.astype(np.int32), indptr, np.searchsorted(union, k_keys), np.searchsorted(union, key)
+
+
+class SubpatternSum:
+    """``a + b`` for matrices ``b`` whose pattern lies in ``a``'s (a step's viscous tangent, on the
+    beams' pattern, and a tangent on the union of the beams' and a contact's): ``b``'s entries
+    added where they lie in ``a``, found once per pair of patterns. Otherwise, and where ``b``
+    has an entry outside ``a``'s pattern, :func:`add_same_pattern`'s union. The same values as
+    that union, which took 10 % of a contact crush's time converting COO to CSR."""
+
+    def __init__(self):
+        self._known = None  # (a's indptr, a's indices, b's indptr, b's indices, positions or None)
+
+    def __call__(self, a: sp.csr_matrix, b: sp.csr_matrix) -> sp.csr_matrix:
+        k = self._known
+        if not (
+            k is not None
+            and np.array_equal(k[0], a.indptr)
+            and np.array_equal(k[1], a.indices)
+            and np.array_equal(k[2], b.indptr)
+            and np.array_equal(k[3], b.indices)
+        ):
+            k = self._known = (a.indptr.copy(), a.indices.copy(), b.indptr.copy(), b.indices.copy(), _within(a, b))
+        if k[4] is None:
+            return add_same_pattern(a, b)
+        data = a.data.copy()
+        data[k[4]] += b.data
+        return sp.csr_matrix((data, a.indices, a.indptr), shape=a.shape)
+
+
+def _within(a: sp.csr_matrix, b: sp.csr_matrix) -> np.ndarray | None:
+    """The positions of ``b``'s stored entries among ``a``'s, or None if one is not there (or
+    either has unsorted or repeated entries)."""
+    if not (a.has_canonical_format and b.has_canonical_format) or a.shape != b.shape:
+        return None
+    n = a.shape[1]
+    key_a = np.repeat(np.arange(a.shape[0], dtype=np.int64), np.diff(a.indptr)) * n + a.indices
+    key_b = np.repeat(np.arange(b.shape[0], dtype=np.int64), np.diff(b.indptr)) * n + b.indices
+    if not len(key_a):
+        return None if len(key_b) else np.zeros(0, dtype=np.int64)
+    at = np.minimum(np.searchsorted(key_a, key_b), len(key_a) - 1)
+    return at if np.array_equal(key_a[at], key_b) else None
 
 
 def add_same_pattern(a: sp.csr_matrix, b: sp.csr_matrix) -> sp.csr_matrix:

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pcslab.fem.assembly import add_same_pattern
 from pcslab.fem.state import State, move
 from pcslab.fem.viscous import ViscousStabilisation
 
@@ -110,7 +109,7 @@ def newton(
         K_ff = eqs.free_block(K)
         K_f = K[free] if it == 1 else None  # its fixed columns move the prescribed dofs
         if viscous is not None:
-            K_ff = add_same_pattern(K_ff, viscous.tangent())
+            K_ff = viscous.added_to(K_ff)
         rhs = -r[free] - (K_f[:, fixed] @ du_p if it == 1 else 0.0)
         if scale is None:
             scale = max(

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from pcslab.fem.assembly import SubpatternSum
+
 
 class ViscousStabilisation:
     """``beta``'s viscous forces of the step from ``lam0`` to ``lam`` on the free dofs."""
@@ -35,6 +37,7 @@ class ViscousStabilisation:
         self.free, self.fixed, self.du_p = free, fixed, du_prescribed
         self.C_ff = self.C[free][:, free]
         self.prescribed = self.C[free][:, fixed] @ du_prescribed  # the plate's share of the increment
+        self._sum = SubpatternSum()
 
     def residual(self, d_free: np.ndarray) -> np.ndarray:
         """Forces on the free dofs ``(n_free,)`` for the free dofs' increment ``d_free``."""
@@ -43,6 +46,11 @@ class ViscousStabilisation:
     def tangent(self) -> sp.csr_matrix:
         """Their derivative in the free dofs: ``C_ff``."""
         return self.C_ff
+
+    def added_to(self, K_ff: sp.csr_matrix) -> sp.csr_matrix:
+        """``K_ff + C_ff``, every stored entry of both kept (the pattern, and so the factorisation's
+        analysis, stays that of ``K_ff``, which holds the beams' pattern)."""
+        return self._sum(K_ff, self.C_ff)
 
     def work(self, d_free: np.ndarray) -> float:
         """The work of the viscous forces over the step (they act on the free dofs), uN um."""
