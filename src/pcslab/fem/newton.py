@@ -53,13 +53,21 @@ class NewtonResult:
     dissipated: float = 0.0
 
 
-def stagnating(residuals: list) -> bool:
-    """No halving of the residual in ``STAGNATION_WINDOW`` iterations, or an out-of-balance force
-    still above the loads' scale after as many (diverging)."""
+def stagnating(residuals: list, since: int = 0) -> bool:
+    """An out-of-balance force above the loads' scale for ``STAGNATION_WINDOW`` iterations running
+    (diverging), or no halving of the residual in as many since the active sets last changed
+    (``residuals[since:]``).
+
+    The first counts across the sets' changes: a new contact raises the residual for an iteration
+    or two, but no Newton call of the 4^3 corner crushed to 0.9 with strut contact converged once
+    its residual had stayed above the loads' scale for four iterations. Counted only since the
+    last change, 81 such calls went on to fail later, in 773 of its 4,475 iterations
+    (docs/benchmarks.md, issue 17)."""
     w = STAGNATION_WINDOW
     if len(residuals) >= w and min(residuals[-w:]) > 1.0:
         return True
-    return len(residuals) >= 2 * w and min(residuals[-w:]) > 0.5 * min(residuals[:-w])
+    recent = residuals[since:]
+    return len(recent) >= 2 * w and min(recent[-w:]) > 0.5 * min(recent[:-w])
 
 
 def newton(
@@ -189,6 +197,6 @@ def newton(
             new = State(U, Rn, lam_target)
             eqs.commit(new)
             return NewtonResult(lam_target, it, residuals, True, new, work)
-        if stagnating(residuals[since:]):  # a smaller step will do better than more iterations
+        if stagnating(residuals, since):  # a smaller step will do better than more iterations
             return NewtonResult(lam_target, it, residuals, False, state)
     return NewtonResult(lam_target, max_iterations, residuals, False, state)
