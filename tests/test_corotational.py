@@ -411,3 +411,22 @@ def test_arc_length_follows_a_snap_back_under_displacement_control():
     first_peak = int(np.argmax(np.diff(force) < 0))
     np.testing.assert_allclose(force[first_peak], limit, rtol=0.01)
     assert lam[first_peak:].min() < 0.8 * lam[first_peak]  # the driven end went back: a snap-back
+
+
+def test_a_residual_above_the_loads_scale_for_four_iterations_stops_newton_across_set_changes():
+    # pcslab.fem.newton.stagnating: above the loads' scale (1) for STAGNATION_WINDOW iterations
+    # running is divergence, even where contact's active sets changed in between (since: the
+    # index of the residual after the last change); the halving test counts only since the change
+    from pcslab.fem.newton import STAGNATION_WINDOW, stagnating
+
+    assert STAGNATION_WINDOW == 4
+    diverging = [1e3, 9e2, 8e2, 7e2]
+    assert stagnating(diverging, since=0)
+    assert stagnating(diverging, since=3)  # a set change at the last iteration does not reset it
+    assert not stagnating([1e3, 9e2, 8e2, 0.5], since=3)  # one below the scale: not diverging
+    recovering = [1e-5, 50.0, 0.3, 1e-2]  # a new contact raised it once, and Newton goes on
+    assert not stagnating(recovering, since=1)
+    # no halving in four iterations since the change, below the scale: stagnating; before it: not counted
+    slow = [1e-1, 1e-2, 1e-3, 1e-4, 0.5, 0.4, 0.35, 0.3, 0.28, 0.27, 0.26, 0.25]
+    assert stagnating(slow, since=4)
+    assert not stagnating(slow[:8], since=4)
