@@ -3,6 +3,7 @@ pressed together against beam theory."""
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import pcslab as pl
 from pcslab.fem.nonlinear import CorotationalProblem
@@ -364,6 +365,35 @@ def test_a_contact_loaded_from_its_arrays_goes_on_as_the_one_that_saved_them():
     assert saved.settle(moved, Rn, 0.0) == loaded.settle(moved, Rn, 0.0)
     assert saved.state(moved) == loaded.state(moved)
     assert saved.state(moved)["sticking_points"] + saved.state(moved)["slipping_points"] > 0
+
+
+def test_a_pair_that_acted_stays_in_the_tangents_pattern_with_zeros_once_it_lets_go():
+    # the tangent's pattern grows as contacts are found and does not shrink as they leave, so a
+    # factorisation's analysis is kept (docs/benchmarks.md, issue 17): pressed together, then pulled
+    # apart, the crossed beams' tangent keeps the pair's entries, all zero, and its values are
+    # those of a contact that never touched; a checkpoint's round trip keeps the pattern too
+    m = crossing_beams(90.0)
+    Rn = identity(m.n_nodes)
+    U = np.zeros((m.n_nodes, 3))
+    U[m.nodes[:, 2] > 1, 2] -= 0.5  # 0.3 um into the lower beam
+    contact = StrutContact(m)
+    contact.settle(U, Rn, 0.0)
+    pressed = contact.tangent(U, Rn, 0.0)
+    assert np.abs(pressed.toarray()).max() > 0
+    apart = np.zeros_like(U)
+    apart[m.nodes[:, 2] > 1, 2] += 1.0
+    contact.settle(apart, Rn, 0.0)
+    assert not contact.active.any()
+    released = contact.tangent(apart, Rn, 0.0)
+    assert released.nnz == pressed.nnz  # the same entries stored
+    np.testing.assert_array_equal(sp.csr_matrix(released).indices, sp.csr_matrix(pressed).indices)
+    assert not np.any(released.data)  # every one of them zero: nothing acts
+    never = StrutContact(m)
+    assert never.tangent(apart, Rn, 0.0).nnz == 0 and not never.in_pattern.any()
+    contact.commit(apart, Rn, 0.0)
+    loaded = StrutContact(m)
+    loaded.load(contact.arrays())
+    assert loaded.tangent(apart, Rn, 0.0).nnz == pressed.nnz
 
 
 def test_no_buckling_point_no_densification_onset():

@@ -199,6 +199,7 @@ class StrutContact:
 
         old_blend = getattr(self, "blend", np.zeros(0))
         self.active, self._left = carried(self.active), carried(getattr(self, "_left", self.active))
+        self.in_pattern = carried(getattr(self, "in_pattern", np.zeros(len(self.pairs), bool)))
         self.Q0 = carried(getattr(self, "Q0", np.zeros((len(self.pairs), self.slots, 3))), float)
         self.pairs = pairs
         self._built_at = U.copy()
@@ -399,10 +400,14 @@ class StrutContact:
         H *= kw[:, None, None]
         if self.mu > 0:
             H += friction_tangent(*args, self.mu, slipping)
-        pairs, first, per_point = np.unique(pair, return_index=True, return_inverse=True)
-        H_pair = np.zeros((len(pairs), 12, 12))
-        np.add.at(H_pair, per_point, H)
-        return nodes, f, H_pair, nodes[first]
+        # the Hessians summed per pair, on every pair that has acted since it became a candidate
+        # (zeros where it does not act now): the pattern then changes only as contacts are first
+        # found, not at each point that leaves or joins again, and the factorisation keeps its analysis
+        self.in_pattern[pair] = True
+        in_pattern = np.flatnonzero(self.in_pattern)
+        H_pair = np.zeros((len(in_pattern), 12, 12))
+        np.add.at(H_pair, np.searchsorted(in_pattern, pair), H)
+        return nodes, f, H_pair, self.elements[self.pairs[in_pattern]].reshape(-1, 4)
 
     def _friction_arguments(self, U, pair, slot, nodes, s, t, free_s, free_t, radii, kw):
         """What :func:`~pcslab.fem.strut_friction.friction_forces` takes for the active points."""
@@ -585,9 +590,10 @@ class StrutContact:
         self.active |= join
         return bool(join.any())
 
-    #: a converged state, beside the displacements: the candidates, their active points and blend,
-    #: where the search was built, and friction's anchors (a failed step goes back to them)
-    STEP_START = ("pairs", "active", "blend", "_built_at", "S0", "T0", "Q0")
+    #: a converged state, beside the displacements: the candidates, their active points, those in
+    #: the tangent's pattern and blend, where the search was built, and friction's anchors (a failed
+    #: step goes back to them)
+    STEP_START = ("pairs", "active", "in_pattern", "blend", "_built_at", "S0", "T0", "Q0")
 
     def revert(self) -> None:
         """The candidates, blend and active set of the last converged state (a step starts from
@@ -630,6 +636,8 @@ class StrutContact:
 
     def load(self, arrays: dict) -> None:
         """Go on from a state of :meth:`arrays`."""
+        arrays = dict(arrays)
+        arrays.setdefault("in_pattern", np.asarray(arrays["active"]).any(axis=1))  # a checkpoint from before it
         for name in (*self.STEP_START, "_U_start"):
             setattr(self, name, np.array(arrays[name.lstrip("_")], copy=True))
         for name in self.FRICTION_COUNTS:
