@@ -121,7 +121,7 @@ def test_each_part_follows_a_new_pattern():
 
 def test_a_general_backend_without_the_symmetric_option_still_loads():
     # found in review: register_backend's general backends are classes built with no arguments
-    from pcslab.fem.linalg.registry import BACKENDS, general_factorizer, register_backend
+    from pcslab.fem.linalg.registry import BACKENDS, before_retry, general_factorizer, register_backend
 
     class Plain:
         def factor(self, K):
@@ -133,6 +133,7 @@ def test_a_general_backend_without_the_symmetric_option_still_loads():
     register_backend("plain-test", general=Plain)
     try:
         assert isinstance(general_factorizer("plain-test", symmetric=True), Plain)
+        before_retry(general_factorizer("plain-test"))  # no retry(): its reset() serves
     finally:
         BACKENDS.pop("plain-test")
 
@@ -180,3 +181,29 @@ def test_contributions_alternating_their_keys_add_onto_the_pattern_each_at_its_o
             got = pattern.add(K, extra)
             assert got.nnz == pattern.nnz
             np.testing.assert_allclose(got.toarray(), expected, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_a_retry_keeps_ldlts_analysis_and_redoes_lus(monkeypatch, symmetric):
+    # LDL^T (mtype -2) has no scaling or matching, so its analysis is the pattern's alone and a
+    # failed step's retry keeps it; LU's scaling and matching come from the values, so it is redone.
+    # Either way the retry's solve is the matrix's: checked against scipy's solve
+    pytest.importorskip("pypardiso", reason="MKL PARDISO is installed on x86-64 only")
+    import scipy.sparse.linalg as spla
+
+    from pcslab.fem.linalg import pardiso
+    from pcslab.fem.linalg.registry import before_retry
+
+    phases = []
+    real = pardiso._pardiso_phase
+    monkeypatch.setattr(pardiso, "_pardiso_phase", lambda s, A, b, phase: phases.append(phase) or real(s, A, b, phase))
+    rng = np.random.default_rng(6)
+    K = _matrix(rng, n=30)
+    K = sp.csr_matrix(K + K.T + 30 * sp.eye(30))  # symmetric, diagonally dominant
+    lu = pardiso.PardisoLU(symmetric=symmetric)
+    lu.factor(K)
+    before_retry(lu)
+    b = rng.normal(size=30)
+    x = lu.factor(K)(b)
+    np.testing.assert_allclose(x, spla.spsolve(K.tocsc(), b), rtol=1e-10)
+    assert [p for p in phases if p != 33] == ([12, 22] if symmetric else [12, 12])

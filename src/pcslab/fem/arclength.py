@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pcslab.fem.linalg.registry import before_retry
 from pcslab.fem.newton import SETTLE_LIMIT, TOLERANCE, NewtonResult, newton
 from pcslab.fem.paths import History
 from pcslab.fem.state import State, move
@@ -65,7 +66,7 @@ def follow_arc_length(
             eqs.linear_solver.reset()
         result.newton_iterations += step.iterations
         if not step.converged:
-            eqs.linear_solver.reset()
+            before_retry(eqs.linear_solver)
             arc *= 0.5
             if arc < min_arc:
                 result.message = f"arc-length stalled at load factor {state.lam:.6g}: the arc fell below {min_arc:g}"

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from pcslab.fem.linalg.registry import before_retry
 from pcslab.fem.newton import TOLERANCE, newton
 from pcslab.fem.state import State
 
@@ -149,7 +150,7 @@ def step_load_factor(
         else:
             step *= 0.5
         if not report.success:
-            eqs.linear_solver.reset()  # a fresh analysis (scaling, matching) for the retry
+            before_retry(eqs.linear_solver)  # LU's scaling and matching from the retry's values
             raised = beta_run * STABILISATION_RAISE
             if step < min_step and damped and max_stabilisation and raised <= max_stabilisation * (1 + 1e-9):
                 beta_run, damped, step = raised, STABILISED_RUN, run_step

@@ -183,6 +183,13 @@ class PardisoLU:
 
         return solve
 
+    def retry(self):
+        """Before a failed step's retry: LU's analysis is redone, its scaling and matching taken
+        from the retry's values; LDL^T's, which has neither (MKL's defaults for mtype -2), depends
+        on the sparsity pattern alone and is kept."""
+        if not self.symmetric:
+            self.reset()
+
     def reset(self):
         """Forget the analysis: the next factorisation redoes it."""
         if self._pattern is not None:

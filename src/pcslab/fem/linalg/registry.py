@@ -133,6 +133,12 @@ def factorize(K: sp.spmatrix, backend: str = "auto", near_null=None):
     return _first_that_loads(backend, "spd", lambda make: make(K))
 
 
+def before_retry(solver) -> None:
+    """A failed step is retried: the factoriser's ``retry()`` (what it must redo for new values),
+    or, for a backend without one, its ``reset()``."""
+    getattr(solver, "retry", solver.reset)()
+
+
 def general_factorizer(backend: str = "auto", symmetric: bool = False):
     """A factoriser of general tangents: ``.factor(K) -> solve``, ``.reset()``; it reuses the
     analysis of a sparsity pattern (``auto``: pardiso, then splu). ``symmetric``: the tangents are
