@@ -539,6 +539,10 @@ def test_corotational_without_remodelling_nothing_stays_and_resuming_is_bit_for_
     assert resumed.summary["resumed_at_step"] == 4
     pd.testing.assert_frame_equal(whole.series, resumed.series, check_exact=True)
     assert whole.summary["newton_iterations"] > 0
+    # the solves' counts are the whole culture's, not the resumed part's (found in review)
+    for key in ("newton_iterations", "load_steps", "stabilised_steps", "raised_stabilisation_steps"):
+        assert resumed.summary[key] == whole.summary[key], key
+    assert resumed.summary["largest_stabilisation"] == whole.summary["largest_stabilisation"]
 
 
 def test_corotational_cells_that_fold_struts_onto_each_other_touch_and_resume_bit_for_bit(tmp_path):

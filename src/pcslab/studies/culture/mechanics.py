@@ -169,6 +169,9 @@ class CorotationalMechanics:
         self.rest += rate[:, None] * (self.d_l - self.rest)
         return int(np.count_nonzero(rate))
 
+    #: the solves' counts so far, kept in a checkpoint with the state
+    RUN_COUNTS = ("newton_iterations", "load_steps", "stabilised_steps", "raised_stabilisation_steps")
+
     def arrays(self) -> dict:
         s, pulls = self.problem.state, self.tension.after
         return {
@@ -179,6 +182,9 @@ class CorotationalMechanics:
             "pulls_a": pulls.a,
             "pulls_b": pulls.b,
             "pulls_force_uN": pulls.force_uN,
+            # what the solves took so far: a resumed run's summary counts the whole culture's
+            "run_counts": np.array([getattr(self, name) for name in self.RUN_COUNTS], dtype=np.int64),
+            "largest_stabilisation": np.array(self.largest_stabilisation),
             **({} if self.contact is None else {f"contact_{k}": v for k, v in self.contact.arrays().items()}),
         }
 
@@ -196,6 +202,10 @@ class CorotationalMechanics:
         self.rest[:] = arrays["rest_local"]
         self.d_l = np.array(arrays["d_l"])
         self.problem.state = State(np.array(arrays["U"]), np.array(arrays["Rn"]), 0.0)
+        counts = arrays.get("run_counts", np.zeros(len(self.RUN_COUNTS), dtype=np.int64))  # older checkpoints
+        for name, value in zip(self.RUN_COUNTS, counts, strict=True):
+            setattr(self, name, int(value))
+        self.largest_stabilisation = float(arrays.get("largest_stabilisation", 0.0))
         if self.contact is not None:
             self.contact.load({k[len("contact_") :]: v for k, v in arrays.items() if k.startswith("contact_")})
 
