@@ -104,6 +104,7 @@ class SparsityPattern:
         self.indices[at] = (6 * block_cols[:, None, None] + j).astype(np.int32)  # the same in each of the 6 rows
         rows = np.repeat(np.arange(n_dofs, dtype=np.int64), row_count)
         self.keys = rows * n_dofs + self.indices
+        self._looked_up = []  # (key, its positions or None), the latest first (:meth:`_positions`)
 
     def matrix(self, k_elements: np.ndarray) -> sp.csr_matrix:
         data = np.bincount(self.position, weights=k_elements.reshape(-1), minlength=self.nnz)
@@ -129,7 +130,7 @@ class SparsityPattern:
         keys' answers kept (each contribution adds the same keys at every Newton iteration until
         its active set changes: a search of 15 million entries each time was 2 % of a contact
         crush)."""
-        cache = self.__dict__.setdefault("_looked_up", [])
+        cache = self._looked_up
         for known, at in cache:
             if len(known) == len(key) and np.array_equal(known, key):
                 return at

@@ -43,13 +43,10 @@ class ViscousStabilisation:
         """Forces on the free dofs ``(n_free,)`` for the free dofs' increment ``d_free``."""
         return self.C_ff @ d_free + self.prescribed
 
-    def tangent(self) -> sp.csr_matrix:
-        """Their derivative in the free dofs: ``C_ff``."""
-        return self.C_ff
-
     def added_to(self, K_ff: sp.csr_matrix) -> sp.csr_matrix:
-        """``K_ff + C_ff``, every stored entry of both kept (the pattern, and so the factorisation's
-        analysis, stays that of ``K_ff``, which holds the beams' pattern)."""
+        """``K_ff + C_ff`` (``C_ff``: the forces' derivative in the free dofs), every stored entry of
+        both kept (the pattern, and so the factorisation's analysis, stays that of ``K_ff``, which
+        holds the beams' pattern)."""
         return self._sum(K_ff, self.C_ff)
 
     def work(self, d_free: np.ndarray) -> float:
