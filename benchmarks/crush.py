@@ -71,6 +71,7 @@ def crush_once(args, seed: int) -> dict:
         "message": r.message,
         "stabilisation": args.stabilisation,
         "stabilised_steps": r.stabilised_steps,
+        "raised_stabilisation_steps": r.raised_stabilisation_steps,
         "stabilisation_energy_ratio": r.stabilisation_energy_ratio,
         "bifurcation_strain": r.bifurcation_strain,
         "plate_contact": args.plate_contact,
