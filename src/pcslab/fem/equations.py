@@ -132,6 +132,11 @@ class Equations:
         it; strut contact cuts an update that would carry struts deep into one another unseen)."""
         return min((term.step_limit(U, du) for term in self.contributions if hasattr(term, "step_limit")), default=1.0)
 
+    def struts_touch(self, U) -> bool:
+        """Whether struts touch at ``U`` (strut contact, not a plate's): Newton then tempers its
+        updates by a line search (:func:`~pcslab.fem.newton.newton`)."""
+        return any(term.struts_touch(U) for term in self.contributions if hasattr(term, "struts_touch"))
+
     def join(self, U, Rn, lam) -> bool:
         """After a limited update: contacts that penetrate at ``U`` join the active sets at once."""
         joined = [term.join(U) for term in self.contributions if hasattr(term, "join")]  # each

@@ -82,6 +82,15 @@ def newton(
 
     With ``stabilisation = beta > 0`` the residual carries the viscous forces of
     :class:`~pcslab.fem.viscous.ViscousStabilisation` on the step's increment.
+
+    Each update is Newton's full one, except where strut contact acts or has cut the update
+    (``eqs.struts_touch``, ``eqs.step_limit``): there an energy line search tempers it. Without
+    contact the full update is the faster: the line search cut half of a buckled crush's updates,
+    each cut costing two more element evaluations, and the iterations were not fewer (the 10^3
+    corner crushed to 0.8: 75 against 126 s; the nominal cells: 14 against 18 iterations;
+    F_c = 100 nN: 375 against 469; docs/benchmarks.md, issue 16). Where contact acts, a full
+    update can carry struts deep into one another: without the line search the 4^3 corner
+    crushed to 0.9 took 569 against 337 steps, its axes closer than 0.95 of the diameter.
     """
     U, Rn = state.U, state.Rn
     eqs.revert()
@@ -144,14 +153,17 @@ def newton(
             step_f = limit * step_f
             du[free] = step_f
             log.debug("contact: the update cut to %g", limit)
-        # line search on the energy along the step, s(a) = du . r(a) (Crisfield 1991, ch. 9):
-        # the full step unless |s(1)| > |s(0)| / 2, then secant steps towards s = 0
         alpha = 1.0
         U1, R1 = move(U, Rn, du)
         if limit < 1.0 and eqs.join(U1, R1, lam_target):
             since = len(residuals)  # the residual's history starts again with the new set
         at_full_step = None  # forces and tangent at the full step: the next iteration's if it stands
-        if it > 1:
+        if it > 1 and limit == 1.0 and not eqs.struts_touch(U):
+            at_full_step = eqs.internal(U1, R1, lam_target)  # the full update (see the docstring)
+        elif it > 1:
+            # where contact acts, a line search on the energy along the step, s(a) = du . r(a)
+            # (Crisfield 1991, ch. 9): the full step unless |s(1)| > |s(0)| / 2, then secant steps
+            # towards s = 0
             s0 = float(step_f @ r[free])
             s_prev, a_prev = s0, 0.0
             for trial in range(4):

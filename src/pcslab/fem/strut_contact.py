@@ -324,6 +324,10 @@ class StrutContact:
         R = self._radii(self.pairs)
         return on & (gap < 0.5 * self.band * R[:, None])
 
+    def struts_touch(self, U: np.ndarray) -> bool:
+        """Whether any point acts at ``U``."""
+        return bool(self._touching(U).any())
+
     def _active_points(self, x: np.ndarray, acting: np.ndarray | None = None):
         """The ``acting`` points (default: the active set) at positions ``x``: pair, ``s``, ``t``,
         free flags, weight and slot."""
