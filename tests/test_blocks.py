@@ -207,3 +207,30 @@ def test_a_retry_keeps_ldlts_analysis_and_redoes_lus(monkeypatch, symmetric):
     x = lu.factor(K)(b)
     np.testing.assert_allclose(x, spla.spsolve(K.tocsc(), b), rtol=1e-10)
     assert [p for p in phases if p != 33] == ([12, 22] if symmetric else [12, 12])
+
+
+def test_stabilised_steps_sharing_their_blocks_are_the_steps_each_made_afresh():
+    # reference: scipy's slices of C = beta (lam / dlam) K_b and the plain sum K_ff + C_ff. Steps of
+    # one problem share the bending tangent's free block and the sum's positions (ViscousBlocks);
+    # each step's values are its own
+    from pcslab.fem.viscous import ViscousBlocks, ViscousStabilisation
+
+    rng = np.random.default_rng(7)
+    n = 40
+    free, fixed = np.arange(0, n, 2), np.arange(1, n, 2)
+    K = _matrix(rng, n)  # the tangent: the beams' pattern and more
+    shared = ViscousBlocks(free)
+    for lam, dlam in ((0.5, 0.1), (0.6, 0.05), (0.7, 0.02)):
+        K_b = sp.csr_matrix(sp.triu(K))  # on a part of K's pattern
+        K_b.data = rng.normal(size=K_b.nnz)
+        K_b.sort_indices()
+        du_p = rng.normal(size=len(fixed))
+        K.data = rng.normal(size=K.nnz)
+        K_ff = K[free][:, free]
+        C = (1e-3 * lam / dlam) * K_b
+        step = ViscousStabilisation(K_b, 1e-3, lam, dlam, free, fixed, du_p, shared)
+        np.testing.assert_allclose(step.C_ff.toarray(), C[free][:, free].toarray(), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(step.prescribed, C[free][:, fixed] @ du_p, rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(step.added_to(K_ff).toarray(), (K_ff + C[free][:, free]).toarray(), atol=1e-15)
+        alone = ViscousStabilisation(K_b, 1e-3, lam, dlam, free, fixed, du_p)
+        np.testing.assert_array_equal(alone.added_to(K_ff).toarray(), step.added_to(K_ff).toarray())

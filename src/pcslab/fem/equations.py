@@ -25,6 +25,7 @@ from pcslab.fem.constraints import Constraints
 from pcslab.fem.corotational import CorotationalElements, forces_and_tangents, material_local_law
 from pcslab.fem.dofs import DOFS_PER_NODE, element_dofs
 from pcslab.fem.linalg import general_factorizer
+from pcslab.fem.viscous import ViscousBlocks
 
 
 class Contribution(Protocol):
@@ -94,6 +95,7 @@ class Equations:
         self.symmetric = all(getattr(term, "symmetric_tangent", False) for term in self.contributions)
         self.linear_solver = general_factorizer(symmetric=self.symmetric)
         self.free_block = FreeBlock(self.free)  # K[free][:, free] of the tangents
+        self.viscous_blocks = ViscousBlocks(self.free)  # the stabilised steps' (pcslab.fem.viscous)
         p = model.properties
         self.force_floor = 1e3 * np.finfo(float).eps * float(np.max(p.E * p.A))
 

@@ -107,7 +107,7 @@ def newton(
     viscous = None
     if stabilisation > 0 and dlam:  # K_b frozen at the step's start
         f_int, K, K_b = eqs.internal(U, Rn, lam_target, bending_part=True)
-        viscous = ViscousStabilisation(K_b, stabilisation, lam_target, dlam, free, fixed, du_p)
+        viscous = ViscousStabilisation(K_b, stabilisation, lam_target, dlam, free, fixed, du_p, eqs.viscous_blocks)
     else:
         f_int, K, _ = eqs.internal(U, Rn, lam_target)
     travelled = np.zeros(len(free))  # the increment of the free dofs in this step

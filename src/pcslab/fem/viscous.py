@@ -18,10 +18,23 @@ import numpy as np
 import scipy.sparse as sp
 
 from pcslab.fem.assembly import SubpatternSum
+from pcslab.fem.blocks import FreeBlock
+
+
+class ViscousBlocks:
+    """What one problem's stabilised steps share: the bending tangent's free block and its sum onto
+    the tangent's, by positions worked out once per pattern, not once per step (a step's
+    ``K_b`` keeps the beams' pattern; with cells' pulls the tangent's is larger, and finding
+    ``K_b``'s entries in it took 6 s of F_c = 100 nN's 128 s of Newton)."""
+
+    def __init__(self, free: np.ndarray):
+        self.free_block = FreeBlock(free)
+        self.sum = SubpatternSum()
 
 
 class ViscousStabilisation:
-    """``beta``'s viscous forces of the step from ``lam0`` to ``lam`` on the free dofs."""
+    """``beta``'s viscous forces of the step from ``lam0`` to ``lam`` on the free dofs (``blocks``:
+    the problem's :class:`ViscousBlocks`, shared by its steps)."""
 
     def __init__(
         self,
@@ -32,12 +45,16 @@ class ViscousStabilisation:
         free: np.ndarray,
         fixed: np.ndarray,
         du_prescribed: np.ndarray,
+        blocks: ViscousBlocks | None = None,
     ):
+        blocks = blocks or ViscousBlocks(free)
         self.C = (beta * abs(lam) / abs(dlam)) * K_b
         self.free, self.fixed, self.du_p = free, fixed, du_prescribed
-        self.C_ff = self.C[free][:, free]
-        self.prescribed = self.C[free][:, fixed] @ du_prescribed  # the plate's share of the increment
-        self._sum = SubpatternSum()
+        self.C_ff = blocks.free_block(self.C)
+        d = np.zeros(self.C.shape[0])
+        d[fixed] = du_prescribed
+        self.prescribed = (self.C @ d)[free]  # the plate's share of the increment
+        self._sum = blocks.sum
 
     def residual(self, d_free: np.ndarray) -> np.ndarray:
         """Forces on the free dofs ``(n_free,)`` for the free dofs' increment ``d_free``."""
