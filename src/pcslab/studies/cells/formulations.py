@@ -72,8 +72,9 @@ class CorotationalFormulation:
     The solve runs on a reduced mesh (:mod:`pcslab.mesh.reduction`; exact in a linear analysis,
     see ``REDUCED_EVERY``); the displacements are mapped back onto every node of the mesh.
     Cell forces are dead loads along the initial A-B lines, applied in ``steps`` adaptive load
-    steps (2: the nominal case then needs 19 Newton iterations, against 27 with 4, for the same
-    answer); a step that fails statically gets the viscous ``stabilisation`` of
+    steps (1: with Newton's full updates the nominal case takes 11 iterations, against 14 in 2
+    steps and 19 in 3, for the same k_ce to 1e-12; where the whole load fails, as at F_c = 100 nN,
+    the step halves at the cost of 4 iterations); a step that fails statically gets the viscous ``stabilisation`` of
     :meth:`~pcslab.fem.nonlinear.CorotationalProblem.solve`. A placement that does not converge
     raises, with the load fraction reached in the message (a sweep records it as failed). With
     ``contact`` the struts touch one another (:mod:`pcslab.fem.strut_contact`) where the cell
@@ -87,7 +88,7 @@ class CorotationalFormulation:
         self,
         model,
         constraints,
-        steps: int = 2,
+        steps: int = 1,
         stabilisation: float = 1e-3,
         reduce: bool = True,
         contact: bool = False,
