@@ -100,6 +100,25 @@ def test_elastica_under_a_tip_moment_rolls_into_a_circle():
         np.testing.assert_allclose(log_so3(p.Rn[1])[2], k * L if fraction < 1 else 0.0, atol=1e-9)
 
 
+def test_without_strut_contact_newton_takes_its_full_updates(monkeypatch):
+    # the elastica rolled into a closed circle (the check above): no line search, so the internal
+    # forces are never evaluated without their tangent; the circle is still exact (to 1e-3 L)
+    L = 100.0
+    m = line_model([[0, 0, 0], [L, 0, 0]], divisions=20)
+    M = 2 * np.pi * E * (np.pi * D**4 / 64) / L
+    p = CorotationalProblem(m, pl.Constraints().fix([0]), pl.Loads().force([1], mz=M).vector(m.n_dofs))
+    internal, forces_only = p.equations.internal, []
+
+    def counted(U, Rn, lam, tangent=True, bending_part=False):
+        forces_only.append(not tangent)
+        return internal(U, Rn, lam, tangent=tangent, bending_part=bending_part)
+
+    monkeypatch.setattr(p.equations, "internal", counted)
+    assert p.solve(steps=10, tolerance=1e-10).success
+    assert len(forces_only) > 20 and not any(forces_only)
+    np.testing.assert_allclose(p.U[1, :2], [-L, 0.0], rtol=0, atol=1e-3 * L)
+
+
 def test_euler_buckling_of_a_pinned_column_with_a_small_imperfection():
     # pinned-pinned column, initial sine imperfection of L/1000: the load under end shortening
     # rises to the Euler load pi^2 EI / L^2 (Timoshenko & Gere, Theory of Elastic Stability)
