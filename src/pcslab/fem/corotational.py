@@ -48,8 +48,13 @@ class CorotationalElements:
     @classmethod
     def from_properties(cls, elements: np.ndarray, p: ElementProperties) -> CorotationalElements:
         k = local_stiffness(p)
+        # C order, as the compiled kernels take them (a transposed or fancy-indexed view was copied
+        # at every element evaluation: 3 s of F_c = 100 nN's 128 s of Newton)
         return cls(
-            elements=elements, R0=np.transpose(p.R, (0, 2, 1)), l0=p.L.copy(), K_l=k[:, LOCAL_DOFS][:, :, LOCAL_DOFS]
+            elements=elements,
+            R0=np.ascontiguousarray(np.transpose(p.R, (0, 2, 1))),
+            l0=p.L.copy(),
+            K_l=np.ascontiguousarray(k[:, LOCAL_DOFS][:, :, LOCAL_DOFS]),
         )
 
 
