@@ -157,21 +157,17 @@ def newton(
         U1, R1 = move(U, Rn, du)
         if limit < 1.0 and eqs.join(U1, R1, lam_target):
             since = len(residuals)  # the residual's history starts again with the new set
-        at_full_step = None  # forces and tangent at the full step: the next iteration's if it stands
-        if it > 1 and limit == 1.0 and not eqs.struts_touch(U):
-            at_full_step = eqs.internal(U1, R1, lam_target)  # the full update (see the docstring)
-        elif it > 1:
+        line_search = it > 1 and (limit < 1.0 or eqs.struts_touch(U))  # where contact acts (docstring)
+        # forces and tangent at the full update: the next iteration's where it stands
+        at_full_step = eqs.internal(U1, R1, lam_target) if it > 1 else None
+        if line_search:
             # where contact acts, a line search on the energy along the step, s(a) = du . r(a)
             # (Crisfield 1991, ch. 9): the full step unless |s(1)| > |s(0)| / 2, then secant steps
             # towards s = 0
             s0 = float(step_f @ r[free])
             s_prev, a_prev = s0, 0.0
             for trial in range(4):
-                if trial == 0:  # the full step stands most often, so its tangent comes with its forces
-                    at_full_step = eqs.internal(U1, R1, lam_target)
-                    f_trial = at_full_step[0]
-                else:
-                    f_trial = eqs.internal(U1, R1, lam_target, tangent=False)[0]
+                f_trial = at_full_step[0] if trial == 0 else eqs.internal(U1, R1, lam_target, tangent=False)[0]
                 r1 = residual(f_trial, travelled + alpha * step_f)
                 s1 = float(step_f @ r1[free])
                 if not np.isfinite(s1) or abs(s1) <= 0.5 * abs(s0) or s1 == s_prev:

@@ -74,8 +74,8 @@ class CorotationalFormulation:
     Cell forces are dead loads along the initial A-B lines, applied in ``steps`` adaptive load
     steps (1: with Newton's full updates the nominal case takes 11 iterations, against 14 in 2
     steps and 19 in 3, for the same k_ce to 1e-12; where the whole load fails, as at F_c = 100 nN,
-    the step halves at the cost of 4 iterations); a step that fails statically gets the viscous ``stabilisation`` of
-    :meth:`~pcslab.fem.nonlinear.CorotationalProblem.solve`. A placement that does not converge
+    the step halves at the cost of 4 iterations); a step that fails statically gets the viscous
+    ``stabilisation`` of :meth:`~pcslab.fem.nonlinear.CorotationalProblem.solve`. A placement that does not converge
     raises, with the load fraction reached in the message (a sweep records it as failed). With
     ``contact`` the struts touch one another (:mod:`pcslab.fem.strut_contact`) where the cell
     space folds, with Coulomb's ``strut_friction`` between them (:mod:`pcslab.fem.strut_friction`),
