@@ -6,6 +6,7 @@ the corotational wall time, load steps and Newton iterations, struts buckled, an
 both ways. Last line: one JSON object (seconds as ``*_s``).
 
     python benchmarks/cells_nonlinear.py [--cases nominal force_100 count_4000 force_100_count_4000] [--contact]
+        [--stabilisation BETA]
 """
 
 from __future__ import annotations
@@ -43,6 +44,12 @@ def main(argv=None) -> dict:
     parser.add_argument(
         "--contact", action="store_true", help="strut-strut contact in the corotational runs (pcslab.fem.strut_contact)"
     )
+    parser.add_argument(
+        "--stabilisation",
+        type=float,
+        default=None,
+        help="viscous stabilisation beta of the corotational runs (the cells' default: 1e-3)",
+    )
     args = parser.parse_args(argv)
     from pcslab.studies.cells import CellsConfig, CellStudy
 
@@ -51,7 +58,9 @@ def main(argv=None) -> dict:
         cfg = CellsConfig(**CASES[name])
         linear = CellStudy(cfg).run([args.seed])[0].summary
         t0 = time.perf_counter()
-        folded = CellsConfig(**CASES[name], formulation="corotational", contact=args.contact)
+        folded = CellsConfig(
+            **CASES[name], formulation="corotational", contact=args.contact, stabilisation=args.stabilisation
+        )
         nonlinear = CellStudy(folded).run([args.seed])[0].summary
         out[f"{name}_corotational_s"] = time.perf_counter() - t0
         for key in (
@@ -59,6 +68,7 @@ def main(argv=None) -> dict:
             "newton_iterations",
             "stabilised_steps",
             "stabilisation_energy_ratio",
+            "end_out_of_balance",
             "buckled_struts",
         ):
             out[f"{name}_{key}"] = nonlinear[key]

@@ -205,6 +205,17 @@ def test_corotational_cells_match_the_linear_model_at_small_forces():
     np.testing.assert_allclose(nl["k_ce_linear_median_N_per_m"], lin["k_ce_linear_median_N_per_m"], rtol=1e-2)
     np.testing.assert_allclose(nl["percent_area_contraction"], lin["percent_area_contraction"], rtol=2e-2)
     assert nl["buckled_struts"] == 0 and nl["formulation"] == "corotational"
+    assert nl["end_out_of_balance"] == 0.0  # its one step was static
+
+
+def test_the_stabilisation_key_reaches_the_corotational_solve():
+    from pcslab.studies.cells.formulations import CELL_STABILISATION
+
+    kw = {**SMALL, "formulation": "corotational"}
+    assert CellStudy(CellsConfig(**kw)).solver.stabilisation == CELL_STABILISATION
+    assert CellStudy(CellsConfig(**kw, stabilisation=0.004)).solver.stabilisation == 0.004
+    with pytest.raises(ValueError, match="stabilisation 0.004 carries load steps in large displacements"):
+        CellsConfig(**SMALL, stabilisation=0.004)  # linear: no load steps to carry
 
 
 def test_buckled_strut_detection():

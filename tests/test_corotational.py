@@ -348,6 +348,35 @@ def test_stabilised_steps_converge_to_beta_and_the_last_step_to_the_tolerance(mo
     np.testing.assert_allclose(loose.U, tight.U, rtol=0, atol=1e-6 * np.abs(tight.U).max())
 
 
+def test_a_path_that_ends_stabilised_reports_the_viscous_forces_its_end_holds(monkeypatch):
+    # the shallow arch under 1.5x its limit load, as above. Ended by static steps, its end is in
+    # balance to Newton's tolerance on Newton's own measure, and no out-of-balance is reported;
+    # kept stabilised to the end (every step after the first failure), the end holds the last
+    # step's viscous forces: above the tolerance, of relative size below beta, and gone after a
+    # static Newton from there
+    from pcslab.fem import paths
+    from pcslab.fem.newton import TOLERANCE
+
+    m, planar, apex = shallow_arch()
+    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
+    loads = []
+    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
+    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+    beta = 1e-3
+    static_end = CorotationalProblem(m, planar, F)
+    history = static_end.solve(steps=10, stabilisation=beta)
+    assert history.success and history.stabilised_steps > 0 and history.end_out_of_balance == 0.0
+    assert static_end.equations.out_of_balance(static_end.state) < TOLERANCE
+    monkeypatch.setattr(paths, "STABILISED_RUN", 10**6)
+    damped_end = CorotationalProblem(m, planar, F)
+    history = damped_end.solve(steps=10, stabilisation=beta)
+    assert history.success
+    assert TOLERANCE < history.end_out_of_balance < beta
+    assert history.end_out_of_balance == damped_end.equations.out_of_balance(damped_end.state)
+    assert damped_end.newton(1.0).success
+    assert damped_end.equations.out_of_balance(damped_end.state) < TOLERANCE
+
+
 def test_a_stabilised_run_that_cannot_go_on_starts_again_with_more_stabilisation():
     # the shallow arch under 1.5x its limit load, as above, with far too little damping
     # (beta = 1e-7) for the snap: its stabilised steps fall below the smallest step and it stops.
@@ -400,7 +429,8 @@ def test_the_stabilisation_is_raised_tenfold_up_to_its_cap_and_back_after_each_r
         def reset(self):
             pass
 
-    eqs = type("Equations", (), {"linear_solver": Solver()})()
+    # its end's out-of-balance, as the equations would measure it
+    eqs = type("Equations", (), {"linear_solver": Solver(), "out_of_balance": lambda self, state: 0.25})()
     monkeypatch.setattr(paths, "newton", newton)
     start = State.initial(1)
     capped = paths.step_load_factor(eqs, start, steps=4, min_step=0.1, stabilisation=1e-5, max_stabilisation=1e-4)
@@ -411,7 +441,7 @@ def test_the_stabilisation_is_raised_tenfold_up_to_its_cap_and_back_after_each_r
     assert history.success and history.largest_stabilisation == pytest.approx(1e-3, rel=1e-12)
     assert history.raised_stabilisation_steps == history.stabilised_steps == len(history.steps)
     assert max(taken) == pytest.approx(1e-3, rel=1e-12)  # never beyond what converged
-    assert taken[-1] == 0.0 and history.unbalanced_end
+    assert taken[-1] == 0.0 and history.unbalanced_end and history.end_out_of_balance == 0.25
     # each static failure starts a run at 1e-5 again: 0 (static), 1e-5 (and its halvings), 1e-4 ...
     assert taken[:2] == [0.0, 1e-5]
 

@@ -157,6 +157,18 @@ class Equations:
             (float(term.force_scale()) for term in self.contributions if hasattr(term, "force_scale")), default=0.0
         )
 
+    def out_of_balance(self, state) -> float:
+        """The largest out-of-balance force on a free dof at ``state``, relative to the loads'
+        scale as Newton measures it (:func:`~pcslab.fem.newton.newton`), without viscous forces."""
+        r = self.internal(state.U, state.Rn, state.lam, tangent=False)[0] - state.lam * self.F
+        scale = max(
+            float(np.abs(state.lam * self.F).max(initial=0.0)),
+            float(np.abs(r[self.fixed]).max(initial=0.0)),
+            self.load_scale(),
+            1e-300,
+        )
+        return float(np.abs(r[self.free]).max(initial=0.0)) / scale
+
     def reactions(self, state) -> np.ndarray:
         """``(n_nodes, 6)`` support reactions at ``state``."""
         r = self.internal(state.U, state.Rn, state.lam, tangent=False)[0] - state.lam * self.F

@@ -52,6 +52,10 @@ class History:
     #: the end reached under a raised stabilisation, whose static balance (:func:`step_load_factor`)
     #: Newton could not restore: its viscous forces are in it
     unbalanced_end: bool = False
+    #: where the last step was stabilised, the end's static out-of-balance force relative to the
+    #: loads (:meth:`~pcslab.fem.equations.Equations.out_of_balance`): its viscous forces; 0 where
+    #: the last step was static
+    end_out_of_balance: float = 0.0
 
     @property
     def last(self) -> State | None:
@@ -73,6 +77,7 @@ class History:
             raised_stabilisation_steps=self.raised_stabilisation_steps + later.raised_stabilisation_steps,
             largest_stabilisation=max(self.largest_stabilisation, later.largest_stabilisation),
             unbalanced_end=later.unbalanced_end,
+            end_out_of_balance=later.end_out_of_balance,
         )
 
 
@@ -170,8 +175,10 @@ def step_load_factor(
         result.newton_iterations += report.iterations
         result.unbalanced_end = not report.success
         if report.success:
-            state = report.state
+            state, last_beta = report.state, 0.0
             keep(report, dissipated)
+    if last_beta > 0:  # the end holds its last step's viscous forces
+        result.end_out_of_balance = eqs.out_of_balance(state)
     result.success = True
     result.message = (
         f"converged to load factor {lam_end:.6g} in {len(result.steps)} steps, {result.newton_iterations} iterations"

@@ -46,6 +46,13 @@ class CellsConfig(AnalysisConfig):
         "auto", description="refinement zone; auto: the box holding the cell spaces"
     )
     fine_divisions: int | None = Field(10, ge=1, description="elements per strut inside the fine zone")
+    stabilisation: float | None = Field(
+        None,
+        ge=0,
+        le=0.1,
+        description="viscous stabilisation beta of the load steps that fail statically (corotational; default "
+        "1e-3; 0: none). Larger is faster where the cell space collapses, and moves the answers more",
+    )
     contact: bool = Field(
         False, description="strut-strut contact (corotational): folded struts touch instead of passing through"
     )
@@ -71,6 +78,11 @@ class CellsConfig(AnalysisConfig):
             raise ValueError(
                 f"contact acts in large displacements only (formulation {self.formulation!r}); add "
                 "formulation 'corotational' or leave contact out"
+            )
+        if self.stabilisation is not None and self.formulation != "corotational":
+            raise ValueError(
+                f"stabilisation {self.stabilisation} carries load steps in large displacements (formulation "
+                f"{self.formulation!r}); add formulation 'corotational' or leave stabilisation out"
             )
         if self.contact_penalty_factor is not None and not self.contact:
             raise ValueError(

@@ -37,6 +37,13 @@ class LinearFormulation:
 #: +0.7 %, geomean +1.3 %, %AC -2.0 % (docs/benchmarks.md); ``reduce=False`` keeps them all
 REDUCED_EVERY = 2
 
+#: beta of the viscous stabilisation where a load step fails statically (``stabilisation`` key).
+#: Three times it carried F_c = 100 nN in 254 against 379 Newton iterations and C_n = 4,000 in 194
+#: against 413, but its paths end held by their viscous forces and moved C_n = 4,000's k_ce
+#: geomean by 2.3 % and upper quartile by 3.0 %; twice it saved little at F_c = 100 nN (357
+#: iterations). So it stays, and larger is the user's choice (docs/benchmarks.md, issue 16)
+CELL_STABILISATION = 1e-3
+
 #: strut contact between the cells' struts: the penalty is this times the stiffest element's E A / L
 #: (:func:`~pcslab.fem.plate_contact.contact_penalty`), not the plates' 1e3. A 100 nN contact force
 #: then overlaps 0.015 um, 0.5 % of a 3 um strut. At the plates' factor a new contact's force was a
@@ -89,7 +96,7 @@ class CorotationalFormulation:
         model,
         constraints,
         steps: int = 1,
-        stabilisation: float = 1e-3,
+        stabilisation: float = CELL_STABILISATION,
         reduce: bool = True,
         contact: bool = False,
         strut_friction: float = 0.0,
@@ -137,6 +144,7 @@ class CorotationalFormulation:
                     "newton_iterations": res.newton_iterations,
                     "stabilised_steps": res.stabilised_steps,
                     "stabilisation_energy_ratio": res.dissipated_energy / work if work > 0 else 0.0,
+                    "end_out_of_balance": res.end_out_of_balance,
                     **(strut_contact_summary(struts, model, p.U, self.contact_penalty_factor) if struts else {}),
                 }
             )

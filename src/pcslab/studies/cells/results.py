@@ -192,6 +192,7 @@ COROTATIONAL_NUMBERS = (
     "newton_iterations",
     "stabilised_steps",
     "stabilisation_energy_ratio",
+    "end_out_of_balance",
 )
 CSV_NUMBERS = ("max_snap_distance_um",)
 #: with solver 'amg'

@@ -20,7 +20,7 @@ from pcslab.geometry.lattice import largest_part
 from pcslab.geometry.select import FACES, face
 from pcslab.scaffold import build_lattice, build_model
 from pcslab.studies.cells.config import CellsConfig
-from pcslab.studies.cells.formulations import CorotationalFormulation, LinearFormulation
+from pcslab.studies.cells.formulations import CELL_STABILISATION, CorotationalFormulation, LinearFormulation
 from pcslab.studies.cells.placement import (
     CellPairs,
     PartnerSearch,
@@ -129,6 +129,7 @@ class CellStudy:
             self.solver = CorotationalFormulation(
                 self.model,
                 self.constraints,
+                stabilisation=CELL_STABILISATION if cfg.stabilisation is None else cfg.stabilisation,
                 contact=cfg.contact,
                 strut_friction=cfg.strut_friction,
                 contact_penalty_factor=cfg.contact_penalty_factor,

@@ -92,10 +92,13 @@ MAX_STABILISATION = 0.1
 class CorotationalMechanics:
     name = "corotational"
 
-    def __init__(self, study, cfg, steps: int = 1, stabilisation: float = 1e-3):
+    def __init__(self, study, cfg, steps: int = 1, stabilisation: float | None = None):
         from pcslab.fem.cell_tension import CellTension
         from pcslab.fem.nonlinear import CorotationalProblem
-        from pcslab.studies.cells.formulations import cell_strut_contact
+        from pcslab.studies.cells.formulations import CELL_STABILISATION, cell_strut_contact
+
+        if stabilisation is None:  # the config's, else the cells' default
+            stabilisation = CELL_STABILISATION if cfg.stabilisation is None else cfg.stabilisation
 
         self.model = study.model
         self.cfg = cfg
