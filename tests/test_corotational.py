@@ -244,6 +244,17 @@ def shallow_arch(n=10, L=100.0, h=8.0):
     return m, planar, n
 
 
+def arch_under_one_and_a_half_its_limit_load():
+    """The shallow arch and a dead load of 1.5x its limit load at the apex: the limit load read
+    off the apex's reaction under displacement control (as in the arc-length test)."""
+    m, planar, apex = shallow_arch()
+    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
+    loads = []
+    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
+    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+    return m, planar, apex, F
+
+
 def test_arc_length_follows_the_snap_through_of_a_shallow_arch():
     m, planar, apex = shallow_arch()
     # reference: the apex driven down by displacement control, the load read off as its reaction
@@ -325,11 +336,7 @@ def test_stabilised_steps_converge_to_beta_and_the_last_step_to_the_tolerance(mo
     from pcslab.fem import paths
     from pcslab.fem.newton import TOLERANCE
 
-    m, planar, apex = shallow_arch()
-    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
-    loads = []
-    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
-    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+    m, planar, apex, F = arch_under_one_and_a_half_its_limit_load()
     beta = 1e-3
 
     def run():
@@ -357,11 +364,7 @@ def test_a_path_that_ends_stabilised_reports_the_viscous_forces_its_end_holds(mo
     from pcslab.fem import paths
     from pcslab.fem.newton import TOLERANCE
 
-    m, planar, apex = shallow_arch()
-    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
-    loads = []
-    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
-    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+    m, planar, _, F = arch_under_one_and_a_half_its_limit_load()
     beta = 1e-3
     static_end = CorotationalProblem(m, planar, F)
     history = static_end.solve(steps=10, stabilisation=beta)
@@ -386,11 +389,7 @@ def test_a_stabilised_run_that_cannot_go_on_starts_again_with_more_stabilisation
     # Newton after the raised run)
     from pcslab.fem.newton import TOLERANCE
 
-    m, planar, apex = shallow_arch()
-    q = CorotationalProblem(m, planar.prescribe([apex], "uy", -8.0))
-    loads = []
-    assert q.solve(steps=80, max_step=0.0125, callback=lambda p, r: loads.append(-p.reactions()[apex, 1])).success
-    F = pl.Loads().force([apex], fy=-1.5 * max(loads[: len(loads) // 2])).vector(m.n_dofs)
+    m, planar, apex, F = arch_under_one_and_a_half_its_limit_load()
 
     def run(beta, cap=None):
         p = CorotationalProblem(m, planar, F)
