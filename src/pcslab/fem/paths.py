@@ -167,6 +167,8 @@ def step_load_factor(
                 )
                 if beta_run > stabilisation:
                     result.message += f", with the stabilisation raised to {beta_run:g}"
+                if last_beta > 0:  # the converged part's end holds its last step's viscous forces
+                    result.end_out_of_balance = eqs.out_of_balance(state)
                 result.elapsed_s = time.perf_counter() - t0
                 result.dissipated_energy = dissipated
                 return result

@@ -156,6 +156,7 @@ def crush(
         stabilisation_energy_ratio=ratio,
         stabilised_steps=result.stabilised_steps,
         raised_stabilisation_steps=result.raised_stabilisation_steps,
+        end_out_of_balance=result.end_out_of_balance,
         bifurcation_strain=float("nan") if lam_cr is None else lam_cr * strain,
         contact_nodes=np.array(touching),
         plate_contact_nodes=touching[-1],

@@ -90,6 +90,7 @@ class CompressionResult:
     stabilisation_energy_ratio: float | None = None  # large strain: viscous work / plate work
     stabilised_steps: int = 0
     raised_stabilisation_steps: int = 0  # large strain: of those, taken with a raised stabilisation
+    end_out_of_balance: float = 0.0  # large strain: the viscous forces the last point holds (History)
     bifurcation_strain: float | None = None  # large strain: first bifurcation, linear buckling
     plate_contact_nodes: int | None = None  # large strain: nodes beyond a plate's plane at the end
     max_plate_penetration_um: float | None = None  # large strain: the deepest of them over the run
@@ -133,6 +134,7 @@ class CompressionResult:
                 stabilisation_energy_ratio=self.stabilisation_energy_ratio,
                 stabilised_steps=self.stabilised_steps,
                 raised_stabilisation_steps=self.raised_stabilisation_steps,
+                end_out_of_balance=self.end_out_of_balance,
                 bifurcation_strain=self.bifurcation_strain,
                 plate_contact_nodes=self.plate_contact_nodes,
                 max_plate_penetration_um=self.max_plate_penetration_um,
