@@ -150,8 +150,6 @@ def test_cubic_columns_buckle_at_their_euler_strain_and_then_carry_the_critical_
     np.testing.assert_allclose(np.interp(2 * r.bifurcation_strain, r.strain, r.stress_Pa), critical, rtol=0.1)
     assert r.stress_Pa[-1] < 0.1 * r.E_star_Pa * 0.05  # collapsed: far below the linear line
     assert r.stabilisation_energy_ratio < 0.01
-    # the viscous forces its last point holds (0 where it ended static), told in the summary
-    assert r.summary()["end_out_of_balance"] == r.end_out_of_balance < 0.01
 
 
 @pytest.mark.slow

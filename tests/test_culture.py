@@ -589,3 +589,13 @@ def test_a_disc_culture_measures_its_rim_and_faces():
         from pcslab.io.config import build_config
 
         build_config(CultureConfig, {**SMALL, "disc_diameter_mm": 1.0})
+
+
+def test_the_culture_takes_the_cells_stabilisation_key():
+    # the corotational culture's load steps take it (else the cells' default); a linear one has none
+    from pcslab.studies.cells.formulations import CELL_STABILISATION
+
+    assert Culture(small(formulation="corotational")).mechanics.stabilisation == CELL_STABILISATION
+    assert Culture(small(formulation="corotational", stabilisation=0.004)).mechanics.stabilisation == 0.004
+    with pytest.raises(ValueError, match="stabilisation 0.004 carries load steps in large displacements"):
+        small(stabilisation=0.004)

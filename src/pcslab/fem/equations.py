@@ -158,8 +158,11 @@ class Equations:
         )
 
     def out_of_balance(self, state) -> float:
-        """The largest out-of-balance force on a free dof at ``state``, relative to the loads'
-        scale as Newton measures it (:func:`~pcslab.fem.newton.newton`), without viscous forces."""
+        """The largest out-of-balance force (or moment) on a free dof at ``state``, without viscous
+        forces, relative to the largest nodal load, support reaction or contribution's force there
+        (Newton's measure, :func:`~pcslab.fem.newton.newton`, but for the prescribed step's part of
+        its scale); the contributions' active sets those of the last converged state."""
+        self.revert()  # a failed Newton call leaves its own sets behind
         r = self.internal(state.U, state.Rn, state.lam, tangent=False)[0] - state.lam * self.F
         scale = max(
             float(np.abs(state.lam * self.F).max(initial=0.0)),

@@ -25,9 +25,9 @@ STABILISATION_RAISE = 10.0
 
 def step_tolerance(tolerance: float, beta: float, final: bool) -> float:
     """Newton's tolerance for one step: ``tolerance``, or for a stabilised step short of the end,
-    ``beta`` itself. Its viscous forces are of relative size ``beta`` along the path
-    (:mod:`pcslab.fem.viscous`), so an out-of-balance of that size moves the path no more than the
-    stabilisation does; the next step starts from the total load's residual, so the error does not
+    ``beta`` itself. Its viscous forces are of relative size ``beta`` along a smooth path
+    (:mod:`pcslab.fem.viscous`; larger where a strut snaps: ``History.end_out_of_balance``), so an
+    out-of-balance of that size moves the path no more than the stabilisation does; the next step starts from the total load's residual, so the error does not
     accumulate. Abaqus accepts 5e-3 of the time-averaged force in every increment by default
     (Abaqus Analysis User's Guide, "Convergence criteria for nonlinear problems", R_n^alpha)."""
     return tolerance if final or beta <= 0 else max(tolerance, beta)
@@ -77,7 +77,7 @@ class History:
             raised_stabilisation_steps=self.raised_stabilisation_steps + later.raised_stabilisation_steps,
             largest_stabilisation=max(self.largest_stabilisation, later.largest_stabilisation),
             unbalanced_end=later.unbalanced_end,
-            end_out_of_balance=later.end_out_of_balance,
+            end_out_of_balance=later.end_out_of_balance if later.steps else self.end_out_of_balance,
         )
 
 

@@ -49,7 +49,7 @@ class CellsConfig(AnalysisConfig):
     stabilisation: float | None = Field(
         None,
         ge=0,
-        le=0.1,
+        lt=0.1,
         description="viscous stabilisation beta of the load steps that fail statically (corotational; default "
         "1e-3; 0: none). Larger is faster where the cell space collapses, and moves the answers more",
     )

@@ -39,9 +39,9 @@ REDUCED_EVERY = 2
 
 #: beta of the viscous stabilisation where a load step fails statically (``stabilisation`` key).
 #: Three times it carried F_c = 100 nN in 254 against 379 Newton iterations and C_n = 4,000 in 194
-#: against 413, but its paths end held by their viscous forces and moved C_n = 4,000's k_ce
-#: geomean by 2.3 % and upper quartile by 3.0 %; twice it saved little at F_c = 100 nN (357
-#: iterations). So it stays, and larger is the user's choice (docs/benchmarks.md, issue 16)
+#: against 413, but moved C_n = 4,000's k_ce geomean by 2.3 % and upper quartile by 3.0 %, its
+#: ends holding more viscous force; twice it saved little at F_c = 100 nN (357 iterations). So it
+#: stays, and larger is the user's choice (docs/benchmarks.md, issue 16)
 CELL_STABILISATION = 1e-3
 
 #: strut contact between the cells' struts: the penalty is this times the stiffest element's E A / L
