@@ -557,9 +557,12 @@ def test_corotational_cells_that_fold_struts_onto_each_other_touch_and_resume_bi
     assert whole.series["closest_strut_axes_over_diameter"].min() > 0.95
     assert whole.summary["max_strut_penetration_over_diameter"] < 0.05
     # each time step's stabilisation is in the series: the default where a sub-step needed it, never
-    # raised here, every end in static balance
+    # raised here, no end left under a raised one; a time step without it ends static
     assert set(whole.series["viscous_stabilisation"]) <= {0.0, 1e-3}
     assert whole.summary["time_steps_with_raised_stabilisation"] == 0 and not whole.series["unbalanced_end"].any()
+    static = whole.series["viscous_stabilisation"] == 0.0
+    assert static.any() and (whole.series.loc[static, "end_out_of_balance"] == 0.0).all()
+    assert whole.summary["largest_end_out_of_balance"] >= 0.0
     run_culture(Culture(cfg), out=tmp_path / "b", stop_after_step=3)
     resumed = run_culture(Culture(cfg), out=tmp_path / "b")
     assert resumed.summary["resumed_at_step"] == 3

@@ -124,6 +124,7 @@ class CorotationalMechanics:
         self.raised_stabilisation_steps, self.largest_stabilisation = 0, 0.0
         self.step_stabilisation = 0.0  # the largest stabilisation the last time step took
         self.step_unbalanced = False  # its end kept a raised stabilisation's viscous forces
+        self.step_out_of_balance = 0.0  # the viscous forces its end holds (History.end_out_of_balance)
         self.d_l = np.zeros_like(self.rest)
         self._reference = {k: np.array(v, copy=True) for k, v in self.arrays().items()}  # as built
 
@@ -150,6 +151,7 @@ class CorotationalMechanics:
         self.largest_stabilisation = max(self.largest_stabilisation, history.largest_stabilisation)
         self.step_stabilisation = history.largest_stabilisation
         self.step_unbalanced = history.unbalanced_end
+        self.step_out_of_balance = history.end_out_of_balance
         _, _, self.d_l = self.beams.forces(self.problem.U, self.problem.Rn, tangent=False)
         u = self.problem.displacement_vector()
         # as the linear analysis reports them: less the best-fitting (small) rigid motion that the
@@ -214,9 +216,14 @@ class CorotationalMechanics:
 
     def measure(self) -> dict:
         """Beside the contraction: the largest viscous stabilisation the time step took (0: none),
-        whether its end kept a raised one's viscous forces, and with contact the pairs touching and
+        whether its end kept a raised one's viscous forces and the out-of-balance they leave
+        (``end_out_of_balance``: 0 where it ended static), and with contact the pairs touching and
         the closest two axes."""
-        stabilisation = {"viscous_stabilisation": self.step_stabilisation, "unbalanced_end": self.step_unbalanced}
+        stabilisation = {
+            "viscous_stabilisation": self.step_stabilisation,
+            "unbalanced_end": self.step_unbalanced,
+            "end_out_of_balance": self.step_out_of_balance,
+        }
         if self.contact is None:
             return stabilisation
         state = self.contact.state(self.problem.U)

@@ -305,6 +305,8 @@ def culture_summary(culture: Culture, state: CultureState, series, resumed_at, e
             raised = series["viscous_stabilisation"] > culture.mechanics.stabilisation
             summary["time_steps_with_raised_stabilisation"] = int(raised.sum())
             summary["time_steps_ending_unbalanced"] = int(series["unbalanced_end"].fillna(False).astype(bool).sum())
+        if "end_out_of_balance" in series:  # the most a time step's end held (History.end_out_of_balance)
+            summary["largest_end_out_of_balance"] = float(series["end_out_of_balance"].fillna(0.0).max())
         summary["linear_valid"] = bool(series["linear_valid"].all())
         if not summary["linear_valid"]:
             first = series.loc[~series["linear_valid"], "time_d"].iloc[0]
