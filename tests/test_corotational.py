@@ -508,3 +508,14 @@ def test_a_residual_above_the_loads_scale_for_four_iterations_stops_newton_acros
     slow = [1e-1, 1e-2, 1e-3, 1e-4, 0.5, 0.4, 0.35, 0.3, 0.28, 0.27, 0.26, 0.25]
     assert stagnating(slow, since=4)
     assert not stagnating(slow[:8], since=4)
+
+
+def test_an_end_holding_more_than_ten_times_beta_is_told():
+    # F_c = 100 nN's end held 0.155 of a cell force at beta = 1e-3 (docs/benchmarks.md): told, with
+    # the flag and a smaller value to compare against; a static end (0) or one within 10 beta is not
+    from pcslab.fem.paths import end_warning
+
+    text = end_warning(0.155, 1e-3)
+    assert "0.155 of the largest load" in text and "--stabilisation 0.000333333 (now 0.001)" in text
+    assert end_warning(0.0, 1e-3) is None and end_warning(0.009, 1e-3) is None
+    assert end_warning(0.5, 0.0) is None  # no stabilisation, no viscous forces

@@ -23,6 +23,24 @@ STABILISED_RUN = 8
 STABILISATION_RAISE = 10.0
 
 
+#: an end that holds viscous forces above this many times beta is told (:func:`end_warning`): at
+#: F_c = 100 nN the cells' end held 0.155 of a cell force at beta = 1e-3, a strut caught in the
+#: middle of its snap (docs/benchmarks.md, issue 16, eighth round)
+END_WARNING_OVER_BETA = 10.0
+
+
+def end_warning(end_out_of_balance: float, stabilisation: float, flag: str = "--stabilisation") -> str | None:
+    """The warning of a path whose end holds viscous forces (``History.end_out_of_balance``) above
+    ``END_WARNING_OVER_BETA`` times its ``stabilisation``; None below."""
+    if stabilisation <= 0 or end_out_of_balance <= END_WARNING_OVER_BETA * stabilisation:
+        return None
+    return (
+        f"the end holds viscous forces of {end_out_of_balance:.3g} of the largest load at its worst dof: "
+        "struts are still snapping there, and the answers depend on the stabilisation; compare a run "
+        f"with {flag} {stabilisation / 3:g} (now {stabilisation:g})"
+    )
+
+
 def step_tolerance(tolerance: float, beta: float, final: bool) -> float:
     """Newton's tolerance for one step: ``tolerance``, or for a stabilised step short of the end,
     ``beta`` itself. Its viscous forces are of relative size ``beta`` along a smooth path

@@ -109,6 +109,7 @@ class CorotationalFormulation:
 
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
+        from pcslab.fem.paths import end_warning
         from pcslab.geometry.select import on_box_faces
         from pcslab.mesh.reduction import reduce_mesh
 
@@ -138,8 +139,12 @@ class CorotationalFormulation:
                 raise ModelError(f"the nonlinear cell simulation did not converge: {res.message}")
             u, r = p.displacement_vector(), p.reactions().ravel()
             work = 0.5 * float(p.F @ u)  # of the cell forces, F.u/2
+            warning = end_warning(res.end_out_of_balance, self.stabilisation)
+            if warning:
+                log.warning("%s", warning)
             runs.append(
                 {
+                    **({"stabilisation_warning": warning} if warning else {}),
                     "load_steps": len(res.steps),
                     "newton_iterations": res.newton_iterations,
                     "stabilised_steps": res.stabilised_steps,
