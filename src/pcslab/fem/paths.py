@@ -45,8 +45,8 @@ def step_tolerance(tolerance: float, beta: float, final: bool) -> float:
     """Newton's tolerance for one step: ``tolerance``, or for a stabilised step short of the end,
     ``beta`` itself. Its viscous forces are of relative size ``beta`` along a smooth path
     (:mod:`pcslab.fem.viscous`; larger where a strut snaps: ``History.end_out_of_balance``), so an
-    out-of-balance of that size moves the path no more than the stabilisation does; the next step starts from the total load's residual, so the error does not
-    accumulate. Abaqus accepts 5e-3 of the time-averaged force in every increment by default
+    out-of-balance of that size moves the path no more than the stabilisation does; the next step
+    starts from the total load's residual, so the error does not accumulate. Abaqus accepts 5e-3 of the time-averaged force in every increment by default
     (Abaqus Analysis User's Guide, "Convergence criteria for nonlinear problems", R_n^alpha)."""
     return tolerance if final or beta <= 0 else max(tolerance, beta)
 
