@@ -73,6 +73,7 @@ def crush_once(args, seed: int) -> dict:
         "stabilised_steps": r.stabilised_steps,
         "raised_stabilisation_steps": r.raised_stabilisation_steps,
         "stabilisation_energy_ratio": r.stabilisation_energy_ratio,
+        "end_out_of_balance": r.end_out_of_balance,
         "bifurcation_strain": r.bifurcation_strain,
         "plate_contact": args.plate_contact,
         "nodes": r.model.n_nodes,

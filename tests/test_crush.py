@@ -7,7 +7,8 @@ import pytest
 
 import pcslab as pl
 from pcslab.geometry.imperfections import imperfect_lattice
-from pcslab.studies.compression import compression
+from pcslab.fem.paths import END_WARNING_OVER_BETA
+from pcslab.studies.compression import DEFAULT_STABILISATION, compression
 from pcslab.studies.curves import curve_landmarks
 
 
@@ -179,6 +180,12 @@ def test_kelvin_corner_reaches_80_percent_strain():
     lm = r.landmarks
     assert 0.2 * r.E_star_Pa < lm["plateau_modulus_Pa"] < 0.6 * r.E_star_Pa and lm["plateau_r2"] > 0.98
     assert 0.05 < lm["buckling_strain"] < 0.2
+    # its end is a stabilised step with a strut still snapping: it holds 0.058 of the largest plate
+    # reaction in viscous forces at the worst dof (measured), 58 times beta, and says so
+    # (docs/benchmarks.md: on the 6^3 corner a third of beta moved the last stress by 1.5-4.7 %)
+    assert r.end_out_of_balance > END_WARNING_OVER_BETA * DEFAULT_STABILISATION
+    assert "--stabilisation 0.000333333 (now 0.001)" in r.stabilisation_warning
+    assert r.summary()["stabilisation_warning"] == r.stabilisation_warning
     # the arc-length method follows the snap-backs instead (the plate moves back at times) and
     # gives the same curve: plateau, buckling point and final stress within 2 %
     arc = compression(model, "eighth", "rough", strain=0.8, arc_length=True, **common)

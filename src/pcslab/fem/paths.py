@@ -29,14 +29,20 @@ STABILISATION_RAISE = 10.0
 END_WARNING_OVER_BETA = 10.0
 
 
-def end_warning(end_out_of_balance: float, stabilisation: float, flag: str = "--stabilisation") -> str | None:
+def end_warning(
+    end_out_of_balance: float,
+    stabilisation: float,
+    flag: str = "--stabilisation",
+    answers: str = "the answers depend",
+) -> str | None:
     """The warning of a path whose end holds viscous forces (``History.end_out_of_balance``) above
-    ``END_WARNING_OVER_BETA`` times its ``stabilisation``; None below."""
+    ``END_WARNING_OVER_BETA`` times its ``stabilisation``; None below. ``answers``: what depends on
+    the stabilisation there (a crush: its last points' stress)."""
     if stabilisation <= 0 or end_out_of_balance <= END_WARNING_OVER_BETA * stabilisation:
         return None
     return (
         f"the end holds viscous forces of {end_out_of_balance:.3g} of the largest load at its worst dof: "
-        "struts are still snapping there, and the answers depend on the stabilisation; compare a run "
+        f"struts are still snapping there, and {answers} on the stabilisation; compare a run "
         f"with {flag} {stabilisation / 3:g} (now {stabilisation:g})"
     )
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pcslab.fem.paths import STABILISATION_RAISE
+from pcslab.fem.paths import STABILISATION_RAISE, end_warning
 from pcslab.io.series import write_pvd, write_snapshot
 from pcslab.studies.curves import CompressionResult, curve_landmarks
 
@@ -131,6 +131,11 @@ def crush(
     ratio = result.dissipated_energy / plate_work if plate_work > 0 else 0.0
     lm = curve_landmarks(s, stress, initial_upto).summary()
     E_star = lm.pop("E_star_Pa")
+    # a crush ends held by viscous forces where a strut is still snapping: the 6^3 corner to 0.8 held
+    # 18-51 beta, and a third of beta moved its last stress by 1.5-4.7 %, its plateau by under 1 %
+    warning = end_warning(result.end_out_of_balance, stabilisation, answers="the stress of its last points depends")
+    if warning:
+        log.warning("%s", warning)
     return CompressionResult(
         spec.kind,
         plate,
@@ -157,6 +162,7 @@ def crush(
         stabilised_steps=result.stabilised_steps,
         raised_stabilisation_steps=result.raised_stabilisation_steps,
         end_out_of_balance=result.end_out_of_balance,
+        stabilisation_warning=warning,
         bifurcation_strain=float("nan") if lam_cr is None else lam_cr * strain,
         contact_nodes=np.array(touching),
         plate_contact_nodes=touching[-1],

@@ -91,6 +91,7 @@ class CompressionResult:
     stabilised_steps: int = 0
     raised_stabilisation_steps: int = 0  # large strain: of those, taken with a raised stabilisation
     end_out_of_balance: float = 0.0  # large strain: the viscous forces the last point holds (History)
+    stabilisation_warning: str | None = None  # large strain: where they are many times beta (paths.end_warning)
     bifurcation_strain: float | None = None  # large strain: first bifurcation, linear buckling
     plate_contact_nodes: int | None = None  # large strain: nodes beyond a plate's plane at the end
     max_plate_penetration_um: float | None = None  # large strain: the deepest of them over the run
@@ -135,6 +136,7 @@ class CompressionResult:
                 stabilised_steps=self.stabilised_steps,
                 raised_stabilisation_steps=self.raised_stabilisation_steps,
                 end_out_of_balance=self.end_out_of_balance,
+                **({"stabilisation_warning": self.stabilisation_warning} if self.stabilisation_warning else {}),
                 bifurcation_strain=self.bifurcation_strain,
                 plate_contact_nodes=self.plate_contact_nodes,
                 max_plate_penetration_um=self.max_plate_penetration_um,
