@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import pcslab as pl
-from pcslab.geometry.imperfections import imperfect_lattice
 from pcslab.fem.paths import END_WARNING_OVER_BETA
+from pcslab.geometry.imperfections import imperfect_lattice
 from pcslab.studies.compression import DEFAULT_STABILISATION, compression
 from pcslab.studies.curves import curve_landmarks
 
