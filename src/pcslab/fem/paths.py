@@ -30,10 +30,7 @@ END_WARNING_OVER_BETA = 10.0
 
 
 def end_warning(
-    end_out_of_balance: float,
-    stabilisation: float,
-    flag: str = "--stabilisation",
-    answers: str = "the answers depend",
+    end_out_of_balance: float, stabilisation: float, flag: str = "--stabilisation", answers: str = "the answers depend"
 ) -> str | None:
     """The warning of a path whose end holds viscous forces (``History.end_out_of_balance``) above
     ``END_WARNING_OVER_BETA`` times its ``stabilisation``; None below. ``answers``: what depends on
