@@ -7,7 +7,10 @@ import contextlib
 from pathlib import Path
 
 from pcslab.cli.execution import check_execution
-from pcslab.errors import EXIT_INVALID
+from pcslab.errors import EXIT_INVALID, InputError
+
+#: the optuna dashboard's port unless ``--dashboard-port`` says another (another free one if taken)
+DASHBOARD_PORT = 8080
 
 HELP = "Design optimisation with optuna: minimise %AC under porosity and k_ce constraints; resumes."
 
@@ -25,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="serve optuna-dashboard for the study on 127.0.0.1 while it runs, and print its address",
     )
     parser.add_argument(
-        "--dashboard-port", type=int, default=8080, help="the dashboard's port (another free one if taken) [8080]"
+        "--dashboard-port", type=int, help=f"the dashboard's port (another free one if taken) [{DASHBOARD_PORT}]"
     )
 
 
@@ -38,8 +41,13 @@ def run(args: argparse.Namespace) -> int:
     from pcslab.studies.optimize import OptimizeConfig, optimize
 
     values = read_toml(args.config)
-    if args.trials is not None:
-        values.setdefault("optimize", {})["trials"] = args.trials
+    if args.trials is not None and isinstance(values.setdefault("optimize", {}), dict):  # else refused below
+        values["optimize"]["trials"] = args.trials
+    port = DASHBOARD_PORT if args.dashboard_port is None else args.dashboard_port
+    if not 1 <= port <= 65535:
+        raise InputError(f"--dashboard-port must be a port, 1 to 65535, got {port}")
+    if args.dashboard_port is not None and not args.dashboard:
+        raise InputError("--dashboard-port sets the dashboard's port: give --dashboard with it")
     check_execution(args, workers_mean_batch=True)
     cfg = build_config(OptimizeConfig, values)
     out = Path(args.out)
@@ -51,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
 
             out.mkdir(parents=True, exist_ok=True)
             open_study(cfg, out, args.storage)  # the storage made (or checked) before the dashboard reads it
-            address = stack.enter_context(dashboard(storage_url(out, args.storage), args.dashboard_port))
+            address = stack.enter_context(dashboard(storage_url(out, args.storage), port))
             console.print(f"dashboard: {address} (served while the optimisation runs)")
         with shown("optimize", total=cfg.optimize.trials, unit="trials") as update:
             best = optimize(

@@ -26,8 +26,8 @@ def load(args: argparse.Namespace):
     from pcslab.studies.sweep import SweepConfig
 
     values = read_toml(args.config) if args.config else {}
-    if args.replicates is not None:
-        values.setdefault("sweep", {})["replicates"] = args.replicates
+    if args.replicates is not None and isinstance(values.setdefault("sweep", {}), dict):  # else refused below
+        values["sweep"]["replicates"] = args.replicates
     return build_config(SweepConfig, values)
 
 

@@ -68,6 +68,15 @@ def claim(out: Path, command: str) -> None:
     if previous and previous != command:
         raise InputError(f"{str(out)!r} holds the results of {previous}; choose another --out for {command}")
     if not previous:
+        # a directory pcslab has not written: its files are the user's, and a run would overwrite
+        # those of the names it writes (summary.json, report.html, ...)
+        theirs = sorted(p.name for p in Path(out).iterdir() if not p.name.startswith("."))
+        if theirs:
+            more = f" and {len(theirs) - 1} more" if len(theirs) > 1 else ""
+            raise InputError(
+                f"--out {str(out)!r} holds files pcslab did not write ({theirs[0]!r}{more}); choose an empty or "
+                "new directory, so that none of them is overwritten"
+            )
         owner.write_text(command + "\n")
 
 

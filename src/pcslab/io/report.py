@@ -286,11 +286,13 @@ def _shell_quote(word: str) -> str:
     return shlex.quote(str(word))
 
 
-def _read_json(path: Path):
+def _read_json(path: Path) -> dict:
+    """The JSON object in ``path``; {} where there is none (missing, unreadable, or not an object)."""
     try:
-        return json.loads(Path(path).read_text())
+        value = json.loads(Path(path).read_text())
     except (OSError, ValueError):
         return {}
+    return value if isinstance(value, dict) else {}
 
 
 def _read_text(path: Path) -> str:

@@ -73,13 +73,15 @@ def binary_image(image: np.ndarray, name: str = "the image") -> np.ndarray:
     a = np.squeeze(image) if image.ndim > 3 else image
     if a.ndim != 3:
         raise InputError(f"{name} must be 3-D (z, y, x), got shape {list(image.shape)}")
+    if a.size == 0:
+        raise InputError(f"{name} has no voxels (shape {list(image.shape)})")
     if a.size > MAX_VOXELS:
         raise InputError(f"{name} has {a.size:,} voxels, more than {MAX_VOXELS:,}; crop or downsample it")
     if a.dtype == bool:
         b = a
     else:
-        if not np.issubdtype(a.dtype, np.number):
-            raise InputError(f"{name} holds {a.dtype} values, not numbers")
+        if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
+            raise InputError(f"{name} holds {a.dtype} values, not real numbers")
         top = a.max()
         if not ((a == 0) | (a == top)).all():
             values = np.unique(a)
@@ -128,8 +130,8 @@ def image_graph(image: np.ndarray, voxel_size_um: float, name: str = "the image"
         skel = skan.Skeleton(skeleton, spacing=h)
     except (ValueError, IndexError) as e:  # a skeleton of isolated points has no paths
         raise InputError(
-            f"{name} holds no strut network: its skeleton ({facts['skeleton_voxels']} voxels) has no branches ({e})"
-        ) from None
+            f"{name} holds no strut network: its skeleton ({facts['skeleton_voxels']} voxels) has no branches"
+        ) from e
     t2 = time.perf_counter()
     paths = skel.paths
     if paths.shape[0] == 0:

@@ -30,12 +30,18 @@ DIAMETER = "diameter_um"
 
 def _quiet_read(path: Path, reader):
     """``reader(path)`` with meshio's warnings (printed to stderr) caught; and their text."""
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
         try:
             result = reader(path)
-        except Exception as e:  # noqa: BLE001 - meshio raises ReadError, KeyError, ValueError, ... on a broken file
-            raise InputError(f"VTK file {str(path)!r} cannot be read: {type(e).__name__}: {e}") from None
+        # meshio raises ReadError, KeyError, ValueError, ... on a broken file, and for some headers
+        # prints its reason and exits (SystemExit)
+        except (Exception, SystemExit) as e:  # noqa: BLE001
+            parts = ("" if isinstance(e, SystemExit) else str(e), out.getvalue(), err.getvalue())
+            said = " ".join(" ".join(parts).split())
+            reason = said or "no reason given (is it a VTK file?)"
+            kind = "" if isinstance(e, SystemExit) else f"{type(e).__name__}: "
+            raise InputError(f"VTK file {str(path)!r} cannot be read: {kind}{reason}") from None
     return result, err.getvalue()
 
 

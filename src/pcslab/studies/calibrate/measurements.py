@@ -103,7 +103,10 @@ def read_measurements(path: str | Path) -> MeasuredSet:
         raise InputError(
             f"{name} is not a text (UTF-8) CSV file: byte {e.start} is {data[e.start : e.start + 1]!r}"
         ) from None
-    reader = csv.reader(io.StringIO(text))
+    try:
+        reader = iter(list(csv.reader(io.StringIO(text))))
+    except csv.Error as e:
+        raise InputError(f"{name} is not a CSV table pcslab can read: {e}") from None
     header = [h.strip() for h in next(reader, [])]
     known = set(SCAFFOLD_COLUMNS) | {c for v, s, _ in OBSERVABLES.values() for c in (v, s)}
     unknown = [h for h in header if h not in known]

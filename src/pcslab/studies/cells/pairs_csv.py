@@ -18,13 +18,14 @@ from pcslab.errors import InputError
 CSV_COLUMNS = ("ax_um", "ay_um", "az_um", "bx_um", "by_um", "bz_um")
 
 
-def _lines(rows: np.ndarray) -> str:
-    lines = (np.asarray(rows) + 2).tolist()
+def _lines(lines: np.ndarray) -> str:
+    lines = np.asarray(lines).tolist()
     return f"line{'s' if len(lines) > 1 else ''} {', '.join(map(str, lines[:10]))}{' ...' if len(lines) > 10 else ''}"
 
 
-def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """``(xa (n, 3), xb (n, 3), force_nN (n,) or None)`` from ``path``, every value finite."""
+def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """``(xa (n, 3), xb (n, 3), force_nN (n,) or None, line (n,))`` from ``path``, every value
+    finite; ``line``: each cell's line in the file, for messages."""
     from pcslab.io.config import read_user_file
 
     p = Path(path)
@@ -33,10 +34,15 @@ def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray
         text = read_user_file(p, "pairs_csv").decode("utf-8-sig")  # a spreadsheet's byte-order mark is not data
     except UnicodeDecodeError:
         raise InputError(f"{name} is not a text (UTF-8) CSV file") from None
-    rows = [r for r in csv.reader(io.StringIO(text, newline="")) if r]
+    try:  # the file's line numbers kept for the messages (blank lines are skipped, not counted out)
+        numbered = [(i, r) for i, r in enumerate(csv.reader(io.StringIO(text, newline="")), start=1) if r]
+    except csv.Error as e:
+        raise InputError(f"{name} is not a CSV table pcslab can read: {e}") from None
+    rows = [r for _, r in numbered]
     if not rows:
         raise InputError(f"{name} is empty: it needs a header line {','.join(CSV_COLUMNS)} and one row per cell")
     header, body = [h.strip() for h in rows[0]], rows[1:]
+    line = np.array([i for i, _ in numbered[1:]], dtype=int)  # each body row's line in the file
     twice = sorted({h for h in header if header.count(h) > 1})
     if twice:
         raise InputError(f"{name}: the header names {', '.join(twice)} more than once")
@@ -48,7 +54,9 @@ def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray
     widths = np.array([len(r) for r in body])
     ragged = np.flatnonzero(widths != len(header))
     if len(ragged):
-        raise InputError(f"{name}: {_lines(ragged)}: {widths[ragged[0]]} fields where the header has {len(header)}")
+        raise InputError(
+            f"{name}: {_lines(line[ragged])}: {widths[ragged[0]]} fields where the header has {len(header)}"
+        )
     wanted = [*CSV_COLUMNS, *(["force_nN"] if "force_nN" in header else [])]
     text = np.char.strip(np.array(body, dtype=str)[:, [header.index(c) for c in wanted]])  # rectangular: checked
     values = np.column_stack(
@@ -57,8 +65,11 @@ def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray
     for j, column in enumerate(wanted):
         bad = np.flatnonzero(~np.isfinite(values[:, j]))
         if len(bad):
-            raise InputError(f"{name}: {_lines(bad)}, column {column}: {str(text[bad[0], j])!r} is not a finite number")
+            raise InputError(
+                f"{name}: {_lines(line[bad])}, column {column}: {str(text[bad[0], j])!r} is not a finite number"
+            )
     force = values[:, 6] if len(wanted) > 6 else None
     if force is not None and np.any(force <= 0):
-        raise InputError(f"{name}: {_lines(np.flatnonzero(force <= 0))}: force_nN must be positive")
-    return values[:, :3], values[:, 3:6], force
+        bad = np.flatnonzero(force <= 0)
+        raise InputError(f"{name}: {_lines(line[bad])}: force_nN must be positive, got {force[bad[0]]:g}")
+    return values[:, :3], values[:, 3:6], force, line

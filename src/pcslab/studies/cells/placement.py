@@ -157,7 +157,7 @@ def pairs_from_csv(
     """
     from pcslab.studies.cells.pairs_csv import _lines, read_pairs_csv
 
-    xa, xb, force_nN = read_pairs_csv(path)
+    xa, xb, force_nN, line = read_pairs_csv(path)
     tree = cKDTree(nodes)
     da, a = tree.query(xa)
     db, b = tree.query(xb)
@@ -165,16 +165,21 @@ def pairs_from_csv(
     if len(far):
         i = far[0]
         point = ("A", xa[i], da[i]) if da[i] > snap_tolerance_um else ("B", xb[i], db[i])
+        low, high = nodes.min(axis=0), nodes.max(axis=0)
+        where = (
+            f"it lies outside the scaffold (box {low.round(4).tolist()} .. {high.round(4).tolist()} um)"
+            if np.any(point[1] < low) or np.any(point[1] > high)
+            else "it lies in a pore (give a point on a strut, or a larger snap_tolerance_um)"
+        )
         raise InputError(
-            f"pairs_csv {str(path)!r}: {_lines(far)}: point {point[0]} {point[1].round(4).tolist()} um "
+            f"pairs_csv {str(path)!r}: {_lines(line[far])}: point {point[0]} {point[1].round(4).tolist()} um "
             f"is {point[2]:.4g} um from the nearest node, beyond the snap tolerance "
-            f"{snap_tolerance_um:.4g} um (snap_tolerance_um); is it outside the scaffold "
-            f"(box {nodes.min(axis=0).round(4).tolist()} .. {nodes.max(axis=0).round(4).tolist()} um)?"
+            f"{snap_tolerance_um:.4g} um (snap_tolerance_um): {where}"
         )
     same = np.flatnonzero(a == b)
     if len(same):
         raise InputError(
-            f"pairs_csv {str(path)!r}: {_lines(same)}: A and B snap to the same node: the cell would pull on nothing"
+            f"pairs_csv {str(path)!r}: {_lines(line[same])}: A and B snap to the same node: the cell would pull on nothing"
         )
     force = force_nN * 1e-3 if force_nN is not None else np.full(len(a), default_force_uN)
     return CellPairs(a=a, b=b, force_uN=force, snap_a_um=da, snap_b_um=db)

@@ -43,13 +43,27 @@ def save(out: Path, state, cfg) -> Path:
 
 
 def load(out: Path, cfg):
-    """The state saved in ``out``, or None if there is none; refused if it is another config's."""
-    from pcslab.studies.culture.population import Population
-    from pcslab.studies.culture.run import CultureState
-
+    """The state saved in ``out``, or None if there is none; refused if it is another config's, or
+    not a checkpoint."""
     path = Path(out) / CHECKPOINT_NAME
     if not path.is_file():
         return None
+    try:
+        return _read(path, cfg)
+    except InputError:
+        raise
+    except Exception as e:  # noqa: BLE001 - a truncated or foreign file: zipfile, numpy, json, KeyError ...
+        raise InputError(
+            f"{str(path)!r} is not a culture checkpoint pcslab can read ({type(e).__name__}: {e}); remove it to "
+            "start the culture afresh in this --out, or choose another --out"
+        ) from None
+
+
+def _read(path: Path, cfg):
+    from pcslab.studies.culture.population import Population
+    from pcslab.studies.culture.run import CultureState
+
+    out = path.parent
     with np.load(path) as data:
         meta = json.loads(str(data["meta"]))
         if meta["config"] != _config_text(cfg):

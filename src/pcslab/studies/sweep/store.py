@@ -28,7 +28,13 @@ class ResultStore:
         self.rows_dir.mkdir(parents=True, exist_ok=True)
         meta = self.out / "sweep.json"
         if meta.exists():
-            previous = json.loads(meta.read_text()).get("fingerprint")
+            try:
+                previous = json.loads(meta.read_text())
+            except (ValueError, OSError) as e:
+                raise InputError(
+                    f"{meta} cannot be read ({e}): is {self.out} a sweep's? choose another --out"
+                ) from None
+            previous = previous.get("fingerprint") if isinstance(previous, dict) else None
             if previous != fingerprint:
                 raise InputError(
                     f"{self.out} holds the results of a different sweep (fingerprint {previous}, "
@@ -39,11 +45,7 @@ class ResultStore:
 
     def done(self, retry_failed: bool = False) -> set[tuple[str, int]]:
         keys = set()
-        for path in self.rows_dir.glob("*.json"):
-            try:
-                row = json.loads(path.read_text())
-            except (json.JSONDecodeError, OSError):
-                continue  # not ours or unreadable: it will be rewritten
+        for row in self.rows():
             if retry_failed and row.get("status") != "ok":
                 continue
             keys.add((row["case_id"], int(row["replicate"])))
@@ -54,12 +56,16 @@ class ResultStore:
         atomic_write_bytes(self.rows_dir / row_name(row["case_id"], int(row["replicate"])), text.encode())
 
     def rows(self) -> list[dict]:
+        """Every row written, in file order; a file that is not one (unreadable, not a row of a
+        simulation) is passed over: its simulation, if any, runs again and rewrites it."""
         out = []
         for path in sorted(self.rows_dir.glob("*.json")):
             try:
-                out.append(json.loads(path.read_text()))
-            except (json.JSONDecodeError, OSError):
+                row = json.loads(path.read_text())
+            except (ValueError, OSError):
                 continue
+            if isinstance(row, dict) and "case_id" in row and isinstance(row.get("replicate"), int):
+                out.append(row)
         return out
 
 

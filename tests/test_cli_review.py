@@ -1,0 +1,134 @@
+"""Bad input a review found crashing the commands (2026-12-25): each now gets one line, exit 2.
+
+Every case fails before any simulation starts; the messages name the value or the file.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from pcslab.cli.main import main
+from tests.test_cli_input import TINY_CELLS, TINY_SCAFFOLD, one_line_error
+
+
+@pytest.mark.parametrize(
+    ("command", "table", "flag"),
+    [("sweep", "sweep", ["--replicates", "2"]), ("optimize", "optimize", ["--trials", "5"])],
+)
+def test_a_study_table_that_is_not_a_table_is_refused_with_a_count_flag(tmp_path, capsys, command, table, flag):
+    path = tmp_path / "study.toml"
+    path.write_text(f"{table} = 5\n")
+    line = one_line_error(capsys, [command, str(path), *flag, "--out", str(tmp_path / "o")])
+    assert table in line and "dictionary" in line
+
+
+@pytest.mark.parametrize("port", ["-1", "70000"])
+def test_a_dashboard_port_out_of_range_is_refused(tmp_path, capsys, port):
+    path = tmp_path / "opt.toml"
+    path.write_text("[optimize]\ntrials = 1\n")
+    argv = ["optimize", str(path), "--dashboard", "--dashboard-port", port, "--out", str(tmp_path / "o")]
+    assert f"got {port}" in one_line_error(capsys, argv)
+
+
+def test_a_dashboard_port_without_the_dashboard_is_refused(tmp_path, capsys):
+    path = tmp_path / "opt.toml"
+    path.write_text("[optimize]\ntrials = 1\n")
+    argv = ["optimize", str(path), "--dashboard-port", "9000", "--out", str(tmp_path / "o")]
+    assert "give --dashboard" in one_line_error(capsys, argv)
+
+
+def test_a_pairs_csv_with_a_field_beyond_the_csv_limit_is_refused(tmp_path, capsys):
+    path = tmp_path / "big.csv"
+    path.write_text("ax_um,ay_um,az_um,bx_um,by_um,bz_um\n" + '"' + "1" * 200_000 + '",0,0,0,0,0\n')
+    line = one_line_error(capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(path), "--out", str(tmp_path / "o")])
+    assert "not a CSV table" in line and "field larger" in line
+
+
+def test_a_pairs_csv_names_the_line_in_the_file_past_blank_lines(tmp_path, capsys):
+    # blank lines 2 and 3, then a row whose force is negative: line 4 of the file, with its value
+    path = tmp_path / "pairs.csv"
+    path.write_text("ax_um,ay_um,az_um,bx_um,by_um,bz_um,force_nN\n\n\n0,0,0,10,10,10,-3\n")
+    line = one_line_error(capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(path), "--out", str(tmp_path / "o")])
+    assert "line 4: force_nN must be positive, got -3" in line
+
+
+def test_a_point_in_a_pore_is_not_called_outside_the_scaffold(tmp_path, capsys):
+    # the centre of a 2-cell Kelvin box of 150 um pores lies in a pore, far from every node
+    path = tmp_path / "pairs.csv"
+    path.write_text("ax_um,ay_um,az_um,bx_um,by_um,bz_um\n150,150,150,0,0,0\n")
+    argv = ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(path), "--snap-tolerance-um", "1", "--out", str(tmp_path / "o")]
+    line = one_line_error(capsys, argv)
+    assert "in a pore" in line and "outside" not in line
+
+
+def test_a_measurements_csv_with_a_field_beyond_the_csv_limit_is_refused(tmp_path, capsys):
+    path = tmp_path / "m.csv"
+    path.write_text("pore_size_um,relative_density\n" + '"' + "1" * 200_000 + '",0.05\n')
+    line = one_line_error(capsys, ["calibrate", "--measurements", str(path), "--out", str(tmp_path / "o")])
+    assert "not a CSV table" in line
+
+
+@pytest.mark.parametrize(("shape", "dtype"), [((0, 3, 3), bool), ((4, 4, 4), complex)])
+def test_an_image_without_voxels_or_of_complex_values_is_refused(tmp_path, capsys, shape, dtype):
+    path = tmp_path / "image.npy"
+    np.save(path, np.zeros(shape, dtype=dtype))
+    line = one_line_error(capsys, ["import", str(path), "--voxel-size-um", "2", "--out", str(tmp_path / "o")])
+    assert ("no voxels" in line) if shape[0] == 0 else ("complex" in line)
+
+
+def test_a_vtk_file_with_a_broken_header_says_why(tmp_path, capsys):
+    # meshio prints "Illegal VTK header" and exits on such a file
+    path = tmp_path / "bad.vtk"
+    path.write_text("this is not a vtk file\n")
+    line = one_line_error(capsys, ["import", str(path), "--out", str(tmp_path / "o")])
+    assert "cannot be read" in line and "VTK" in line
+
+
+def test_a_report_of_a_summary_that_is_not_an_object_is_written(tmp_path, capsys):
+    (tmp_path / "summary.json").write_text("[1, 2]")
+    (tmp_path / ".pcslab-command").write_text("pcslab cells\n")
+    assert main(["report", str(tmp_path)]) == 0
+    assert "Traceback" not in capsys.readouterr().err and (tmp_path / "report.html").is_file()
+
+
+@pytest.mark.parametrize("content", ['{"fingerprint": ', "[1, 2]"])
+def test_a_sweep_into_a_directory_whose_sweep_json_is_not_ours_is_refused(tmp_path, capsys, content):
+    study = tmp_path / "s.toml"
+    study.write_text("[sweep]\nreplicates = 1\n[sweep.variables]\ncell_count = [10]\n")
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / ".pcslab-command").write_text("pcslab sweep\n")
+    (out / "sweep.json").write_text(content)
+    line = one_line_error(capsys, ["sweep", str(study), "--out", str(out)])
+    assert ("cannot be read" in line) if content.startswith("{") else ("different sweep" in line)
+
+
+def test_a_sweep_row_that_is_not_a_row_is_passed_over(tmp_path):
+    from pcslab.studies.sweep.store import ResultStore
+
+    store = ResultStore(tmp_path, "f")
+    (tmp_path / "rows" / "x.json").write_text(json.dumps({"no": "case"}))
+    (tmp_path / "rows" / "y.json").write_text("[1]")
+    store.write({"case_id": "c", "replicate": 0, "status": "ok"})
+    assert store.done() == {("c", 0)} and len(store.rows()) == 1
+
+
+def test_a_culture_into_a_directory_with_a_broken_checkpoint_is_refused(tmp_path, capsys):
+    from pcslab.studies.culture.checkpoint import CHECKPOINT_NAME
+
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / ".pcslab-command").write_text("pcslab culture\n")
+    (out / CHECKPOINT_NAME).write_bytes(b"PK\x03\x04 truncated")
+    argv = ["culture", *TINY_CELLS, "--days", "0.1", "--out", str(out), "--no-plot"]
+    line = one_line_error(capsys, argv)
+    assert "is not a culture checkpoint" in line and CHECKPOINT_NAME in line
+
+
+def test_a_directory_of_the_users_own_files_is_not_written_into(tmp_path, capsys):
+    # nothing is lost: the run would have overwritten the user's summary.json
+    (tmp_path / "summary.json").write_text('{"mine": 1}')
+    line = one_line_error(capsys, ["lattice", "--cells", "1", "--out", str(tmp_path)])
+    assert "holds files pcslab did not write ('summary.json')" in line
+    assert json.loads((tmp_path / "summary.json").read_text()) == {"mine": 1}
