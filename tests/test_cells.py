@@ -178,7 +178,8 @@ def test_bad_forces_and_csv(tmp_path):
 
 def test_cell_space_clusters():
     spaces = [{"center_um": [100, 100, 100], "radius_um": 80}, {"center_um": [350, 350, 350], "radius_um": 80}]
-    study = CellStudy(CellsConfig(**{**SMALL, "cell_spaces": spaces}))
+    one_space = {k: v for k, v in SMALL.items() if k != "cell_space_radius_um"}  # each space has its radius
+    study = CellStudy(CellsConfig(**{**one_space, "cell_spaces": spaces}))
     p = study.place(1)
     x = study.mesh.nodes[p.a]
     near = [np.linalg.norm(x - s["center_um"], axis=1) <= 80 + 1e-9 for s in spaces]

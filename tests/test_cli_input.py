@@ -42,7 +42,7 @@ def test_help_exits_cleanly_for_every_command(capsys, argv):
     "text, message",
     [
         ("cells = 3\n[cells]\ncell_count = 5\n", "not valid TOML"),  # a key and a table of one name
-        ("seed = 1\n[cells]\ncell_count = 5\n", "'seed' lie outside the [cells] table"),
+        ("seed = 1\n[cells]\ncell_count = 5\n", "'seed' lies outside the [cells] table"),
         ("[scaffold]\ncells = 2\n", "table [scaffold] is not read by this command"),
         ("[cells]\ncell_count = true\n", "cell_count must be a number, got the boolean True"),
         ("[cells]\ncell_force_nn = inf\n", "cell_force_nn: Input should be a finite number"),
@@ -389,10 +389,10 @@ def test_argparse_mistakes_are_one_line_naming_the_command(tmp_path, capsys, arg
             "needs 0 < inner_diameter_um < strut_thickness_um",
         ),
         (["compress", "--specimen", "periodic", "--plate", "frictionless"], "has no meaning for the periodic specimen"),
-        (["compress", "--imperfection-um", "5"], "imperfection_um acts in large displacements only"),
-        (["compress", "--contact"], "contact acts in large displacements only"),
+        (["compress", "--imperfection-um", "5"], "imperfection_um 5.0 acts in large displacements only"),
+        (["compress", "--contact"], "contact True acts in large displacements only"),
         (["cells", "--contact"], "contact acts in large displacements only (formulation 'linear')"),
-        (["compress", "--strut-friction", "0.3"], "strut_friction acts in large displacements only"),
+        (["compress", "--strut-friction", "0.3"], "strut_friction 0.3 acts in large displacements only"),
         (
             ["compress", "--formulation", "corotational", "--strut-friction", "0.3"],
             "strut_friction 0.3 acts between touching struts: add contact (on by default only past 0.5 strain)",

@@ -132,3 +132,91 @@ def test_a_directory_of_the_users_own_files_is_not_written_into(tmp_path, capsys
     line = one_line_error(capsys, ["lattice", "--cells", "1", "--out", str(tmp_path)])
     assert "holds files pcslab did not write ('summary.json')" in line
     assert json.loads((tmp_path / "summary.json").read_text()) == {"mine": 1}
+
+
+# --- keys that another key makes unread, and messages that lacked the value ----------------------
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["culture", "--remodelling", "none", "--tau-h", "12"], "tau_h 12.0 h is the remodelling's time constant"),
+        (["culture", "--remodelling", "maxwell", "--deadband-strain", "0.01"], "deadband_strain 0.01 is the deadband"),
+        (["culture", "--seeding", "uniform", "--cell-space-radius-um", "100"], "cell_space_radius_um 100.0 sizes"),
+        (
+            ["cells", "--cell-spaces", '[{"center_um": [1, 2, 3], "radius_um": 4}]', "--cell-space-radius-um", "100"],
+            "cell_space_radius_um 100.0 sizes the one cell space",
+        ),
+        (["cells", "--supports", "x_min,x_min"], "names x_min more than once"),
+        (["cells", "--cell-spaces", '{"a": 1}'], "Input should be a valid list (got {'a': 1})"),
+        (["size-effect", "--cell", "voronoi", "--regularity", "0.5"], "an irregular foam (cell 'voronoi') does not"),
+        (["size-effect", "--cells", "3"], "cells [3, 3, 3]: the size effect takes the sizes from --sizes"),
+        (
+            ["compress", "--diameter-mm", "2"],
+            "diameter_mm 2 sizes a disc; add specimen 'disc' or 'disc-full' or leave it",
+        ),
+        (["report", ""], "the directory is empty"),
+    ],
+)
+def test_keys_left_unread_are_refused_with_their_value(tmp_path, capsys, argv, message):
+    out = [] if argv[0] == "report" else ["--out", str(tmp_path / "o")]
+    assert message in one_line_error(capsys, [*argv, *out])
+
+
+def test_a_culture_without_proliferation_can_be_asked_for():
+    # the help says "(none: no proliferation)": the word reaches the key, in a flag or a TOML string
+    from pcslab.cli.main import build_parser
+    from pcslab.io.config import build_config
+    from pcslab.studies.culture import CultureConfig
+
+    args = build_parser().parse_args(["culture", "--doubling-time-h", "none", "--out", "x"])
+    cfg = build_config(CultureConfig, {}, {"doubling_time_h": args.doubling_time_h})
+    assert cfg.doubling_time_h is None and CultureConfig(doubling_time_h="none").doubling_time_h is None
+    assert CultureConfig().doubling_time_h == 41.0
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--regularity-grid", "1", "0.5", "0.3"], "regularity_grid [1.0, 0.5, 0.3] is the grid regularity is fitted"),
+        (["--specimen", "periodic", "--specimen-cells", "6"], "specimen_cells 6 sizes the 'full' or 'eighth'"),
+        (["--no-crush", "--crush-cells", "6"], "crush_cells 6 sizes the crush; there is none"),
+    ],
+)
+def test_calibration_keys_left_unread_are_refused(tmp_path, capsys, extra, message):
+    path = tmp_path / "m.csv"
+    path.write_text("pore_size_um,relative_density,E_star_Pa,E_star_Pa_sd\n110,0.01,200,20\n")
+    argv = ["calibrate", "--measurements", str(path), *extra, "--out", str(tmp_path / "o")]
+    assert message in one_line_error(capsys, argv)
+
+
+def test_keeping_polyline_points_of_a_csv_table_is_refused(tmp_path, capsys):
+    from pcslab.geometry.importers import read_lattice
+
+    (tmp_path / "nodes.csv").write_text("node_id,x_um,y_um,z_um\n0,0,0,0\n1,10,0,0\n")
+    (tmp_path / "struts.csv").write_text("node_a,node_b\n0,1\n")
+    with pytest.raises(Exception, match="keeping polyline points is for VTK files"):
+        read_lattice(tmp_path / "nodes.csv", keep_polyline_points=True)
+
+
+def test_a_linear_compression_takes_no_contact_as_it_is(tmp_path):
+    # --no-contact changes nothing in a linear run: accepted; --contact is refused with its value
+    from pcslab.studies.compression import CompressionConfig
+
+    assert CompressionConfig(contact=False).contact is False
+    with pytest.raises(ValueError, match="contact True acts in large displacements only"):
+        CompressionConfig(contact=True)
+
+
+def test_a_storage_url_password_is_not_echoed():
+    from pcslab.studies.optimize.engine import hide_password
+
+    text = hide_password("cannot open the optuna storage 'postgresql://user:s3cret@db:5432/x': OperationalError")
+    assert "s3cret" not in text and "postgresql://user:***@db:5432/x" in text
+
+
+def test_node_ids_beyond_what_a_float_holds_are_refused(tmp_path, capsys):
+    (tmp_path / "nodes.csv").write_text("id,x_um,y_um,z_um\n1e30,0,0,0\n2e30,10,0,0\n")
+    (tmp_path / "struts.csv").write_text("node_a,node_b\n1e30,2e30\n")
+    line = one_line_error(capsys, ["import", str(tmp_path), "--out", str(tmp_path / "o")])
+    assert "1e+30 is beyond the ids pcslab reads exactly" in line

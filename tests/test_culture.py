@@ -25,7 +25,10 @@ STILL = {"hold_h": 1.0, "cycle_h": 1.0, "doubling_time_h": None, "migration_spee
 
 
 def small(**keys) -> CultureConfig:
-    return CultureConfig(**{**SMALL, **keys})
+    base = dict(SMALL)
+    if keys.get("seeding") == "uniform":  # no cell space to size
+        base.pop("cell_space_radius_um")
+    return CultureConfig(**{**base, **keys})
 
 
 def steps(culture, n):
@@ -137,7 +140,7 @@ def test_one_contraction_with_remodelling_off_is_the_static_study():
 
 def test_without_remodelling_nothing_stays_once_every_cell_has_let_go():
     for law, stays in (("none", False), ("maxwell", True)):
-        culture = Culture(small(remodelling=law, tau_h=2.0, steps_per_cycle=2))
+        culture = Culture(small(remodelling=law, steps_per_cycle=2, **({"tau_h": 2.0} if law != "none" else {})))
         state, us = steps(culture, 8)
         state.population.attached[:] = False  # every cell lets go
         state.population.last_active[:] = True  # and does not take hold again this step

@@ -95,7 +95,7 @@ def test_compress_a_disc_from_the_command_line(tmp_path):
         (["--specimen", "disc-full", "--diameter-mm", "2", "--thickness-mm", "0.1"], "thinner than one cell"),
         (["--specimen", "disc", "--diameter-mm", "2", "--thickness-mm", "0.11"], "at least two cells thick"),
         (["--specimen", "disc", "--diameter-mm", "2"], "needs thickness_mm"),
-        (["--diameter-mm", "2"], "diameter_mm sizes a disc"),
+        (["--diameter-mm", "2"], "diameter_mm 2 sizes a disc"),
         (["--plate", "friction"], "needs friction_coefficient"),
         (["--plate", "friction", "--friction-coefficient", "-0.1"], "-0.1"),
         (["--plate", "rough", "--friction-coefficient", "0.1"], "acts on plate 'friction' only"),

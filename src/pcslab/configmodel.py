@@ -60,16 +60,44 @@ def type_mistake(annotation, value, name: str) -> str | None:
     return None
 
 
+#: the word that switches off a key whose default is a value but that may be None (TOML has no
+#: null, a flag no empty value): ``doubling_time_h = "none"``, ``--doubling-time-h none``
+NONE_WORD = "none"
+
+
+def switchable(field) -> bool:
+    """Whether a field may be None although its default is a value (``NONE_WORD`` sets it so)."""
+    optional = typing.get_origin(field.annotation) in (typing.Union, types.UnionType) and type(None) in typing.get_args(
+        field.annotation
+    )
+    return optional and field.default is not None
+
+
 class ConfigModel(BaseModel):
     """Frozen, no unknown keys, no ``inf``/``nan``, no booleans or strings where a number is
     expected, nothing but ``true``/``false`` for a switch, no empty strings."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
+    def changed(self, name: str) -> bool:
+        """Whether key ``name`` differs from its default: a key set that another key makes unread is
+        refused by its value, not by whether it was given, so that a config rebuilt from another's
+        dump (a sweep's cases) passes as the original did."""
+        return getattr(self, name) != type(self).model_fields[name].default
+
     @model_validator(mode="before")
     @classmethod
     def _strict_types(cls, data):
         if isinstance(data, dict):
+            data = {
+                k: None
+                if isinstance(v, str)
+                and v.strip().lower() == NONE_WORD
+                and k in cls.model_fields
+                and switchable(cls.model_fields[k])
+                else v
+                for k, v in data.items()
+            }
             for name, field in cls.model_fields.items():
                 if name in data:
                     message = type_mistake(field.annotation, data[name], name)

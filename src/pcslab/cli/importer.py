@@ -35,11 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
     from pcslab.cli.written import results_line
-    from pcslab.errors import InputError
     from pcslab.geometry.importers import read_lattice, write_lattice
 
-    if args.keep_polyline_points and args.format not in (None, "vtu"):
-        raise InputError(f"--keep-polyline-points is for VTK files, not --format {args.format}")
     lat = read_lattice(args.file, args.format, args.voxel_size_um, keep_polyline_points=args.keep_polyline_points)
     out = Path(args.out)
     files = write_lattice(lat, out)

@@ -17,6 +17,8 @@ def run(args: argparse.Namespace) -> int:
     from pcslab.io.outdir import OWNER_NAME
     from pcslab.io.report import SUMMARY_NAMES, write_report
 
+    if not args.dir.strip():
+        raise InputError("the directory is empty; give the --out folder of a pcslab run")
     folder = Path(args.dir)
     if not folder.is_dir():
         raise InputError(f"{str(folder)!r} is not a directory; give the --out folder of a pcslab run")

@@ -103,7 +103,7 @@ def thickness_for_relative_density(lattice: Lattice, target: float, definition: 
         t = math.sqrt(4.0 * rho * lattice.volume_um3 / (math.pi * lattice.strut_lengths_um.sum()))
     elif definition == "periodic":  # the infinite lattice's (:func:`periodic_relative_density`)
         if not lattice.periodic:
-            raise InputError(f"a {lattice.cell} lattice has no period: use the 'exact' density definition")
+            raise InputError(f"the {lattice.cell} lattice has no period: use the 'exact' density definition")
         length, volume = _strut_length_per_period(lattice)
         t = math.sqrt(4.0 * rho * volume / (math.pi * length))
     else:

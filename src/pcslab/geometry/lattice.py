@@ -220,10 +220,10 @@ def repeat(period: Lattice, cells=1) -> Lattice:
     """``period`` (one period of a periodic lattice) repeated ``cells`` times along its three
     lattice vectors, with what is shared merged."""
     if not period.periodic:
-        raise InputError(f"a {period.cell} lattice has no period to repeat")
+        raise InputError(f"the {period.cell} lattice has no period to repeat")
     counts = as_cell_counts(cells)
     if period.strut_diameters_um is not None:
-        raise InputError(f"a {period.cell} lattice with per-strut diameters cannot be repeated")
+        raise InputError(f"the {period.cell} lattice with per-strut diameters cannot be repeated")
     _require_tiling_fits(period, counts)
     grid = np.stack(np.meshgrid(*[np.arange(n) for n in counts], indexing="ij"), axis=-1).reshape(-1, 3)
     offsets = grid @ period.period_um
@@ -244,7 +244,7 @@ def tile(unit: UnitCell, cells=1) -> Lattice:
 def one_period(lat: Lattice) -> Lattice:
     """One period of a periodic lattice (its lower corner's), cut from it."""
     if not lat.periodic:
-        raise InputError(f"a {lat.cell} lattice is not periodic: it has no period to cut")
+        raise InputError(f"the {lat.cell} lattice is not periodic: it has no period to cut")
     lower = lat.box_um[0]
     upper = lower + lat.period_um.sum(axis=0)
     return crop(lat, lower, upper).replace(box_um=np.array([lower, upper]), cells=(1, 1, 1))

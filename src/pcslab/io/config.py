@@ -14,7 +14,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ValidationError
 
-from pcslab.configmodel import shown
+from pcslab.configmodel import NONE_WORD, shown, switchable
 from pcslab.errors import InputError
 
 
@@ -52,11 +52,23 @@ def add_config_arguments(parser: argparse.ArgumentParser, model: type[BaseModel]
                 kwargs.update(nargs="+", type=item)
         elif ann is bool:
             kwargs["action"] = argparse.BooleanOptionalAction
+        elif ann in (int, float) and switchable(field):  # 'none' switches it off
+            kwargs["type"] = _number_or_none(ann)
         elif ann in (int, float, str):
             kwargs["type"] = ann
         else:
             kwargs["type"] = str
         group.add_argument(flag(name), help=help_text.replace("%", "%%"), **kwargs)  # argparse %-formats help
+
+
+def _number_or_none(kind):
+    """An argparse type: ``kind(text)``, or ``NONE_WORD`` kept as it is (the config reads it as None)."""
+
+    def parse(text: str):
+        return NONE_WORD if text.strip().lower() == NONE_WORD else kind(text)
+
+    parse.__name__ = kind.__name__  # argparse names the type in its message: "invalid float value"
+    return parse
 
 
 def _json_value(text: str):
@@ -131,7 +143,7 @@ def section_values(model: type[BaseModel], values: dict, section: str | None, so
         outside = sorted(k for k in values if k != section)
         if outside:
             raise InputError(
-                f"{source}: {', '.join(map(repr, outside))} lie outside the [{section}] table; "
+                f"{source}: {', '.join(map(repr, outside))} {'lies' if len(outside) == 1 else 'lie'} outside the [{section}] table; "
                 f"put every key inside [{section}], or use no table at all"
             )
         values = values[section]
@@ -179,7 +191,9 @@ def validation_message(error: ValidationError, model: type[BaseModel] | None = N
             parts.append(msg)
             continue
         loc = ".".join(str(x) for x in e["loc"])
-        got = "" if isinstance(e.get("input"), dict) else f" (got {shown(e.get('input'))})"
+        # a table given as a whole is not echoed, unless it is the wrong type of value itself
+        table = isinstance(e.get("input"), dict) and not e["type"].endswith("_type")
+        got = "" if table else f" (got {shown(e.get('input'))})"
         hint = _unknown_key_hint(model, e["loc"]) if e["type"] == "extra_forbidden" else ""
         parts.append(f"{loc}: {msg}{got}{hint}")
     return "invalid config: " + "; ".join(parts)

@@ -33,10 +33,12 @@ def prepare_out(out: str | Path) -> Path:
     if not text.strip():
         raise InputError("--out is empty; give the directory to write results into")
     path = Path(text)
-    if path.exists() and not path.is_dir():
-        raise InputError(f"--out {text!r} is a file, not a directory")
-    created = not path.exists()
     try:
+        if path.is_symlink() and not path.exists():
+            raise InputError(f"--out {text!r} is a link to {os.readlink(path)!r}, which does not exist")
+        if path.exists() and not path.is_dir():
+            raise InputError(f"--out {text!r} is a file, not a directory")
+        created = not path.exists()
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".pcslab-write-test-{os.getpid()}"
         probe.write_bytes(b"")

@@ -110,11 +110,15 @@ LARGE_STRAIN_ONLY = (
 def _refuse_ignored_keys(keys) -> None:
     """A linear run would ignore the large-strain keys: refuse them, named."""
     if keys.formulation == "linear":
-        ignored = [k for k, off in LARGE_STRAIN_ONLY if getattr(keys, k) != off]
+        # unset (None) or off (False: --no-contact) is what a linear run does anyway
+        ignored = [
+            k for k, off in LARGE_STRAIN_ONLY if getattr(keys, k) not in (off, *((False,) if off is None else ()))
+        ]
         if ignored:
+            given = ", ".join(f"{k} {getattr(keys, k)!r}" for k in ignored)
             raise ValueError(
-                f"{', '.join(ignored)} {'acts' if len(ignored) == 1 else 'act'} in large displacements only; "
-                f"add formulation 'corotational' or leave {'it' if len(ignored) == 1 else 'them'} out"
+                f"{given} {'acts' if len(ignored) == 1 else 'act'} in large displacements only (formulation "
+                f"'linear'); add formulation 'corotational' or leave {'it' if len(ignored) == 1 else 'them'} out"
             )
 
 
@@ -140,7 +144,10 @@ def _refuse_misplaced_specimen_keys(keys, specimen: str, plate: str) -> None:
     stray = [k for k in ("diameter_mm", "thickness_mm") if not disc and getattr(keys, k) is not None]
     if stray:
         verb = "size" if len(stray) > 1 else "sizes"
-        raise ValueError(f"{' and '.join(stray)} {verb} a disc; add specimen 'disc' or 'disc-full' or leave them out")
+        raise ValueError(
+            f"{' and '.join(f'{k} {getattr(keys, k):g}' for k in stray)} {verb} a disc; add specimen 'disc' or "
+            f"'disc-full' or leave {'them' if len(stray) > 1 else 'it'} out"
+        )
     if plate == "friction" and keys.friction_coefficient is None:
         raise ValueError("plate 'friction' needs friction_coefficient (Coulomb's mu >= 0)")
     if plate != "friction" and keys.friction_coefficient is not None:

@@ -21,6 +21,22 @@ class SizeEffectConfig(SolverKey, ScaffoldConfig):
     """Scaffold keys and the linear solver (``auto`` chooses per specimen size)."""
 
     @model_validator(mode="after")
+    def _a_unit_cell_to_converge_to(self):
+        # the infinite limit is the periodic unit cell (one cell per axis): a random foam has none,
+        # and an imported graph is one specimen
+        irregular = self.cell == "laguerre" or (self.cell == "voronoi" and (self.regularity or 1.0) < 1.0)
+        if irregular or self.cell == "imported":
+            what = "an imported strut graph" if self.cell == "imported" else f"an irregular foam (cell {self.cell!r})"
+            raise ValueError(
+                f"the size effect converges to a lattice's periodic unit cell, which {what} does not have; "
+                "compare its specimens with pcslab compress (--specimen periodic for the infinite limit, "
+                "--cells N for each size)"
+            )
+        if self.changed("cells"):
+            raise ValueError(f"cells {list(self.cells)}: the size effect takes the sizes from --sizes, not cells")
+        return self
+
+    @model_validator(mode="after")
     def _one_material(self):
         if self.relative_density_definition == "exact":
             raise ValueError(

@@ -89,11 +89,15 @@ def read_lattice(
     if fmt not in FORMATS:
         raise InputError(f"unknown format {fmt!r}; choose one of {FORMATS}")
     if fmt == "image":
+        if keep_polyline_points:
+            raise InputError(f"keeping polyline points is for VTK files; {str(p)!r} is read as an image")
         if voxel_size_um is None:
             raise InputError(f"image {str(p)!r} needs the voxel size (--voxel-size-um, um per voxel edge)")
         return image_lattice(read_image(p), voxel_size_um, name=f"image {str(p)!r}", source=str(p))
     if voxel_size_um is not None:
         raise InputError(f"the voxel size ({voxel_size_um} um) is for images; {str(p)!r} is read as {fmt}")
+    if keep_polyline_points and fmt != "vtu":
+        raise InputError(f"keeping polyline points is for VTK files; {str(p)!r} is read as {fmt}")
     if fmt == "csv":
         nodes, struts = csv_paths(p)
         vertices, edges, diameters, _ = read_tables(nodes, struts)

@@ -82,10 +82,20 @@ def _read_table(path: Path, what: str, columns: tuple, optional: tuple = ()) -> 
     return out
 
 
+#: node ids beyond this are not whole numbers a float holds exactly (2^53)
+LARGEST_ID = 2**53
+
+
 def _ids(values: np.ndarray, name: str, column: str) -> np.ndarray:
     bad = np.flatnonzero(values != np.round(values))
     if len(bad):
         raise InputError(f"{name}: {_lines(bad)}, column {column}: {values[bad[0]].item()!r} is not a whole number")
+    huge = np.flatnonzero(np.abs(values) > LARGEST_ID)
+    if len(huge):
+        raise InputError(
+            f"{name}: {_lines(huge)}, column {column}: {values[huge[0]].item()!r} is beyond the ids pcslab reads "
+            f"exactly (+-2^53); number the nodes from 0"
+        )
     return values.astype(np.int64)
 
 

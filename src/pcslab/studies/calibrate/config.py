@@ -175,6 +175,19 @@ class CalibrationConfig(ConfigModel):
             raise ValueError(f"specimen 'eighth' needs an even specimen_cells, got {self.specimen_cells}")
         if self.crush and self.crush_cells % 2 and not self.foams_modelled:
             raise ValueError(f"crush_cells must be even (its 1/8 corner is crushed), got {self.crush_cells}")
+        # keys set that this calibration would not read are refused
+        if self.changed("regularity_grid") and "regularity" not in self.parameters:
+            raise ValueError(
+                f"regularity_grid {self.regularity_grid} is the grid regularity is fitted over; add regularity "
+                "to parameters, or leave regularity_grid out"
+            )
+        if self.changed("specimen_cells") and self.specimen == "periodic":
+            raise ValueError(
+                f"specimen_cells {self.specimen_cells} sizes the 'full' or 'eighth' specimen; the periodic "
+                "specimen is one unit cell (give specimen 'full' or 'eighth', or leave specimen_cells out)"
+            )
+        if self.changed("crush_cells") and not self.crush and not self.foams_modelled:
+            raise ValueError(f"crush_cells {self.crush_cells} sizes the crush; there is none (crush is off)")
         self._foam_route_consistent()
         return self
 

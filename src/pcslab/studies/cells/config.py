@@ -74,6 +74,11 @@ class CellsConfig(AnalysisConfig):
     def _no_ignored_cell_keys(self):
         if self.cell_spaces and self.cell_space_center_um is not None:
             raise ValueError("give cell_spaces or cell_space_center_um, not both")
+        if self.cell_spaces and self.changed("cell_space_radius_um"):
+            raise ValueError(
+                f"cell_space_radius_um {self.cell_space_radius_um} sizes the one cell space; cell_spaces gives "
+                "each its own radius_um (leave cell_space_radius_um out)"
+            )
         if self.contact and self.formulation != "corotational":
             raise ValueError(
                 f"contact acts in large displacements only (formulation {self.formulation!r}); add "

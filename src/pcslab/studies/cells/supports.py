@@ -26,6 +26,9 @@ def parse_supports(spec: str) -> list[str] | str:
     bad = [f for f in faces if f not in FACES]
     if bad or not faces:
         raise InputError(f"supports {spec!r} is not one of {SUPPORTS} nor a comma-separated list of faces from {FACES}")
+    twice = sorted({f for f in faces if faces.count(f) > 1})
+    if twice:
+        raise InputError(f"supports {spec!r} names {', '.join(twice)} more than once")
     return faces
 
 

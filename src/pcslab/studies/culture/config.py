@@ -77,6 +77,19 @@ class CultureConfig(CellsConfig):
                 f"tau_h {self.tau_h} h is shorter than the time step cycle_h / steps_per_cycle = {dt:.4g} h; "
                 "raise steps_per_cycle or tau_h"
             )
+        # a key set that the culture would not read is refused, named
+        if self.remodelling == "none" and self.changed("tau_h"):
+            raise ValueError(f"tau_h {self.tau_h} h is the remodelling's time constant; remodelling 'none' has none")
+        if self.remodelling != "deadband" and self.changed("deadband_strain"):
+            raise ValueError(
+                f"deadband_strain {self.deadband_strain} is the deadband law's; remodelling {self.remodelling!r} "
+                "has none (add remodelling 'deadband' or leave it out)"
+            )
+        if self.seeding == "uniform" and self.changed("cell_space_radius_um"):
+            raise ValueError(
+                f"cell_space_radius_um {self.cell_space_radius_um} sizes the cell spaces; seeding 'uniform' has "
+                "none (add seeding 'cell-spaces' or leave it out)"
+            )
         if self.cell_capacity is not None and self.cell_capacity < self.cell_count:
             raise ValueError(f"cell_capacity {self.cell_capacity} is below the seeded cell_count {self.cell_count}")
         if (self.disc_diameter_mm is None) != (self.disc_thickness_mm is None):

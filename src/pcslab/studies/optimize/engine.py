@@ -57,6 +57,13 @@ def storage_url(out: Path, storage: str | None = None) -> str:
     return storage or f"sqlite:///{(Path(out) / 'study.db').resolve()}"
 
 
+def hide_password(text: str) -> str:
+    """``text`` with the passwords of the URLs in it (``scheme://user:password@host``) shown as ***."""
+    import re
+
+    return re.sub(r"(://[^:/@\s]+):[^@\s]*@", r"\1:***@", text)
+
+
 def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):
     import optuna
 
@@ -66,14 +73,15 @@ def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):
     try:
         study = optuna.create_study(study_name=STUDY_NAME, storage=url, directions=directions, load_if_exists=True)
     except Exception as e:  # noqa: BLE001 - sqlalchemy's many errors for a bad URL, driver or server, in one message
-        raise InputError(f"cannot open the optuna storage {url!r}: {type(e).__name__}: {e}".split("\n")[0]) from None
+        text = f"cannot open the optuna storage {url!r}: {type(e).__name__}: {e}".split("\n")[0]
+        raise InputError(hide_password(text)) from None
     stored = study.user_attrs.get("fingerprint")
     if stored is None:
         study.set_user_attr("fingerprint", cfg.fingerprint())
         study.set_user_attr("config", cfg.model_dump(mode="json"))
     elif stored != cfg.fingerprint():
         raise InputError(
-            f"the study in {url} was made with another config (fingerprint {stored}, this one "
+            f"the study in {hide_password(url)} was made with another config (fingerprint {stored}, this one "
             f"{cfg.fingerprint()}); choose another --out or --storage"
         )
     return study
