@@ -82,7 +82,7 @@ def test_a_vtk_file_with_a_broken_header_says_why(tmp_path, capsys):
     path = tmp_path / "bad.vtk"
     path.write_text("this is not a vtk file\n")
     line = one_line_error(capsys, ["import", str(path), "--out", str(tmp_path / "o")])
-    assert "cannot be read" in line and "VTK" in line
+    assert "cannot be read: Illegal VTK header" in line
 
 
 def test_a_report_of_a_summary_that_is_not_an_object_is_written(tmp_path, capsys):
@@ -132,6 +132,16 @@ def test_a_directory_of_the_users_own_files_is_not_written_into(tmp_path, capsys
     line = one_line_error(capsys, ["lattice", "--cells", "1", "--out", str(tmp_path)])
     assert "holds files pcslab did not write ('summary.json')" in line
     assert json.loads((tmp_path / "summary.json").read_text()) == {"mine": 1}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["summary.json"]  # nothing written beside it
+
+
+def test_a_culture_written_by_its_python_function_resumes_from_the_command_line(tmp_path):
+    from pcslab.io.outdir import prepare_out
+    from pcslab.studies.culture.checkpoint import CHECKPOINT_NAME
+
+    (tmp_path / "culture.csv").write_text("time_h\n0\n")
+    (tmp_path / CHECKPOINT_NAME).write_bytes(b"")  # what run_culture(out=...) leaves
+    assert prepare_out(tmp_path) == tmp_path
 
 
 # --- keys that another key makes unread, and messages that lacked the value ----------------------
@@ -142,7 +152,10 @@ def test_a_directory_of_the_users_own_files_is_not_written_into(tmp_path, capsys
     [
         (["culture", "--remodelling", "none", "--tau-h", "12"], "tau_h 12.0 h is the remodelling's time constant"),
         (["culture", "--remodelling", "maxwell", "--deadband-strain", "0.01"], "deadband_strain 0.01 is the deadband"),
-        (["culture", "--seeding", "uniform", "--cell-space-radius-um", "100"], "cell_space_radius_um 100.0 sizes"),
+        (
+            ["culture", "--seeding", "uniform", "--fine-zone", "none", "--cell-space-radius-um", "100"],
+            "cell_space_radius_um 100.0 sizes the cell spaces",
+        ),
         (
             ["cells", "--cell-spaces", '[{"center_um": [1, 2, 3], "radius_um": 4}]', "--cell-space-radius-um", "100"],
             "cell_space_radius_um 100.0 sizes the one cell space",
@@ -220,3 +233,25 @@ def test_node_ids_beyond_what_a_float_holds_are_refused(tmp_path, capsys):
     (tmp_path / "struts.csv").write_text("node_a,node_b\n1e30,2e30\n")
     line = one_line_error(capsys, ["import", str(tmp_path), "--out", str(tmp_path / "o")])
     assert "1e+30 is beyond the ids pcslab reads exactly" in line
+
+
+def test_a_sweep_over_cell_spaces_from_a_base_with_one_sized_cell_space():
+    # each case's cell spaces replace the base's one cell space, radius and centre
+    from pcslab.studies.sweep.plan import SweepConfig, build_cases
+
+    spaces = [{"center_um": [100, 100, 100], "radius_um": 80}]
+    cfg = SweepConfig(
+        base={"cell_space_radius_um": 150.0, "cell_space_center_um": (50, 50, 50)},
+        sweep={"variables": {"cell_spaces": [spaces]}},
+    )
+    base, case = build_cases(cfg.base, cfg.sweep)
+    assert base.config.cell_space_radius_um == 150.0
+    assert case.config.cell_spaces[0].radius_um == 80 and case.config.cell_space_center_um is None
+
+
+def test_a_pairs_csv_counts_the_lines_of_a_quoted_field_over_several(tmp_path, capsys):
+    # the header, a row whose quoted field spans lines 2-4, then the bad row on line 5
+    path = tmp_path / "pairs.csv"
+    path.write_text('ax_um,ay_um,az_um,bx_um,by_um,bz_um,note\n0,0,0,10,10,10,"a\nb\nc"\n0,0,0,10,10,x,d\n')
+    line = one_line_error(capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(path), "--out", str(tmp_path / "o")])
+    assert "line 5, column bz_um: 'x' is not a finite number" in line

@@ -184,7 +184,7 @@ def test_kelvin_corner_reaches_80_percent_strain():
     # reaction in viscous forces at the worst dof (measured), 58 times beta, and says so
     # (docs/benchmarks.md: on the 6^3 corner a third of beta moved the last stress by 1.5-4.7 %)
     assert r.end_out_of_balance > END_WARNING_OVER_BETA * DEFAULT_STABILISATION
-    assert "--stabilisation 0.000333333 (now 0.001)" in r.stabilisation_warning
+    assert "with stabilisation 0.000333333 (now 0.001)" in r.stabilisation_warning
     assert r.summary()["stabilisation_warning"] == r.stabilisation_warning
     # the arc-length method follows the snap-backs instead (the plate moves back at times) and
     # gives the same curve: plateau, buckling point and final stress within 2 %

@@ -25,10 +25,7 @@ STILL = {"hold_h": 1.0, "cycle_h": 1.0, "doubling_time_h": None, "migration_spee
 
 
 def small(**keys) -> CultureConfig:
-    base = dict(SMALL)
-    if keys.get("seeding") == "uniform":  # no cell space to size
-        base.pop("cell_space_radius_um")
-    return CultureConfig(**{**base, **keys})
+    return CultureConfig(**{**SMALL, **keys})
 
 
 def steps(culture, n):

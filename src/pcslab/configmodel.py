@@ -83,7 +83,7 @@ class ConfigModel(BaseModel):
         """Whether key ``name`` differs from its default: a key set that another key makes unread is
         refused by its value, not by whether it was given, so that a config rebuilt from another's
         dump (a sweep's cases) passes as the original did."""
-        return getattr(self, name) != type(self).model_fields[name].default
+        return getattr(self, name) != type(self).model_fields[name].get_default(call_default_factory=True)
 
     @model_validator(mode="before")
     @classmethod

@@ -39,6 +39,8 @@ def prepare_out(out: str | Path) -> Path:
         if path.exists() and not path.is_dir():
             raise InputError(f"--out {text!r} is a file, not a directory")
         created = not path.exists()
+        if not created:
+            _refuse_the_users_files(path)
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".pcslab-write-test-{os.getpid()}"
         probe.write_bytes(b"")
@@ -48,6 +50,25 @@ def prepare_out(out: str | Path) -> Path:
     except OSError as e:
         raise InputError(f"--out {text!r} is not writable: {e.strerror or e}") from None
     return path
+
+
+def _refuse_the_users_files(path: Path) -> None:
+    """A directory pcslab has not written holds the user's files, and a run would overwrite those
+    of the names it writes (summary.json, report.html, ...): refused, before anything is written.
+    A hidden file only pcslab writes makes it a pcslab run's, even one written before the owner
+    mark existed, or by a study's Python function (a culture's checkpoint)."""
+    from pcslab.studies.culture.checkpoint import CHECKPOINT_NAME
+
+    names = [p.name for p in path.iterdir()]
+    if any(name in (OWNER_NAME, LOCK_NAME, CHECKPOINT_NAME) for name in names):
+        return
+    theirs = sorted(name for name in names if not name.startswith("."))
+    if theirs:
+        more = f" and {len(theirs) - 1} more" if len(theirs) > 1 else ""
+        raise InputError(
+            f"--out {str(path)!r} holds files pcslab did not write ({theirs[0]!r}{more}); choose an empty or "
+            "new directory, so that none of them is overwritten"
+        )
 
 
 def remove_if_unused(out: Path) -> None:
@@ -70,15 +91,6 @@ def claim(out: Path, command: str) -> None:
     if previous and previous != command:
         raise InputError(f"{str(out)!r} holds the results of {previous}; choose another --out for {command}")
     if not previous:
-        # a directory pcslab has not written: its files are the user's, and a run would overwrite
-        # those of the names it writes (summary.json, report.html, ...)
-        theirs = sorted(p.name for p in Path(out).iterdir() if not p.name.startswith("."))
-        if theirs:
-            more = f" and {len(theirs) - 1} more" if len(theirs) > 1 else ""
-            raise InputError(
-                f"--out {str(out)!r} holds files pcslab did not write ({theirs[0]!r}{more}); choose an empty or "
-                "new directory, so that none of them is overwritten"
-            )
         owner.write_text(command + "\n")
 
 

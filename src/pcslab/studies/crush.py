@@ -133,7 +133,10 @@ def crush(
     E_star = lm.pop("E_star_Pa")
     # a crush ends held by viscous forces where a strut is still snapping: the 6^3 corner to 0.8 held
     # 18-51 beta, and a third of beta moved its last stress by 1.5-4.7 %, its plateau by under 1 %
-    warning = end_warning(result.end_out_of_balance, stabilisation, answers="the stress of its last points depends")
+    # named by its key, not a flag: calibrate's crushes have none (compress: --stabilisation)
+    warning = end_warning(
+        result.end_out_of_balance, stabilisation, flag="stabilisation", answers="the stress of its last points depends"
+    )
     if warning:
         log.warning("%s", warning)
     return CompressionResult(

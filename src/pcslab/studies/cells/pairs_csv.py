@@ -34,8 +34,13 @@ def read_pairs_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray
         text = read_user_file(p, "pairs_csv").decode("utf-8-sig")  # a spreadsheet's byte-order mark is not data
     except UnicodeDecodeError:
         raise InputError(f"{name} is not a text (UTF-8) CSV file") from None
-    try:  # the file's line numbers kept for the messages (blank lines are skipped, not counted out)
-        numbered = [(i, r) for i, r in enumerate(csv.reader(io.StringIO(text, newline="")), start=1) if r]
+    try:  # each record with the file's line it starts on, for the messages (blank lines and quoted
+        # fields over several lines counted)
+        reader, numbered, start = csv.reader(io.StringIO(text, newline="")), [], 1
+        for record in reader:
+            if record:
+                numbered.append((start, record))
+            start = reader.line_num + 1
     except csv.Error as e:
         raise InputError(f"{name} is not a CSV table pcslab can read: {e}") from None
     rows = [r for _, r in numbered]

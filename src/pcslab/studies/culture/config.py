@@ -85,10 +85,10 @@ class CultureConfig(CellsConfig):
                 f"deadband_strain {self.deadband_strain} is the deadband law's; remodelling {self.remodelling!r} "
                 "has none (add remodelling 'deadband' or leave it out)"
             )
-        if self.seeding == "uniform" and self.changed("cell_space_radius_um"):
-            raise ValueError(
-                f"cell_space_radius_um {self.cell_space_radius_um} sizes the cell spaces; seeding 'uniform' has "
-                "none (add seeding 'cell-spaces' or leave it out)"
+        if self.seeding == "uniform" and self.fine_zone != "auto" and self.changed("cell_space_radius_um"):
+            raise ValueError(  # with fine_zone 'auto' it still sizes the refined mesh
+                f"cell_space_radius_um {self.cell_space_radius_um} sizes the cell spaces, and seeding 'uniform' "
+                f"with fine_zone {self.fine_zone!r} has none (add seeding 'cell-spaces' or leave it out)"
             )
         if self.cell_capacity is not None and self.cell_capacity < self.cell_count:
             raise ValueError(f"cell_capacity {self.cell_capacity} is below the seeded cell_count {self.cell_count}")

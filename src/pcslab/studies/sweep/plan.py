@@ -72,6 +72,23 @@ def _label(value) -> str:
     return json.dumps(value) if not isinstance(value, str) else value
 
 
+#: keys a case's value makes unread, set back to their defaults in that case: cell spaces of their
+#: own replace the base's one cell space
+REPLACES = {"cell_spaces": ("cell_space_center_um", "cell_space_radius_um")}
+
+
+def _replaced(base_values: dict, over: dict) -> dict:
+    """The base's keys that ``over`` makes unread, at their defaults."""
+    fields = CellsConfig.model_fields
+    return {
+        k: fields[k].get_default(call_default_factory=True)
+        for key in over
+        if over[key]
+        for k in REPLACES.get(key, ())
+        if k not in over
+    }
+
+
 def build_cases(base: CellsConfig, settings: SweepSettings) -> list[Case]:
     """The base case, then each variable's values in order, then the grid's combinations."""
     base_values = base.model_dump()
@@ -93,7 +110,7 @@ def build_cases(base: CellsConfig, settings: SweepSettings) -> list[Case]:
             raise InputError(f"case {case_id!r} appears twice in the sweep")
         seen.add(case_id)
         try:
-            cfg = build_config(CellsConfig, {**base_values, **over})
+            cfg = build_config(CellsConfig, {**base_values, **_replaced(base_values, over), **over})
         except InputError as e:
             raise InputError(f"sweep case {case_id!r}: {e}") from None
         same = [c for c in cases if c.variable == variable and c.config == cfg]
