@@ -126,8 +126,7 @@ def test_roller_plane_leaves_three_modes():
     bc = pl.Constraints().fix(pl.face(model.mesh, "z_min"), "uz")
     with pytest.raises(
         pl.ModelError,
-        match="3 rigid-body modes unconstrained: translation x, translation y, "
-        "rotation z .*add supports or use free-floating mode",
+        match="3 rigid-body modes unconstrained: translation x, translation y, rotation z .*hold those motions",
     ):
         pl.LinearSystem(model, bc)
 

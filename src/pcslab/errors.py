@@ -6,7 +6,8 @@ The CLI prints these as one clear message, without a traceback, and exits with `
 #: exit status of a user's mistake (bad input, an unsolvable model), as argparse uses
 EXIT_INPUT = 2
 #: exit status of a run that finished but whose answer is not physical (%AC of 100 % or more, a
-#: linear run far outside its range) or that has no usable result at all (every simulation failed)
+#: linear run far outside its range), that stopped short (did not converge; the summary says so),
+#: or that has no usable result at all (every simulation failed)
 EXIT_INVALID = 3
 
 
@@ -16,3 +17,9 @@ class InputError(ValueError):
 
 class ModelError(ValueError):
     """A model that cannot be solved as given (singular, disconnected, under-constrained)."""
+
+
+class NotConvergedError(ModelError):
+    """A solve that stopped short of its load: the message says how far it got and what to change.
+    A sweep records it as a failed simulation; ``pcslab cells`` writes its summary (``success``
+    false) and exits with ``EXIT_INVALID``."""

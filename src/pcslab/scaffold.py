@@ -62,7 +62,7 @@ class ScaffoldConfig(ConfigModel):
         le=100,
         description="graded struts: section area at the nodes over "
         "mid-span, parabolic between, at the uniform strut's volume (1: uniform; needs "
-        "divisions >= 2)",
+        "divisions >= 3)",
     )
     cells: tuple[int, int, int] = Field((7, 7, 7), description="cells per axis: one integer or three")
     divisions: int = Field(1, ge=1, description="elements per strut")

@@ -5,14 +5,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pcslab.errors import EXIT_INVALID
+from pcslab.errors import EXIT_INVALID, NotConvergedError
 from pcslab.io.config import add_config_arguments, config_from_args
 
 HELP = "Cell-matrix simulation: cells as pairs of contractile forces; k_ce per cell and %AC."
 
 #: rows of the printed summary table
 SUMMARY_ROWS = (
-    ("cells (shortened / lengthened)", lambda s: f"{s['n_cells']} ({s['n_shortened']} / {s['n_lengthened']})"),
+    (
+        "cells (shortened / lengthened)",
+        lambda s: (
+            f"{s['n_cells']} ({s['n_shortened']} / {s['n_lengthened']})"
+            + (f", {s['n_pinned']} pinned" if s.get("n_pinned") else "")
+        ),
+    ),
     ("k_ce median (N/m)", lambda s: f"{s['k_ce_median_N_per_m']:.4g}"),
     ("k_ce geometric mean of |k| (N/m)", lambda s: f"{s['k_ce_geomean_N_per_m']:.4g}"),
     ("k_ce mean, signed (N/m)", lambda s: f"{s['k_ce_mean_N_per_m']:.4g}"),
@@ -75,7 +81,15 @@ def run(args: argparse.Namespace) -> int:
     cfg = config_from_args(CellsConfig, args, section="cells")
     out = Path(args.out)
     console = Console()
-    summary = simulate(cfg, out, plot=not args.no_plot, console=console)
+    try:
+        summary = simulate(cfg, out, plot=not args.no_plot, console=console)
+    except NotConvergedError as e:  # said, with what to change, in the summary too
+        from pcslab.io.files import write_json
+
+        summary = {"success": False, "message": str(e), "config": cfg.model_dump(mode="json")}
+        path = write_json(out / "summary.json", summary)
+        console.print(f"[bold red]STOPPED[/]: {e}; the summary is in {path}")
+        return EXIT_INVALID
     print_summary(summary, out, console)
     if "buckled_struts" in summary:
         console.print(f"buckled struts: {summary['buckled_struts']}")

@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
             f"[bold red]STOPPED[/]: {summary['stopped']}. The results up to there are kept in {out}; "
             "a changed config runs in another --out"
         )
-        return 1
+        return EXIT_INVALID
     if not summary["linear_valid"]:
         console.print(
             f"[bold red]OUTSIDE THE LINEAR RANGE[/] from day {summary['linear_invalid_from_day']:.3g}: nodes move by "

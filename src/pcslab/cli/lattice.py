@@ -40,9 +40,11 @@ def export(cfg: ScaffoldConfig, out: Path, plot: bool = True) -> dict:
     from pcslab.io.files import write_json
     from pcslab.io.plots import plot_lattice, plot_pore_sizes
     from pcslab.io.vtu import write_vtu
+    from pcslab.model.model import check_graded_divisions
     from pcslab.scaffold import build_mesh
 
     mesh = build_mesh(cfg)
+    check_graded_divisions(mesh, cfg.node_area_ratio)  # as a model of it would
     summary = lattice_summary(cfg, mesh)
     files = [write_json(out / "summary.json", summary), write_vtu(out / "lattice.vtu", mesh)]
     if plot:

@@ -111,5 +111,9 @@ def check_supports(nodes: np.ndarray, elements: np.ndarray, constrained_dofs: np
     if problems:
         head = "" if n_parts == 1 else f"the mesh has {n_parts} disconnected parts (sizes {sizes.tolist()}); "
         raise ModelError(
-            "model is singular: " + head + "; ".join(problems) + "; add supports or use free-floating mode"
+            "model is singular: "
+            + head
+            + "; ".join(problems)
+            + "; hold those motions (a cell run: --supports, or free-floating; a compression: rough plates, "
+            "or a specimen of 2 cells or more per side)"
         )

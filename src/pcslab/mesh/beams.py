@@ -28,6 +28,8 @@ class BeamMesh:
     element_strut: np.ndarray
     node_strut: np.ndarray
     strut_divisions: np.ndarray
+    #: struts meshed with the fine zone's divisions (None: those with more than the fewest)
+    fine_strut_count: int | None = None
 
     def __post_init__(self):
         for name in ("nodes", "elements", "element_strut", "node_strut", "strut_divisions"):
@@ -60,7 +62,9 @@ class BeamMesh:
         return {
             "nodes": self.n_nodes,
             "elements": self.n_elements,
-            "fine_struts": int((self.strut_divisions > self.strut_divisions.min()).sum()),
+            "fine_struts": int((self.strut_divisions > self.strut_divisions.min()).sum())
+            if self.fine_strut_count is None
+            else self.fine_strut_count,
         }
 
 
@@ -70,15 +74,21 @@ def _check_divisions(name: str, value) -> int:
     return int(value)
 
 
+def fine_struts(lattice: Lattice, fine_divisions: int | None = None, fine_zone=None) -> np.ndarray:
+    """``(n_s,)`` whether each strut's midpoint lies in ``fine_zone`` (none without one)."""
+    if fine_zone is None or fine_divisions is None:
+        return np.zeros(lattice.n_struts, dtype=bool)
+    v = lattice.vertices
+    return fine_zone.contains(0.5 * (v[lattice.struts[:, 0]] + v[lattice.struts[:, 1]]))
+
+
 def strut_divisions(
     lattice: Lattice, divisions: int = 1, fine_divisions: int | None = None, fine_zone=None
 ) -> np.ndarray:
     """Elements per strut: ``fine_divisions`` for struts whose midpoint lies in ``fine_zone``."""
     m = np.full(lattice.n_struts, _check_divisions("divisions", divisions), dtype=np.int64)
     if fine_zone is not None and fine_divisions is not None:
-        v = lattice.vertices
-        mid = 0.5 * (v[lattice.struts[:, 0]] + v[lattice.struts[:, 1]])
-        m[fine_zone.contains(mid)] = _check_divisions("fine_divisions", fine_divisions)
+        m[fine_struts(lattice, fine_divisions, fine_zone)] = _check_divisions("fine_divisions", fine_divisions)
     return m
 
 
@@ -111,4 +121,5 @@ def mesh_lattice(lattice: Lattice, divisions: int = 1, fine_divisions: int | Non
         element_strut=elem_strut,
         node_strut=np.concatenate([np.full(nv, -1), inner_strut]),
         strut_divisions=m,
+        fine_strut_count=int(fine_struts(lattice, fine_divisions, fine_zone).sum()),
     )

@@ -23,6 +23,21 @@ BEAM_THEORIES = ("timoshenko", "euler-bernoulli")
 CUT_STRUT_CELLS = ("voronoi", "laguerre")
 
 
+#: graded struts need this many elements per strut at least: with 2, each half strut's mean area
+#: is the uniform strut's, and the grading would vanish
+GRADED_DIVISIONS = 3
+
+
+def check_graded_divisions(mesh, node_area_ratio: float) -> None:
+    """Refuse graded struts (``node_area_ratio`` not 1) on a mesh with too few elements per strut."""
+    if node_area_ratio != 1.0 and mesh.strut_divisions.min() < GRADED_DIVISIONS:
+        raise InputError(
+            f"graded struts (node_area_ratio {node_area_ratio:g}) need at least {GRADED_DIVISIONS} elements per "
+            f"strut (divisions; with 2, each half takes the uniform strut's mean area); some struts have "
+            f"{int(mesh.strut_divisions.min())}"
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class Model:
     """Immutable model; results live in solution objects, never on the model.
@@ -60,13 +75,7 @@ class Model:
                 f"graded struts (node_area_ratio {r}) are not defined for a {self.mesh.lattice.cell} foam: "
                 "its box cut splits struts, whose pieces would be thickened where they were cut"
             )
-        if r != 1.0 and self.mesh.strut_divisions.min() < 3:
-            # with 2, each half strut's mean area is the uniform strut's: the grading would vanish
-            raise InputError(
-                f"graded struts (node_area_ratio {r}) need at least 3 elements per strut (divisions; with 2, "
-                f"each half takes the uniform strut's mean area); some struts have "
-                f"{int(self.mesh.strut_divisions.min())}"
-            )
+        check_graded_divisions(self.mesh, r)
 
     @property
     def n_nodes(self) -> int:

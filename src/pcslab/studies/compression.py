@@ -195,8 +195,14 @@ class CompressionConfig(SpecimenKeys, StrainPathKeys, AnalysisConfig):
         if self.formulation != "corotational":
             return self
         given, chosen = self.model_fields_set, {}
-        if "divisions" not in given and self.divisions < LARGE_STRAIN_DIVISIONS:
-            chosen["divisions"] = LARGE_STRAIN_DIVISIONS
+        from pcslab.model.model import GRADED_DIVISIONS
+
+        # graded struts need more elements than bowing does
+        wanted = (
+            LARGE_STRAIN_DIVISIONS if self.node_area_ratio == 1.0 else max(LARGE_STRAIN_DIVISIONS, GRADED_DIVISIONS)
+        )
+        if "divisions" not in given and self.divisions < wanted:
+            chosen["divisions"] = wanted
         tiled = self.cell in ("kelvin", "cubic") and getattr(self, "lattice_file", None) is None
         disc = self.specimen in DISC_SPECIMENS  # a disc takes no imperfection yet (make_specimen)
         if "imperfection_um" not in given and self.imperfection_um == 0.0 and tiled and not disc:

@@ -11,7 +11,7 @@ import logging
 
 import numpy as np
 
-from pcslab.errors import ModelError
+from pcslab.errors import NotConvergedError
 from pcslab.fem.dofs import DOFS_PER_NODE, nodal
 
 log = logging.getLogger(__name__)
@@ -107,6 +107,9 @@ class CorotationalFormulation:
         self.strut_friction = strut_friction
         self.contact_penalty_factor = cell_contact_penalty_factor(contact_penalty_factor)
 
+    def _what_to_change(self) -> str:
+        return _advice(self.stabilisation, self.contact)
+
     def solve_many(self, loads: np.ndarray):
         from pcslab.fem.nonlinear import CorotationalProblem
         from pcslab.fem.paths import end_warning
@@ -136,7 +139,9 @@ class CorotationalFormulation:
             p = CorotationalProblem(model, constraints, f, contributions=(struts,) if struts else ())
             res = p.solve(steps=self.steps, stabilisation=self.stabilisation)
             if not res.success:
-                raise ModelError(f"the nonlinear cell simulation did not converge: {res.message}")
+                raise NotConvergedError(
+                    f"the nonlinear cell simulation did not converge: {res.message}. {self._what_to_change()}"
+                )
             u, r = p.displacement_vector(), p.reactions().ravel()
             work = 0.5 * float(p.F @ u)  # of the cell forces, F.u/2
             warning = end_warning(res.end_out_of_balance, self.stabilisation)
@@ -157,6 +162,19 @@ class CorotationalFormulation:
                 u, r = reduction.expand(u), reduction.expand(r, interpolate=False)
             U[:, j], R[:, j] = u, r
         return U, R, runs
+
+
+def _advice(stabilisation: float, contact: bool) -> str:
+    """What may carry a nonlinear cell run that stopped further, most effective first."""
+    advice = [
+        f"--stabilisation {CELL_STABILISATION:g} (viscous steps through snap-throughs)"
+        if stabilisation == 0
+        else f"--stabilisation {3 * stabilisation:g} (now {stabilisation:g})",
+        "a smaller --cell-force-nn or --cell-count",
+    ]
+    if not contact:
+        advice.append("--contact (struts that the cells fold onto each other touch)")
+    return "To go further, try " + ", or ".join(advice)
 
 
 def strut_contact_summary(struts, model, U, penalty_factor: float | None) -> dict:

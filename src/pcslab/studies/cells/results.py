@@ -52,17 +52,30 @@ def cell_table(nodes: np.ndarray, pairs, u: np.ndarray):
 
 
 def stiffness_statistics(k: np.ndarray, k_linear: np.ndarray | None = None) -> dict:
-    """Location and spread of a heavy-tailed, signed k_ce sample (N/m)."""
+    """Location and spread of a heavy-tailed, signed k_ce sample (N/m).
+
+    A cell whose two nodes do not move relative to each other (both supported) has no finite
+    k_ce: it is left out of the statistics and counted (``n_pinned``); with no finite k_ce at
+    all the statistics are NaN (null in the JSON summary)."""
     k = np.asarray(k, dtype=float)
     extra = {}
     if k_linear is not None:
         kl = np.asarray(k_linear, dtype=float)
         kl = kl[np.isfinite(kl)]
         extra = {
-            "k_ce_linear_median_N_per_m": float(np.median(kl)),
-            "k_ce_linear_geomean_N_per_m": float(np.exp(np.log(np.abs(kl)).mean())),
+            "k_ce_linear_median_N_per_m": float(np.median(kl)) if len(kl) else float("nan"),
+            "k_ce_linear_geomean_N_per_m": float(np.exp(np.log(np.abs(kl)).mean())) if len(kl) else float("nan"),
         }
     finite = k[np.isfinite(k)]
+    counts = {
+        "n_cells": len(k),
+        "n_shortened": int((finite > 0).sum()),
+        "n_lengthened": int((finite < 0).sum()),
+        "n_pinned": len(k) - len(finite),
+    }
+    if not len(finite):
+        names = ("mean", "median", "geomean", "abs_mean", "q25", "q75", "shortened_median", "lengthened_median")
+        return {**{f"k_ce_{n}_N_per_m": float("nan") for n in names}, "k_ce_log10_sd": float("nan"), **counts, **extra}
     mag = np.abs(finite)
     q25, q75 = np.percentile(finite, [25, 75])
     short, longer = finite[finite > 0], finite[finite < 0]
@@ -76,9 +89,7 @@ def stiffness_statistics(k: np.ndarray, k_linear: np.ndarray | None = None) -> d
         "k_ce_log10_sd": float(np.log10(mag).std()),
         "k_ce_shortened_median_N_per_m": float(np.median(short)) if len(short) else float("nan"),
         "k_ce_lengthened_median_N_per_m": float(np.median(longer)) if len(longer) else float("nan"),
-        "n_cells": len(k),
-        "n_shortened": int((k > 0).sum()),
-        "n_lengthened": int((k < 0).sum()),
+        **counts,
         **extra,
     }
 

@@ -215,6 +215,13 @@ class CellStudy:
             "formulation": self.solver.name,
             **self.scaffold_summary,
         }
+        if summary["n_pinned"]:
+            log.warning(
+                "%d of %d cells pull between two nodes that do not move (supported): their k_ce is infinite and "
+                "left out of the k_ce statistics (n_pinned)",
+                summary["n_pinned"],
+                summary["n_cells"],
+            )
         if self.solver.name == "corotational":
             summary["buckled_struts"] = len(buckled_struts(self.mesh, u))
         summary.update(run or {})  # what the solve took: load steps and iterations, or the linear solver
