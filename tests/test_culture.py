@@ -602,3 +602,39 @@ def test_the_culture_takes_the_cells_stabilisation_key():
     assert Culture(small(formulation="corotational", stabilisation=0.004)).mechanics.stabilisation == 0.004
     with pytest.raises(ValueError, match="stabilisation 0.004 carries load steps in large displacements"):
         small(stabilisation=0.004)
+
+
+def test_a_checkpoint_written_before_a_key_existed_resumes(tmp_path):
+    # a checkpoint's config without a key added since (here stabilisation, at its default) is the
+    # same config; one with a key this version refuses is another
+    import io
+    import json
+
+    from pcslab.studies.culture.checkpoint import CHECKPOINT_NAME
+
+    cfg = small(days=0.25)
+    whole = run_culture(Culture(cfg))
+    run_culture(Culture(cfg), out=tmp_path, stop_after_step=4)
+    path = tmp_path / CHECKPOINT_NAME
+
+    def rewrite(change):
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files}
+        meta = json.loads(str(arrays["meta"]))
+        config = json.loads(meta["config"])
+        change(config)
+        meta["config"] = json.dumps(config, sort_keys=True)
+        arrays["meta"] = np.array(json.dumps(meta))
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        path.write_bytes(buffer.getvalue())
+
+    rewrite(lambda c: c.pop("stabilisation"))
+    resumed = run_culture(Culture(cfg), out=tmp_path)
+    assert resumed.summary["resumed_at_step"] == 4
+    pd.testing.assert_frame_equal(whole.series, resumed.series, check_exact=True)
+    run_culture(Culture(cfg), out=tmp_path / "again", stop_after_step=4)
+    path = tmp_path / "again" / CHECKPOINT_NAME
+    rewrite(lambda c: c.update(a_key_of_a_later_version=1))
+    with pytest.raises(pl.InputError, match="another config"):
+        run_culture(Culture(cfg), out=tmp_path / "again")

@@ -3,8 +3,9 @@
 ``DIR/.culture-checkpoint.npz`` holds the cells, the scaffold's rest geometry and displacements (nodal rotations too, in
 large displacements), the
 random generator's state, the time series so far and the config it belongs to. A run started
-again in ``DIR`` with the same config goes on from it; with another config it is refused (the
-results would mix two cultures).
+again in ``DIR`` with the same config goes on from it (a checkpoint of a version before a key
+was added counts as the same config at that key's default); with another config it is refused
+(the results would mix two cultures).
 """
 
 from __future__ import annotations
@@ -22,6 +23,18 @@ CHECKPOINT_NAME = ".culture-checkpoint.npz"
 
 def _config_text(cfg) -> str:
     return json.dumps(cfg.model_dump(mode="json"), sort_keys=True)
+
+
+def _same_config(stored: str, cfg) -> bool:
+    """Whether a checkpoint's config (its JSON text) is ``cfg``: read as this version reads it, so
+    that one written before a key was added (at the default that does what the run did then)
+    resumes; one this version refuses is another."""
+    if stored == _config_text(cfg):
+        return True
+    try:
+        return _config_text(type(cfg).model_validate(json.loads(stored))) == _config_text(cfg)
+    except ValueError:  # pydantic's ValidationError, or no JSON
+        return False
 
 
 def save(out: Path, state, cfg) -> Path:
@@ -66,7 +79,7 @@ def _read(path: Path, cfg):
     out = path.parent
     with np.load(path) as data:
         meta = json.loads(str(data["meta"]))
-        if meta["config"] != _config_text(cfg):
+        if not _same_config(meta["config"], cfg):
             raise InputError(
                 f"{str(out)!r} holds a checkpoint of a culture with another config; run the same "
                 "config to resume it, or choose another --out"
