@@ -107,7 +107,14 @@ def test_a_sweep_into_a_directory_whose_sweep_json_is_not_ours_is_refused(tmp_pa
 def test_a_sweep_row_that_is_not_a_row_is_passed_over(tmp_path):
     from pcslab.studies.sweep.store import ResultStore
 
-    store = ResultStore(tmp_path, "f")
+    class Plan:  # what the store reads of a sweep's config
+        def fingerprint(self):
+            return "f"
+
+        def model_dump(self, mode=None):
+            return {}
+
+    store = ResultStore(tmp_path, Plan())
     (tmp_path / "rows" / "x.json").write_text(json.dumps({"no": "case"}))
     (tmp_path / "rows" / "y.json").write_text("[1]")
     store.write({"case_id": "c", "replicate": 0, "status": "ok"})
@@ -255,3 +262,30 @@ def test_a_pairs_csv_counts_the_lines_of_a_quoted_field_over_several(tmp_path, c
     path.write_text('ax_um,ay_um,az_um,bx_um,by_um,bz_um,note\n0,0,0,10,10,10,"a\nb\nc"\n0,0,0,10,10,x,d\n')
     line = one_line_error(capsys, ["cells", *TINY_SCAFFOLD, "--pairs-csv", str(path), "--out", str(tmp_path / "o")])
     assert "line 5, column bz_um: 'x' is not a finite number" in line
+
+
+def test_a_sweep_store_written_before_a_key_existed_is_the_same_sweep(tmp_path):
+    # an earlier version's sweep.json: its config without a key added since (base.stabilisation),
+    # so another fingerprint; read as this version reads it, it is this sweep. An unknown key is not
+    from pcslab.studies.sweep.plan import SweepConfig
+    from pcslab.studies.sweep.store import ResultStore
+
+    cfg = SweepConfig(sweep={"variables": {"cell_count": [10]}})
+    old = cfg.model_dump(mode="json")
+    old["base"].pop("stabilisation")
+    (tmp_path / "sweep.json").write_text(json.dumps({"fingerprint": "0123456789abcdef", "config": old}))
+    ResultStore(tmp_path, cfg)  # accepted
+    old["base"]["a_key_of_a_later_version"] = 1
+    (tmp_path / "sweep.json").write_text(json.dumps({"fingerprint": "0123456789abcdef", "config": old}))
+    with pytest.raises(Exception, match="different sweep"):
+        ResultStore(tmp_path, cfg)
+
+
+def test_an_optimisation_stored_before_a_key_existed_is_the_same_study():
+    from pcslab.studies.optimize.config import OptimizeConfig
+    from pcslab.studies.optimize.engine import _same_as_now
+
+    cfg = OptimizeConfig(optimize={"trials": 1, "variables": {"strut_modulus_mpa": [1.0, 10.0]}})
+    old = cfg.model_dump(mode="json")
+    old["base"].pop("stabilisation")
+    assert _same_as_now(old, cfg) and not _same_as_now({**old, "unknown": 1}, cfg) and not _same_as_now(None, cfg)

@@ -73,6 +73,16 @@ def switchable(field) -> bool:
     return optional and field.default is not None
 
 
+def read_as_now(model: type[BaseModel], dumped) -> BaseModel | None:
+    """A config that an earlier run wrote (its ``model_dump``), read as this version reads it: a
+    key added since takes its default (which does what the run did then); None where this version
+    refuses it (a key removed or renamed, a value now out of range), which makes it another config."""
+    try:
+        return model.model_validate(dumped)
+    except ValueError:  # pydantic's ValidationError
+        return None
+
+
 class ConfigModel(BaseModel):
     """Frozen, no unknown keys, no ``inf``/``nan``, no booleans or strings where a number is
     expected, nothing but ``true``/``false`` for a switch, no empty strings."""

@@ -26,15 +26,14 @@ def _config_text(cfg) -> str:
 
 
 def _same_config(stored: str, cfg) -> bool:
-    """Whether a checkpoint's config (its JSON text) is ``cfg``: read as this version reads it, so
-    that one written before a key was added (at the default that does what the run did then)
-    resumes; one this version refuses is another."""
+    """Whether a checkpoint's config (its JSON text) is ``cfg``, read as this version reads it
+    (:func:`~pcslab.configmodel.read_as_now`: one written before a key was added resumes)."""
+    from pcslab.configmodel import read_as_now
+
     if stored == _config_text(cfg):
         return True
-    try:
-        return _config_text(type(cfg).model_validate(json.loads(stored))) == _config_text(cfg)
-    except ValueError:  # pydantic's ValidationError, or no JSON
-        return False
+    old = read_as_now(type(cfg), json.loads(stored))
+    return old is not None and _config_text(old) == _config_text(cfg)
 
 
 def save(out: Path, state, cfg) -> Path:

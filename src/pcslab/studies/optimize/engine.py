@@ -64,6 +64,15 @@ def hide_password(text: str) -> str:
     return re.sub(r"(://[^:/@\s]+):[^@\s]*@", r"\1:***@", text)
 
 
+def _same_as_now(dumped, cfg) -> bool:
+    """Whether a study's stored config, read as this version reads it (a key added since at its
+    default), is ``cfg``'s study."""
+    from pcslab.configmodel import read_as_now
+
+    old = read_as_now(type(cfg), dumped) if dumped is not None else None
+    return old is not None and old.fingerprint() == cfg.fingerprint()
+
+
 def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):
     import optuna
 
@@ -79,7 +88,7 @@ def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):
     if stored is None:
         study.set_user_attr("fingerprint", cfg.fingerprint())
         study.set_user_attr("config", cfg.model_dump(mode="json"))
-    elif stored != cfg.fingerprint():
+    elif stored != cfg.fingerprint() and not _same_as_now(study.user_attrs.get("config"), cfg):
         raise InputError(
             f"the study in {hide_password(url)} was made with another config (fingerprint {stored}, this one "
             f"{cfg.fingerprint()}); choose another --out or --storage"

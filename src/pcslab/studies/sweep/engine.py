@@ -162,7 +162,7 @@ def run_sweep(
     ``progress(done, total)`` is called as rows arrive.
     """
     require_cases_fit(cfg)
-    store = ResultStore(out, cfg.fingerprint())
+    store = ResultStore(out, cfg)
     done = store.done(retry_failed)
     tasks = plan_tasks(cfg, done, chunk)
     total = len(build_cases(cfg.base, cfg.sweep)) * cfg.sweep.replicates

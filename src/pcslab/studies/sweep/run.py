@@ -30,7 +30,7 @@ def sweep(
     cases = build_cases(cfg.base, cfg.sweep)
     order = {c.case_id: c.index for c in cases}
     wanted = {(c.case_id, r) for c in cases for r in range(cfg.sweep.replicates)}
-    rows = [r for r in ResultStore(out, cfg.fingerprint()).rows() if (r["case_id"], int(r["replicate"])) in wanted]
+    rows = [r for r in ResultStore(out, cfg).rows() if (r["case_id"], int(r["replicate"])) in wanted]
     results = results_table(rows, order)
     write_table(results, out / "results.csv")
     summary = summary_table(results)

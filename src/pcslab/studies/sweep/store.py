@@ -22,11 +22,18 @@ def row_name(case_id: str, replicate: int) -> str:
 
 
 class ResultStore:
-    def __init__(self, out: str | Path, fingerprint: str):
+    """The rows of sweep ``cfg`` in ``out``; ``sweep.json`` holds its fingerprint and config. A
+    store of another sweep is refused; one an earlier version wrote before a key was added is the
+    same sweep where its config, read as this version reads it, has the same fingerprint."""
+
+    def __init__(self, out: str | Path, cfg):
+        from pcslab.configmodel import read_as_now
+
         self.out = Path(out)
         self.rows_dir = self.out / "rows"
         self.rows_dir.mkdir(parents=True, exist_ok=True)
         meta = self.out / "sweep.json"
+        fingerprint = cfg.fingerprint()
         if meta.exists():
             try:
                 previous = json.loads(meta.read_text())
@@ -34,14 +41,15 @@ class ResultStore:
                 raise InputError(
                     f"{meta} cannot be read ({e}): is {self.out} a sweep's? choose another --out"
                 ) from None
-            previous = previous.get("fingerprint") if isinstance(previous, dict) else None
-            if previous != fingerprint:
+            stored = previous if isinstance(previous, dict) else {}
+            old = read_as_now(type(cfg), stored["config"]) if "config" in stored else None
+            if stored.get("fingerprint") != fingerprint and (old is None or old.fingerprint() != fingerprint):
                 raise InputError(
-                    f"{self.out} holds the results of a different sweep (fingerprint {previous}, "
+                    f"{self.out} holds the results of a different sweep (fingerprint {stored.get('fingerprint')}, "
                     f"this config {fingerprint}); choose another --out"
                 )
         else:
-            write_json(meta, {"fingerprint": fingerprint})
+            write_json(meta, {"fingerprint": fingerprint, "config": cfg.model_dump(mode="json")})
 
     def done(self, retry_failed: bool = False) -> set[tuple[str, int]]:
         keys = set()
