@@ -83,6 +83,13 @@ def read_as_now(model: type[BaseModel], dumped) -> BaseModel | None:
         return None
 
 
+def same_as_now(cfg: BaseModel, dumped, key=lambda c: c.model_dump(mode="json")) -> bool:
+    """Whether an earlier run's config ``dumped``, read as this version reads it
+    (:func:`read_as_now`), is ``cfg`` by ``key`` (its dump, or a study's fingerprint)."""
+    old = read_as_now(type(cfg), dumped) if dumped is not None else None
+    return old is not None and key(old) == key(cfg)
+
+
 class ConfigModel(BaseModel):
     """Frozen, no unknown keys, no ``inf``/``nan``, no booleans or strings where a number is
     expected, nothing but ``true``/``false`` for a switch, no empty strings."""

@@ -28,12 +28,9 @@ def _config_text(cfg) -> str:
 def _same_config(stored: str, cfg) -> bool:
     """Whether a checkpoint's config (its JSON text) is ``cfg``, read as this version reads it
     (:func:`~pcslab.configmodel.read_as_now`: one written before a key was added resumes)."""
-    from pcslab.configmodel import read_as_now
+    from pcslab.configmodel import same_as_now
 
-    if stored == _config_text(cfg):
-        return True
-    old = read_as_now(type(cfg), json.loads(stored))
-    return old is not None and _config_text(old) == _config_text(cfg)
+    return stored == _config_text(cfg) or same_as_now(cfg, json.loads(stored), _config_text)
 
 
 def save(out: Path, state, cfg) -> Path:

@@ -67,10 +67,9 @@ def hide_password(text: str) -> str:
 def _same_as_now(dumped, cfg) -> bool:
     """Whether a study's stored config, read as this version reads it (a key added since at its
     default), is ``cfg``'s study."""
-    from pcslab.configmodel import read_as_now
+    from pcslab.configmodel import same_as_now
 
-    old = read_as_now(type(cfg), dumped) if dumped is not None else None
-    return old is not None and old.fingerprint() == cfg.fingerprint()
+    return same_as_now(cfg, dumped, lambda c: c.fingerprint())
 
 
 def open_study(cfg: OptimizeConfig, out: Path, storage: str | None = None):

@@ -27,7 +27,7 @@ class ResultStore:
     same sweep where its config, read as this version reads it, has the same fingerprint."""
 
     def __init__(self, out: str | Path, cfg):
-        from pcslab.configmodel import read_as_now
+        from pcslab.configmodel import same_as_now
 
         self.out = Path(out)
         self.rows_dir = self.out / "rows"
@@ -42,8 +42,8 @@ class ResultStore:
                     f"{meta} cannot be read ({e}): is {self.out} a sweep's? choose another --out"
                 ) from None
             stored = previous if isinstance(previous, dict) else {}
-            old = read_as_now(type(cfg), stored["config"]) if "config" in stored else None
-            if stored.get("fingerprint") != fingerprint and (old is None or old.fingerprint() != fingerprint):
+            same = same_as_now(cfg, stored.get("config"), lambda c: c.fingerprint())
+            if stored.get("fingerprint") != fingerprint and not same:
                 raise InputError(
                     f"{self.out} holds the results of a different sweep (fingerprint {stored.get('fingerprint')}, "
                     f"this config {fingerprint}); choose another --out"
