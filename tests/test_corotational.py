@@ -519,3 +519,24 @@ def test_an_end_holding_more_than_ten_times_beta_is_told():
     assert "0.155 of the largest load" in text and "--stabilisation 0.000333333 (now 0.001)" in text
     assert end_warning(0.0, 1e-3) is None and end_warning(0.009, 1e-3) is None
     assert end_warning(0.5, 0.0) is None  # no stabilisation, no viscous forces
+
+
+def test_a_run_takes_over_the_step_control_an_earlier_run_ended_with(monkeypatch):
+    # a culture's time steps are runs one after another (pcslab.studies.culture.mechanics): a run
+    # given `stabilised_ahead` takes its first steps stabilised, with no static attempt first, and
+    # each run says where its control ended (the arch under 1.5x its limit load, as above)
+    from pcslab.fem import paths
+
+    m, planar, _, F = arch_under_one_and_a_half_its_limit_load()
+    beta = 1e-3
+    fresh = CorotationalProblem(m, planar, F).solve(steps=10, stabilisation=beta)
+    assert fresh.success and fresh.steps[0].dissipated == 0.0  # its first step static
+    ahead = CorotationalProblem(m, planar, F).solve(steps=10, stabilisation=beta, stabilised_ahead=2)
+    assert ahead.success and all(r.dissipated > 0.0 for r in ahead.steps[:2])
+    assert ahead.stabilised_steps >= 2
+    # without a stabilisation there is nothing to carry
+    static = CorotationalProblem(m, planar, 0.5 * F).solve(steps=4, stabilised_ahead=2)
+    assert static.success and static.stabilised_steps == 0 and static.stabilised_ahead == 0
+    monkeypatch.setattr(paths, "STABILISED_RUN", 10**6)  # stabilised to the end: its run goes on
+    damped = CorotationalProblem(m, planar, F).solve(steps=10, stabilisation=beta)
+    assert damped.success and damped.stabilised_ahead > 10**5 and 0.0 < damped.next_step <= 0.4

@@ -428,6 +428,12 @@ def test_the_cell_tension_tangent_is_the_derivative_of_its_residual():
         np.testing.assert_allclose(K[:, _translations(5)], fd, atol=1e-9)
     r = term.residual(U, None, 1.0).reshape(5, 6)
     np.testing.assert_allclose(r[:, :3].sum(axis=0), 0.0, atol=1e-15)  # self-equilibrated
+    # one sparsity pattern at every load factor of a time step (so one factorisation analysis):
+    # at 1 the pulls of before are explicit zeros, and the values are after's alone
+    half, whole = term.tangent(U, None, 0.5), term.tangent(U, None, 1.0)
+    np.testing.assert_array_equal(half.indptr, whole.indptr)
+    np.testing.assert_array_equal(half.indices, whole.indices)
+    np.testing.assert_array_equal(whole.toarray(), term.after.tangent(X, U, term.n_dofs).toarray())
 
 
 @pytest.mark.parametrize("span_um", [2.0, 0.5, 0.0])

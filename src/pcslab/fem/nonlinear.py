@@ -106,6 +106,7 @@ class CorotationalProblem:
         lam_end: float = 1.0,
         first_step: float | None = None,
         max_stabilisation: float | None = None,
+        stabilised_ahead: int = 0,
     ) -> History:
         """To ``lam_end`` in adaptive steps (:func:`~pcslab.fem.paths.step_load_factor`);
         ``callback(problem, report)`` after each converged step. Its viscous work is
@@ -130,6 +131,7 @@ class CorotationalProblem:
             first_step,
             self.dissipated,
             max_stabilisation,
+            stabilised_ahead,
         )
         return history
 

@@ -77,6 +77,10 @@ class History:
     #: loads (:meth:`~pcslab.fem.equations.Equations.out_of_balance`): its viscous forces; 0 where
     #: the last step was static
     end_out_of_balance: float = 0.0
+    #: where the step control stood at the end: the step it would take next, and the stabilised
+    #: steps of its run still to take (a later run from this end may go on from there)
+    next_step: float = 0.0
+    stabilised_ahead: int = 0
 
     @property
     def last(self) -> State | None:
@@ -99,6 +103,8 @@ class History:
             largest_stabilisation=max(self.largest_stabilisation, later.largest_stabilisation),
             unbalanced_end=later.unbalanced_end,
             end_out_of_balance=later.end_out_of_balance if later.steps else self.end_out_of_balance,
+            next_step=later.next_step,
+            stabilised_ahead=later.stabilised_ahead,
         )
 
 
@@ -116,6 +122,7 @@ def step_load_factor(
     first_step: float | None = None,
     dissipated: float = 0.0,
     max_stabilisation: float | None = None,
+    stabilised_ahead: int = 0,
 ) -> History:
     """From ``state`` to ``lam_end`` in adaptive load-factor steps (the first ``1 / steps`` or
     ``first_step``; halved on failure, grown by 1.5 after fast convergence, at most ``max_step``).
@@ -135,12 +142,17 @@ def step_load_factor(
     under a raised stabilisation ends with a static Newton at ``lam_end`` from there, so that its
     end is in balance without them; where that does not converge the end keeps them, and the
     history says so (``unbalanced_end``).
+
+    ``stabilised_ahead``: the first steps still to take stabilised, from an earlier run's end
+    (``History.stabilised_ahead``, with ``first_step`` its ``next_step``): a sequence of paths,
+    as a culture's time steps, then keeps one step control, not a fresh static attempt at the
+    whole load each time.
     """
     t0 = time.perf_counter()
     result = History(success=False, message="")
     step = first_step or 1.0 / steps
     max_step = max_step or 4.0 / steps
-    damped = 0  # stabilised steps still to take
+    damped = stabilised_ahead if stabilisation > 0 else 0  # stabilised steps still to take
     last_beta = 0.0  # the stabilisation of the last converged step
     beta_run = stabilisation  # this stabilised run's (raised after it failed at the smallest step)
     run_step = step  # the step this stabilised run started with
@@ -192,6 +204,7 @@ def step_load_factor(
                     result.end_out_of_balance = eqs.out_of_balance(state)
                 result.elapsed_s = time.perf_counter() - t0
                 result.dissipated_energy = dissipated
+                result.next_step, result.stabilised_ahead = step, damped
                 return result
     if last_beta > stabilisation:  # its viscous forces, of relative size last_beta, taken out
         report = newton(eqs, state, lam_end, max_iterations, tolerance, 0.0)
@@ -208,4 +221,5 @@ def step_load_factor(
     )
     result.elapsed_s = time.perf_counter() - t0
     result.dissipated_energy = dissipated
+    result.next_step, result.stabilised_ahead = step, damped
     return result

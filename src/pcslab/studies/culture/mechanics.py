@@ -88,6 +88,11 @@ MIN_SUBSTEP = 1e-3
 #: culture stopped at day 5.19, where cells folded a vertex onto a strut (docs/validation.md)
 MAX_STABILISATION = 0.1
 
+#: the least first sub-step a time step takes over from the last one's step control (of the time
+#: step's change of pulls): one that ended on a hard snap does not make the next crawl up from a
+#: tiny step; two halvings bring it back to where the last ended
+CARRIED_STEP_FLOOR = 0.25
+
 
 class CorotationalMechanics:
     name = "corotational"
@@ -125,6 +130,12 @@ class CorotationalMechanics:
         self.step_stabilisation = 0.0  # the largest stabilisation the last time step took
         self.step_unbalanced = False  # its end kept a raised stabilisation's viscous forces
         self.step_out_of_balance = 0.0  # the viscous forces its end holds (History.end_out_of_balance)
+        # the step control, carried from one time step's sub-steps to the next's: its first step
+        # and the stabilised steps still to take (``History.next_step``, ``stabilised_ahead``).
+        # A stabilised time step had begun with a static attempt at the whole change, then a
+        # stabilised one, both failing, before the halves converged: 8 of its 22 iterations on the
+        # nominal culture's day 3.5
+        self.next_step, self.stabilised_ahead = 1.0 / steps, 0
         self.d_l = np.zeros_like(self.rest)
         self._reference = {k: np.array(v, copy=True) for k, v in self.arrays().items()}  # as built
 
@@ -138,6 +149,8 @@ class CorotationalMechanics:
             stabilisation=self.stabilisation,
             min_step=MIN_SUBSTEP,
             max_stabilisation=MAX_STABILISATION,
+            first_step=self.next_step,
+            stabilised_ahead=self.stabilised_ahead,
         )
         if not history.success:
             raise ModelError(
@@ -152,6 +165,8 @@ class CorotationalMechanics:
         self.step_stabilisation = history.largest_stabilisation
         self.step_unbalanced = history.unbalanced_end
         self.step_out_of_balance = history.end_out_of_balance
+        self.next_step = min(1.0 / self.steps, max(history.next_step, CARRIED_STEP_FLOOR / self.steps))
+        self.stabilised_ahead = history.stabilised_ahead
         _, _, self.d_l = self.beams.forces(self.problem.U, self.problem.Rn, tangent=False)
         u = self.problem.displacement_vector()
         # as the linear analysis reports them: less the best-fitting (small) rigid motion that the
@@ -190,6 +205,7 @@ class CorotationalMechanics:
             # what the solves took so far: a resumed run's summary counts the whole culture's
             "run_counts": np.array([getattr(self, name) for name in self.RUN_COUNTS], dtype=np.int64),
             "largest_stabilisation": np.array(self.largest_stabilisation),
+            "step_control": np.array([self.next_step, self.stabilised_ahead]),
             **({} if self.contact is None else {f"contact_{k}": v for k, v in self.contact.arrays().items()}),
         }
 
@@ -211,6 +227,8 @@ class CorotationalMechanics:
         for name, value in zip(self.RUN_COUNTS, counts, strict=True):
             setattr(self, name, int(value))
         self.largest_stabilisation = float(arrays.get("largest_stabilisation", 0.0))
+        control = arrays.get("step_control", np.array([1.0 / self.steps, 0]))  # older checkpoints: a fresh one
+        self.next_step, self.stabilised_ahead = float(control[0]), int(control[1])
         if self.contact is not None:
             self.contact.load({k[len("contact_") :]: v for k, v in arrays.items() if k.startswith("contact_")})
 
