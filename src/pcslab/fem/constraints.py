@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pcslab.errors import InputError
-from pcslab.fem.dofs import node_dofs
+from pcslab.fem.dofs import node_dofs, node_indices
 
 #: Dofs held on a symmetry plane normal to each axis: the normal translation and the two
 #: rotations about in-plane axes.
@@ -47,7 +47,7 @@ class Constraints:
     def resolved(self, n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
         """Unique constrained dofs (sorted) and their values, the last entry winning."""
         if len(self.dofs) and (self.dofs.min() < 0 or self.dofs.max() >= n_dofs):
-            raise InputError(f"constrained dof outside the model's {n_dofs} dofs")
+            raise InputError(f"a support on node {int(self.dofs.max()) // 6}, outside the model's {n_dofs // 6} nodes")
         rev_dofs = self.dofs[::-1]
         dofs, first = np.unique(rev_dofs, return_index=True)
         return dofs, self.values[::-1][first]
@@ -63,15 +63,19 @@ class Loads:
     def add(self, nodes, dofs, value) -> Loads:
         d = node_dofs(nodes, dofs)
         v = np.broadcast_to(np.asarray(value, dtype=float), d.shape)
+        if not np.all(np.isfinite(v)):
+            raise InputError(f"loads must be finite, got {v[~np.isfinite(v)][0].item()!r}")
         return Loads(np.concatenate([self.dofs, d]), np.concatenate([self.values, v]))
 
     def force(self, nodes, fx=0.0, fy=0.0, fz=0.0, mx=0.0, my=0.0, mz=0.0) -> Loads:
         """The same force and moment on every node of ``nodes``."""
-        nodes = np.atleast_1d(np.asarray(nodes, dtype=np.int64))
+        nodes = node_indices(nodes)
         vals = np.tile([fx, fy, fz, mx, my, mz], len(nodes))
         return self.add(nodes, "all", vals)
 
     def vector(self, n_dofs: int) -> np.ndarray:
+        if len(self.dofs) and self.dofs.max() >= n_dofs:
+            raise InputError(f"a load on node {self.dofs.max() // 6}, outside the model's {n_dofs // 6} nodes")
         f = np.zeros(n_dofs)
         np.add.at(f, self.dofs, self.values)
         return f

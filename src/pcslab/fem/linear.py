@@ -226,6 +226,12 @@ class LinearSystem:
 def linear_system(model, constraints: Constraints, backend: str = "auto", condense: bool = True) -> LinearSystem:
     """A :class:`LinearSystem`; for ``backend="petsc"`` the distributed one
     (:class:`pcslab.fem.distributed.DistributedSystem`: each MPI rank assembles its own rows)."""
+    if not (hasattr(model, "n_dofs") and hasattr(model, "properties")):
+        raise InputError(
+            f"a linear solve takes a Model (pcslab.Model(mesh, section, material)), got {type(model).__name__}"
+        )
+    if not isinstance(constraints, Constraints):
+        raise InputError(f"a linear solve takes Constraints as its supports, got {type(constraints).__name__}")
     if backend == "petsc":
         from pcslab.fem.distributed import DistributedSystem
 

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, positive_number
 from pcslab.geometry.lattice import Lattice
 
 #: Coefficient of Eq. 1.3 (thesis; Harley et al. 2007a).
@@ -54,7 +54,8 @@ def relative_density(lattice: Lattice, strut_thickness_um: float) -> float:
 
 def relative_density_eq13(pore_size_um: float, strut_thickness_um: float) -> float:
     """Thesis Eq. 1.3: ``rho* / rho_s = 8.19 (t / Ps)^2``."""
-    return EQ13_COEFFICIENT * (float(strut_thickness_um) / float(pore_size_um)) ** 2
+    ps, t = positive_number("pore_size_um", pore_size_um), positive_number("strut_thickness_um", strut_thickness_um)
+    return EQ13_COEFFICIENT * (t / ps) ** 2
 
 
 def periodic_relative_density(lattice: Lattice, strut_thickness_um: float) -> float:

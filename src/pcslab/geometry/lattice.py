@@ -57,8 +57,10 @@ class Lattice:
             )
         for name in ("vertices", "struts", "box_um", "period_um", "strut_diameters_um"):
             value = getattr(self, name)
-            if value is not None:
+            if value is not None:  # frozen: a copy where the caller could still write to it
+                value = np.array(value) if not isinstance(value, np.ndarray) or value.flags.writeable else value
                 value.setflags(write=False)
+                object.__setattr__(self, name, value)
 
     @property
     def n_vertices(self) -> int:
@@ -146,6 +148,8 @@ class Lattice:
 
 def as_cell_counts(cells) -> tuple[int, int, int]:
     """``7`` or ``(7, 7, 10)`` -> a validated triple of positive integers."""
+    if cells is None or isinstance(cells, str) or not (np.isscalar(cells) or np.iterable(cells)):
+        raise InputError(f"cells must be one integer or three (x, y, z), got {cells!r}")
     values = [cells] * 3 if np.isscalar(cells) else list(cells)
     if len(values) != 3:
         raise InputError(f"cells must be one integer or three (x, y, z), got {cells!r}")
@@ -356,8 +360,22 @@ def custom_lattice(vertices, struts) -> Lattice:
     s = np.asarray(struts, dtype=np.int64)
     if v.ndim != 2 or v.shape[1] != 3 or s.ndim != 2 or s.shape[1] != 2:
         raise InputError(f"vertices must be (n, 3) and struts (m, 2), got {v.shape} and {s.shape}")
-    if s.size and (s.min() < 0 or s.max() >= len(v)):
-        raise InputError(f"strut vertex indices must lie in [0, {len(v)})")
+    if not len(s):
+        raise InputError(f"a lattice needs at least one strut, got {len(v)} vertices and none")
+    if s.min() < 0 or s.max() >= len(v):
+        raise InputError(f"strut vertex indices must lie in [0, {len(v)}), got {int(s.min())}..{int(s.max())}")
+    bad = ~np.isfinite(v).all(axis=1)
+    if bad.any():
+        raise InputError(f"vertex {int(np.flatnonzero(bad)[0])} is not finite: {v[bad][0].tolist()}")
+    loops = np.flatnonzero(s[:, 0] == s[:, 1])
+    if len(loops):
+        raise InputError(f"strut {int(loops[0])} joins vertex {int(s[loops[0], 0])} to itself")
+    unused = np.setdiff1d(np.arange(len(v)), s)
+    if len(unused):
+        raise InputError(
+            f"{len(unused)} of {len(v)} vertices belong to no strut (the first: vertex {int(unused[0])}); "
+            "leave them out: a vertex without a strut has no stiffness"
+        )
     lower = v.min(axis=0)
     extent = np.maximum(np.ptp(v, axis=0), 1e-12)
     return Lattice(

@@ -15,6 +15,14 @@ from pcslab.errors import InputError
 FACES = ("x_min", "x_max", "y_min", "y_max", "z_min", "z_max")
 AXES = {"x": 0, "y": 1, "z": 2}
 
+
+def axis_index(axis) -> int:
+    """0, 1, 2 for ``"x"``, ``"y"``, ``"z"``; any other axis refused, named."""
+    if not isinstance(axis, str) or axis not in AXES:
+        raise InputError(f"unknown axis {axis!r}; choose one of {tuple(AXES)}")
+    return AXES[axis]
+
+
 #: Points within this fraction of the box diagonal of a face plane are on the face.
 FACE_TOLERANCE = 1e-9
 
@@ -60,7 +68,7 @@ def on_box_faces(points, lower, upper) -> np.ndarray:
 def on_plane(points, axis: str, value: float, tolerance: float | None = None) -> np.ndarray:
     """Points with coordinate ``axis`` (``"x"``, ``"y"``, ``"z"``) equal to ``value``."""
     pts = _points(points)
-    k = AXES[axis]
+    k = axis_index(axis)
     tol = FACE_TOLERANCE * float(np.ptp(pts, axis=0).max()) if tolerance is None else tolerance
     return np.flatnonzero(np.abs(pts[:, k] - value) <= tol)
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, positive_number
 
 #: Below this aspect ratio the pore-size-driven Kelvin cell has no real solution
 #: (the quadratic of Appendix A.2.2 gives alpha_2 <= 0): AR > 1 / (2 sqrt 2).
@@ -43,17 +43,9 @@ class UnitCell:
         return np.linalg.norm(b - a, axis=1)
 
 
-def _check_positive(name: str, value: float) -> float:
-    if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(value)):
-        raise InputError(f"{name} must be a finite number, got {value!r}")
-    if value <= 0:
-        raise InputError(f"{name} must be positive, got {value}")
-    return float(value)
-
-
 def cubic_cell(pore_size_um: float) -> UnitCell:
     """Cube of edge Ps: 8 vertices, 12 struts of length Ps (thesis section 2.4.1, Appendix A.1)."""
-    ps = _check_positive("pore_size_um", pore_size_um)
+    ps = positive_number("pore_size_um", pore_size_um)
     corners = np.array([(i, j, k) for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=float)
     diffs = np.abs(corners[:, None, :] - corners[None, :, :]).sum(axis=2)
     i, j = np.nonzero(np.triu(diffs == 1))
@@ -77,8 +69,8 @@ def kelvin_offsets(pore_size_um: float, aspect_ratio: float = 1.0) -> tuple[floa
     ``2 a1^2 = gamma^2 + a2^2`` (Eq. A.5-A.6), so the cell's struts are equal for every AR.
     Closed form: ``a2 = D (4 - sqrt(8 + 1/AR^2)) / 4``, real and positive for AR > 1/(2 sqrt 2).
     """
-    ps = _check_positive("pore_size_um", pore_size_um)
-    ar = _check_positive("aspect_ratio", aspect_ratio)
+    ps = positive_number("pore_size_um", pore_size_um)
+    ar = positive_number("aspect_ratio", aspect_ratio)
     if not (KELVIN_MIN_ASPECT_RATIO < ar <= KELVIN_MAX_ASPECT_RATIO):
         raise InputError(
             f"aspect_ratio {ar} is outside the range ({KELVIN_MIN_ASPECT_RATIO:.4f}, "
@@ -201,8 +193,8 @@ def kelvin_pore_size_from_strut_length(strut_length_um: float, aspect_ratio: flo
 
     whose positive root gives ``W = 2 a1 + 2 a2`` (Eq. A.1).
     """
-    sl = _check_positive("strut_length_um", strut_length_um)
-    ar = _check_positive("aspect_ratio", aspect_ratio)
+    sl = positive_number("strut_length_um", strut_length_um)
+    ar = positive_number("aspect_ratio", aspect_ratio)
     if not (KELVIN_MIN_ASPECT_RATIO < ar <= KELVIN_MAX_ASPECT_RATIO):
         kelvin_offsets(1.0, ar)  # raises with the range in the message
     a, b, c = 4.0 + 16.0 * ar**2, 8.0 / math.sqrt(2.0) * sl, (2.0 - 16.0 * ar**2) * sl**2

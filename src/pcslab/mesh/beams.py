@@ -33,7 +33,10 @@ class BeamMesh:
 
     def __post_init__(self):
         for name in ("nodes", "elements", "element_strut", "node_strut", "strut_divisions"):
-            getattr(self, name).setflags(write=False)
+            value = getattr(self, name)  # frozen: a copy where the caller could still write to it
+            value = np.array(value) if not isinstance(value, np.ndarray) or value.flags.writeable else value
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
 
     @property
     def n_nodes(self) -> int:
@@ -94,6 +97,8 @@ def strut_divisions(
 
 def mesh_lattice(lattice: Lattice, divisions: int = 1, fine_divisions: int | None = None, fine_zone=None) -> BeamMesh:
     """Divide every strut into ``divisions`` equal elements (``fine_divisions`` inside ``fine_zone``)."""
+    if not isinstance(lattice, Lattice):
+        raise InputError(f"mesh_lattice takes a Lattice, got {type(lattice).__name__}")
     m = strut_divisions(lattice, divisions, fine_divisions, fine_zone)
     nv, ns = lattice.n_vertices, lattice.n_struts
     a, b = lattice.struts[:, 0], lattice.struts[:, 1]

@@ -59,13 +59,24 @@ class Model:
     node_area_ratio: float = 1.0
 
     def __post_init__(self):
+        if not isinstance(self.mesh, BeamMesh):
+            raise InputError(f"Model takes a BeamMesh (pcslab.mesh_lattice(lattice)), got {type(self.mesh).__name__}")
+        if not isinstance(self.section, CircularSection):
+            raise InputError(f"Model takes a CircularSection as its section, got {self.section!r}")
+        if not isinstance(self.material, LinearElastic | NeoHookean):
+            raise InputError(f"Model takes a LinearElastic or NeoHookean material, got {self.material!r}")
         if self.beam not in BEAM_THEORIES:
             raise InputError(f"unknown beam theory {self.beam!r}; choose one of {BEAM_THEORIES}")
         check_strut_thickness(self.mesh.lattice, self.section.diameter_um)
         if self.section_factor is not None:
-            f = np.asarray(self.section_factor, dtype=float)
-            if f.shape != (self.mesh.n_elements,) or np.any(f <= 0):
-                raise InputError("section_factor must be positive with one value per element")
+            f = np.array(self.section_factor, dtype=float)  # a copy: the properties built from it stay its
+            if f.shape != (self.mesh.n_elements,) or not np.all(np.isfinite(f) & (f > 0)):
+                raise InputError(
+                    f"section_factor must be finite and positive with one value per element ({self.mesh.n_elements}), "
+                    f"got shape {f.shape}"
+                    + (f", values {f[~(np.isfinite(f) & (f > 0))][:3]}" if f.shape == (self.mesh.n_elements,) else "")
+                )
+            f.setflags(write=False)
             object.__setattr__(self, "section_factor", f)
         r = float(self.node_area_ratio)
         if not (math.isfinite(r) and r > 0):

@@ -15,9 +15,10 @@ which is ``6 (1 + nu) / (7 + 6 nu)`` for the solid circle (m = 0). Shear area ``
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, positive_number
 
 
 @dataclass(frozen=True)
@@ -28,10 +29,9 @@ class CircularSection:
     inner_diameter_um: float = 0.0
 
     def __post_init__(self):
-        d, di = self.diameter_um, self.inner_diameter_um
-        if not (math.isfinite(d) and d > 0):
-            raise InputError(f"section diameter must be positive, got {d} um")
-        if not (0.0 <= di < d):
+        d = positive_number("section diameter_um", self.diameter_um, "um")
+        di = self.inner_diameter_um
+        if isinstance(di, bool) or not isinstance(di, numbers.Real) or not (0.0 <= di < d):
             raise InputError(f"inner diameter {di} um must lie in [0, outer diameter {d} um)")
 
     @property

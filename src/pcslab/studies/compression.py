@@ -11,6 +11,7 @@ Eq. 2.4-2.5: ``stress = plate force / A`` with A the plate area of the model com
 from __future__ import annotations
 
 import logging
+import numbers
 from dataclasses import replace
 from typing import Literal
 
@@ -138,22 +139,22 @@ def _refuse_misplaced_specimen_keys(keys, specimen: str, plate: str) -> None:
     disc = specimen in DISC_SPECIMENS
     missing = [k for k in ("diameter_mm", "thickness_mm") if disc and getattr(keys, k) is None]
     if missing:
-        raise ValueError(
+        raise InputError(
             f"specimen {specimen!r} needs {' and '.join(missing)} (Harley's discs: diameter_mm 20, thickness_mm 3.4)"
         )
     stray = [k for k in ("diameter_mm", "thickness_mm") if not disc and getattr(keys, k) is not None]
     if stray:
         verb = "size" if len(stray) > 1 else "sizes"
-        raise ValueError(
+        raise InputError(
             f"{' and '.join(f'{k} {getattr(keys, k):g}' for k in stray)} {verb} a disc; add specimen 'disc' or "
             f"'disc-full' or leave {'them' if len(stray) > 1 else 'it'} out"
         )
     if plate == "friction" and keys.friction_coefficient is None:
-        raise ValueError("plate 'friction' needs friction_coefficient (Coulomb's mu >= 0)")
+        raise InputError("plate 'friction' needs friction_coefficient (Coulomb's mu >= 0)")
     if plate != "friction" and keys.friction_coefficient is not None:
-        raise ValueError(f"friction_coefficient acts on plate 'friction' only, not {plate!r}")
+        raise InputError(f"friction_coefficient acts on plate 'friction' only, not {plate!r}")
     if plate == "friction" and keys.formulation != "linear":
-        raise ValueError(
+        raise InputError(
             "plate 'friction' (Coulomb) is solved in linear analyses; in large displacements use "
             "plate 'rough' or 'frictionless'"
         )
@@ -285,6 +286,12 @@ def compression(
     """
     from pcslab.io.config import build_config
 
+    if not isinstance(model, Model):
+        raise InputError(
+            f"compression takes a Model (pcslab.Model(mesh, section, material)), got {type(model).__name__}"
+        )
+    if isinstance(strain, bool) or not isinstance(strain, numbers.Real):
+        raise InputError(f"strain must be a number in (0, 1), got {strain!r}")
     o = build_config(CompressionOptions, options)  # unknown or contradictory options refused, named
     if o.formulation == "corotational":
         return _large_strain(model, specimen, plate, strain, o, snapshot_dir, progress)
@@ -293,9 +300,16 @@ def compression(
         raise InputError(f"unknown specimen {specimen!r}; choose one of {SPECIMENS}")
     if not 0 < strain < 1:
         raise InputError(f"strain must lie in (0, 1), got {strain}")
+    if plate not in PLATES:
+        raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
     levels = np.linspace(0.0, strain, int(steps) + 1)
     if specimen == "periodic":
         from pcslab.studies.periodic import periodic_properties
+
+        stray = [k for k in ("diameter_mm", "thickness_mm", "friction_coefficient") if getattr(o, k) is not None]
+        if plate != "rough" or stray:  # as CompressionConfig refuses them
+            what = f"plate {plate!r}" if plate != "rough" else " and ".join(f"{k} {getattr(o, k):g}" for k in stray)
+            raise InputError(f"{what} has no meaning for the periodic specimen (an infinite lattice has no plates)")
 
         p = periodic_properties(model, axis)
         stress = p.E_star_Pa * levels
@@ -314,8 +328,6 @@ def compression(
             area,
             model,
         )
-    if plate not in PLATES:
-        raise InputError(f"unknown plate {plate!r}; choose one of {PLATES}")
     _refuse_misplaced_specimen_keys(o, specimen, plate)
     spec = make_specimen(model, specimen, o)
     delta = strain * spec.height_um

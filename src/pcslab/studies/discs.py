@@ -88,11 +88,11 @@ def disc_specimen(model: Model, diameter_um: float, thickness_um: float, axis: s
     and strut divisions, with its plates and symmetry planes (a
     :class:`~pcslab.studies.specimens.Specimen`; ``facts`` has the disc's dimensions and what the
     cut removed)."""
-    from pcslab.geometry.select import AXES
+    from pcslab.geometry.select import axis_index
     from pcslab.studies.specimens import Specimen
 
     lat = model.mesh.lattice
-    a = AXES[axis]
+    a = axis_index(axis)
     cut, removed, counts, (lo, hi), planes = cut_disc(lat, a, diameter_um, thickness_um, whole)
     mesh = mesh_lattice(cut, int(model.mesh.strut_divisions.max()))
     named = [("xyz"[k], v) for k, v in planes]

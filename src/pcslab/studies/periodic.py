@@ -24,7 +24,7 @@ from pcslab.fem.dofs import DOFS_PER_NODE, node_dofs
 from pcslab.fem.linalg import factorize
 from pcslab.geometry.lattice import one_period, repeat
 from pcslab.geometry.periodicity import periodic_classes
-from pcslab.geometry.select import AXES
+from pcslab.geometry.select import axis_index
 from pcslab.mesh import mesh_lattice
 from pcslab.model.model import Model
 
@@ -168,8 +168,7 @@ class PeriodicCell:
         the compliance (one factorisation for all six strain states)."""
         from pcslab.geometry.density import periodic_relative_density
 
-        if axis not in AXES:
-            raise KeyError(axis)
+        axis_index(axis)  # an unknown axis refused, named
         c = self.elastic_constants()
         nu = {f"{axis}{b}": c[f"nu_{axis}{b}"] for b in "xyz" if b != axis}
         shear = {k: c[f"G_{k}_Pa"] for k in ("yz", "xz", "xy")}

@@ -36,7 +36,7 @@ from pcslab.errors import ModelError
 from pcslab.fem.assembly import stiffness_matrix
 from pcslab.fem.buckling import geometric_stiffness_matrix
 from pcslab.fem.dofs import DOFS_PER_NODE
-from pcslab.geometry.select import AXES
+from pcslab.geometry.select import axis_index
 from pcslab.model.model import Model
 from pcslab.studies.periodic import PeriodicCell
 
@@ -123,9 +123,7 @@ def periodic_buckling(model: Model, axis: str = "y", scan: str | np.ndarray = "f
     """The first bifurcation of ``model``'s infinite periodic lattice in uniaxial compression along
     ``axis``, over the zero wave and the wave vectors of ``scan`` (:func:`wave_vectors`, or a
     ``(m, 3)`` array of fractional wave vectors) of a volume of ``cells`` periods."""
-    if axis not in AXES:
-        raise KeyError(axis)
-    a = AXES[axis]
+    a = axis_index(axis)
     cell = PeriodicCell(model, cells)
     q = cell.solve_state(a, -REFERENCE_STRAIN)
     stress = (cell.K @ q)[cell.strain_dofs[a]] / cell.volume  # MPa, compression < 0

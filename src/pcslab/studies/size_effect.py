@@ -63,6 +63,15 @@ def size_effect(
     and the solver used (``cfg.solver``, a :class:`SizeEffectConfig` key; default auto)."""
     import pandas as pd
 
+    from pcslab.geometry.select import axis_index
+
+    axis_index(axis)  # an unknown axis refused, named
+    if isinstance(plates, str):
+        plates = (plates,)
+    try:
+        sizes = [int(n) for n in sizes]
+    except (TypeError, ValueError):
+        raise InputError(f"sizes must be whole numbers of cells per side, got {sizes!r}") from None
     small = [n for n in sizes if n < 2]
     if small:
         raise InputError(

@@ -32,7 +32,7 @@ from pcslab.fem.dofs import nodal_translations
 from pcslab.fem.symmetry import plane_nodes, symmetry_section_factor
 from pcslab.geometry.imperfections import imperfect_lattice
 from pcslab.geometry.lattice import crop, largest_part, mirror_symmetric
-from pcslab.geometry.select import AXES
+from pcslab.geometry.select import axis_index
 from pcslab.mesh import mesh_lattice
 from pcslab.mesh.imperfections import bowed_mesh
 from pcslab.model.model import Model
@@ -97,7 +97,7 @@ def full_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0, s
     if imperfection_um:
         mesh = _perturbed(model, lat, imperfection_um, seed)
         model = model.with_(mesh=mesh)
-    a = AXES[axis]
+    a = axis_index(axis)
     mesh = model.mesh
     lo, hi = mesh.nodes.min(axis=0), mesh.nodes.max(axis=0)
     b, c = _lateral(a)
@@ -141,7 +141,7 @@ def eighth_specimen(model: Model, axis: str = "y", imperfection_um: float = 0.0,
     planes = [("xyz"[k], float(mid[k])) for k in range(3)]
     factor = symmetry_section_factor(mesh, planes)
     cut = model.with_(mesh=mesh, section_factor=factor)
-    a = AXES[axis]
+    a = axis_index(axis)
     b, c = _lateral(a)
     return Specimen(
         model=cut,

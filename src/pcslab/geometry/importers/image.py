@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, positive_number
 
 log = logging.getLogger(__name__)
 
@@ -231,11 +231,15 @@ def voxelise(lattice, voxel_size_um: float, diameter_um: float | None = None, ma
     """
     from scipy.spatial import cKDTree
 
-    h = float(voxel_size_um)
+    h = positive_number("voxel_size_um", voxel_size_um, "um")
+    if diameter_um is not None:
+        positive_number("diameter_um", diameter_um, "um")
     d = np.full(lattice.n_struts, diameter_um, float) if diameter_um is not None else lattice.strut_diameters_um
     if d is None:
         raise InputError("voxelise needs diameter_um for a lattice with no per-strut diameters")
     r = 0.5 * np.asarray(d, float)
+    if margin_um is not None and not (np.isfinite(margin_um) and margin_um >= 0):
+        raise InputError(f"margin_um must be finite and >= 0, got {margin_um!r}")
     margin = float(r.max() + 2 * h) if margin_um is None else float(margin_um)
     lo = lattice.vertices.min(axis=0) - margin
     shape = np.ceil((lattice.vertices.max(axis=0) + margin - lo) / h).astype(int)  # x, y, z

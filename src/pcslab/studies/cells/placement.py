@@ -49,6 +49,25 @@ class CellPairs:
     snap_a_um: np.ndarray | None = None
     snap_b_um: np.ndarray | None = None
 
+    def __post_init__(self):
+        from pcslab.fem.dofs import node_indices
+
+        a, b = node_indices(self.a), node_indices(self.b)
+        force = np.asarray(self.force_uN, dtype=float).reshape(-1)
+        if not (len(a) == len(b) == len(force)):
+            raise InputError(f"cell pairs need as many a, b and forces: got {len(a)}, {len(b)} and {len(force)}")
+        bad = ~np.isfinite(force) | (force < 0)
+        if bad.any():
+            raise InputError(
+                f"cell {int(np.flatnonzero(bad)[0])}'s force {force[bad][0].item()!r} uN: forces must be finite and >= 0"
+            )
+        same = np.flatnonzero(a == b)
+        if len(same):
+            raise InputError(f"cell {int(same[0])} pulls node {int(a[same[0]])} onto itself: a cell needs two nodes")
+        object.__setattr__(self, "a", a)
+        object.__setattr__(self, "b", b)
+        object.__setattr__(self, "force_uN", force)
+
     @property
     def n(self) -> int:
         return len(self.a)
@@ -202,6 +221,10 @@ def pair_loads(n_dofs: int, nodes: np.ndarray, pairs: CellPairs) -> np.ndarray:
     """Load vector ``(n_dofs,)``: at A the force ``F (B - A) / |B - A|``, at B its opposite."""
     from pcslab.fem.constraints import Loads
 
+    if pairs.n and max(pairs.a.max(), pairs.b.max()) >= len(nodes):
+        raise InputError(
+            f"a cell on node {int(max(pairs.a.max(), pairs.b.max()))}, outside the model's {len(nodes)} nodes"
+        )
     d = nodes[pairs.b] - nodes[pairs.a]
     pull = pairs.force_uN[:, None] * d / np.linalg.norm(d, axis=1)[:, None]  # (n, 3) at A, towards B
     return Loads().add(pairs.a, "translations", pull.ravel()).add(pairs.b, "translations", -pull.ravel()).vector(n_dofs)
@@ -237,4 +260,10 @@ def holding_box(spaces: list[CellSpace], lattice):
     lo = np.min([np.subtract(s.center_um, s.radius_um) for s in spaces], axis=0)
     hi = np.max([np.add(s.center_um, s.radius_um) for s in spaces], axis=0)
     b = lattice.bounds_um
-    return BoxZone(tuple(np.maximum(lo, b[0])), tuple(np.minimum(hi, b[1])))
+    lo, hi = np.maximum(lo, b[0]), np.minimum(hi, b[1])
+    if np.any(lo > hi):
+        spaces_told = ", ".join(s.describe() for s in spaces)
+        raise InputError(
+            f"{spaces_told} lies outside the scaffold (box {b[0].round(4).tolist()} .. {b[1].round(4).tolist()} um)"
+        )
+    return BoxZone(tuple(lo), tuple(hi))

@@ -159,8 +159,10 @@ class CellStudy:
         return other
 
     def place(self, seed: int | None = None) -> CellPairs:
-        """The cells of one replicate: from ``pairs_csv`` if given, else random with ``seed``."""
+        """The cells of one replicate: from ``pairs_csv`` if given, else random with ``seed`` (the
+        config's where None)."""
         cfg = self.cfg
+        seed = cfg.seed if seed is None else seed
         if cfg.pairs_csv:
             t = strut_thickness(cfg, self.mesh.lattice)
             tolerance = cfg.snap_tolerance_um or default_snap_tolerance(self.mesh, t)
@@ -182,19 +184,22 @@ class CellStudy:
             U = remove_rigid_motion(self.mesh.nodes, U)
         return U, R, runs
 
-    def run(self, seeds=(0,)) -> list[CellResult]:
-        """One simulation per seed, all sharing the factorisation.
+    def run(self, seeds=None) -> list[CellResult]:
+        """One simulation per seed (the config's ``seed`` where None), all sharing the factorisation.
 
         Each is solved on its own, so a simulation's numbers are bit-for-bit the same whatever
         other seeds it is run with (a batched solve changes the last digits of the displacements,
         which ``k_ce = F / (L0 - L1)`` amplifies).
         """
-        return [self.run_one(seed) for seed in seeds]
+        return [self.run_one(seed) for seed in ((self.cfg.seed,) if seeds is None else seeds)]
 
     def run_one(self, seed: int | None = None, pairs: CellPairs | None = None) -> CellResult:
-        """One simulation: the cells placed with ``seed``, or the given ``pairs``."""
+        """One simulation: the cells placed with ``seed`` (the config's where None), or the given
+        ``pairs``."""
         t0 = time.perf_counter()
-        pairs = self.place(seed) if pairs is None else pairs
+        if pairs is None:
+            seed = self.cfg.seed if seed is None else seed
+            pairs = self.place(seed)
         t1 = time.perf_counter()
         U, R, runs = self.solve_runs([pairs])
         t2 = time.perf_counter()
