@@ -186,3 +186,9 @@ def test_voxel_sizes_are_checked():
         pl.voxelise(lat, 0.0, 3.0)
     with pytest.raises(InputError, match="diameter_um must be positive, got -3"):
         pl.voxelise(lat, 2.0, -3)
+
+
+def test_a_bad_seed_is_named():
+    study = CellStudy(CellsConfig(cells=2, cell_count=4, cell_space_radius_um=100.0, max_separation_um=60.0))
+    with pytest.raises(InputError, match="seed must be a whole number >= 0, got -1"):
+        study.run_one(-1)

@@ -163,6 +163,8 @@ class CellStudy:
         config's where None)."""
         cfg = self.cfg
         seed = cfg.seed if seed is None else seed
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise InputError(f"seed must be a whole number >= 0, got {seed!r}")
         if cfg.pairs_csv:
             t = strut_thickness(cfg, self.mesh.lattice)
             tolerance = cfg.snap_tolerance_um or default_snap_tolerance(self.mesh, t)
