@@ -192,3 +192,29 @@ def test_a_bad_seed_is_named():
     study = CellStudy(CellsConfig(cells=2, cell_count=4, cell_space_radius_um=100.0, max_separation_um=60.0))
     with pytest.raises(InputError, match="seed must be a whole number >= 0, got -1"):
         study.run_one(-1)
+
+
+def test_the_thickness_inverses_default_to_the_configs_definition():
+    # the config's relative_density_definition is periodic for a lattice with a period, exact for
+    # one without (docs/conventions.md); the Python inverses had defaulted to exact (11 % thinner
+    # struts on this lattice at rho = 0.005)
+    from pcslab.geometry.density import periodic_relative_density, relative_density
+
+    kelvin = pl.kelvin_lattice(150.0, 2)
+    t = pl.thickness_for_relative_density(kelvin, 0.005)
+    assert periodic_relative_density(kelvin, t) == pytest.approx(0.005, rel=1e-12)
+    frame = pl.custom_lattice([[0, 0, 0], [100, 0, 0], [0, 100, 0]], [[0, 1], [0, 2]])
+    assert relative_density(frame, pl.thickness_for_porosity(frame, 99.0)) == pytest.approx(0.01, rel=1e-12)
+
+
+def test_the_compress_help_tells_the_large_strain_defaults(capsys):
+    # a corotational compression takes 2 elements per strut, a Ps / 220 imperfection and 80 steps
+    # where none is given (CompressionConfig); --help had told the linear defaults only
+    from pcslab.cli.main import main
+
+    with pytest.raises(SystemExit):
+        main(["compress", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "[default: 1; corotational: 2]" in text
+    assert "[default: 10; corotational: 80]" in text
+    assert "Ps / 220" in text

@@ -289,3 +289,16 @@ def test_an_optimisation_stored_before_a_key_existed_is_the_same_study():
     old = cfg.model_dump(mode="json")
     old["base"].pop("stabilisation")
     assert _same_as_now(old, cfg) and not _same_as_now({**old, "unknown": 1}, cfg) and not _same_as_now(None, cfg)
+
+
+@pytest.mark.parametrize("where", ["flags", "file"])
+def test_a_thickness_equal_to_the_default_with_a_density_target_is_refused(tmp_path, capsys, where):
+    # the config tells a value from its default only, so an explicit 3 um (the default) beside a
+    # density target had been ignored silently; the command line and the file say what was given
+    keys = ["--strut-thickness-um", "3", "--relative-density-target", "0.01"]
+    if where == "file":
+        path = tmp_path / "c.toml"
+        path.write_text("strut_thickness_um = 3.0\nrelative_density_target = 0.01\n")
+        keys = [str(path)]
+    line = one_line_error(capsys, ["compress", *keys, "--specimen", "periodic", "--out", str(tmp_path / "o")])
+    assert "give strut_thickness_um (3" in line and "relative_density_target (0.01), not both" in line

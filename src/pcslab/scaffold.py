@@ -7,7 +7,7 @@ Defaults are the thesis' nominal case (Table 2.6): Kelvin cells, Ps = 150 um, t 
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
@@ -23,6 +23,11 @@ INNER_DIAMETER_DEFAULT_UM = 1e-4  # thesis: 0.1 nm, a "pipe" that is a solid str
 
 class ScaffoldConfig(ConfigModel):
     """Geometry, mesh and material of a scaffold model."""
+
+    #: keys of which a user gives one at most (:func:`pcslab.io.config.config_from_args`): the
+    #: config itself tells only a value from its default, so an explicit 3 um with a density target
+    #: had passed
+    EXCLUSIVE_KEYS: ClassVar[tuple] = ((("strut_thickness_um", "relative_density_target"), "the strut thickness"),)
 
     cell: str = Field(
         "kelvin",

@@ -18,6 +18,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="output directory")
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG figures")
     add_config_arguments(parser, CompressionConfig, "compression")
+    from pcslab.studies.compression import (
+        LARGE_STRAIN_DIVISIONS,
+        LARGE_STRAIN_IMPERFECTION_PER_PORE,
+        LARGE_STRAIN_STEPS,
+    )
+
+    # the defaults a corotational run takes where none is given (CompressionConfig), told as well
+    large_strain = {
+        "divisions": f"elements per strut [default: 1; corotational: {LARGE_STRAIN_DIVISIONS}]",
+        "imperfection_um": "random vertex perturbation of a corotational run, which also bows the struts, um "
+        f"[default: 0; corotational Kelvin or cubic lattices: Ps / {1 / LARGE_STRAIN_IMPERFECTION_PER_PORE:.0f}, "
+        f"{150 * LARGE_STRAIN_IMPERFECTION_PER_PORE:.2f} um at Ps = 150 um]",
+        "steps": "linear: strain steps; corotational: sets the adaptive steps (each at most 4/steps of the "
+        f"strain, cut where Newton fails), so the count taken differs [default: 10; corotational: {LARGE_STRAIN_STEPS}]",
+    }
+    for action in parser._actions:
+        if action.dest in large_strain:
+            action.help = large_strain[action.dest]
 
 
 def require_compression_fits(cfg):

@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         say(
             f"pcslab {args.command}: interrupted; results written so far are kept (run the same command to "
-            "resume a sweep or an optimisation)"
+            "resume a culture, a sweep or an optimisation)"
         )
         return 130
     except MemoryError:

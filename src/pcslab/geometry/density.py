@@ -90,14 +90,17 @@ def _check_fraction(name: str, value: float) -> float:
     return v
 
 
-def thickness_for_relative_density(lattice: Lattice, target: float, definition: str = "exact") -> float:
+def thickness_for_relative_density(lattice: Lattice, target: float, definition: str | None = None) -> float:
     """Strut thickness (um) that gives relative density ``target`` by the chosen definition
     (``exact``: of the lattice's own box; ``eq13``; ``periodic``: of the infinite lattice whose
-    period it carries, the same for any number of cells).
+    period it carries, the same for any number of cells). None: as the config key
+    ``relative_density_definition`` defaults, ``periodic`` for a lattice with a period, else ``exact``.
 
     All are proportional to t^2, so the inverse is closed-form.
     """
     rho = _check_fraction("relative density target", target)
+    if definition is None:
+        definition = "periodic" if lattice.periodic else "exact"
     if definition == "eq13":
         t = lattice.pore_size_um * math.sqrt(rho / EQ13_COEFFICIENT)
     elif definition == "exact":
@@ -112,8 +115,9 @@ def thickness_for_relative_density(lattice: Lattice, target: float, definition: 
     return check_strut_thickness(lattice, t)
 
 
-def thickness_for_porosity(lattice: Lattice, porosity_percent_target: float, definition: str = "exact") -> float:
-    """Strut thickness (um) that gives porosity ``porosity_percent_target`` (in percent)."""
+def thickness_for_porosity(lattice: Lattice, porosity_percent_target: float, definition: str | None = None) -> float:
+    """Strut thickness (um) that gives porosity ``porosity_percent_target`` (in percent), by
+    ``definition`` as :func:`thickness_for_relative_density`."""
     p = float(porosity_percent_target)
     if not (0.0 < p < 100.0):
         raise InputError(f"porosity target must lie in (0, 100) percent, got {porosity_percent_target}")

@@ -214,4 +214,10 @@ def config_from_args(model: type[BaseModel], args: argparse.Namespace, section: 
     path = getattr(args, "config", None)
     file_values = section_values(model, read_toml(path), section, f"config file {str(path)!r}") if path else {}
     overrides = {name: getattr(args, name, None) for name in model.model_fields}
+    given = set(file_values) | {k for k, v in overrides.items() if v is not None}
+    for keys, what in getattr(model, "EXCLUSIVE_KEYS", ()):  # the config can tell only values from defaults
+        both = [k for k in keys if k in given]
+        if len(both) > 1:
+            values = {**file_values, **{k: v for k, v in overrides.items() if v is not None}}
+            raise InputError(f"give {' or '.join(f'{k} ({values[k]})' for k in both)}, not both: each sets {what}")
     return build_config(model, file_values, overrides)
