@@ -72,24 +72,20 @@ class Pulls:
         d, _, per_um = self._lines(X, U)
         return -pair_forces(n_dofs, self.a, self.b, per_um[:, None] * d)  # at A, towards B
 
-    def tangent_entries(self, X: np.ndarray, U: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The Hessian of ``F l`` as ``(rows, cols, values)``, 36 entries a pull, repeated keys
-        unsummed: ``F / l (I - e e^T)`` on A-A and B-B, its negative on A-B; below the shortest
-        span the spring's ``F / s I``."""
+    def tangent(self, X: np.ndarray, U: np.ndarray, n_dofs: int) -> sp.csr_matrix:
+        """The Hessian of ``F l``: ``F / l (I - e e^T)`` on A-A and B-B, its negative on A-B; below
+        the shortest span the spring's ``F / s I``."""
         if not len(self.a):
-            return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+            return sp.csr_matrix((n_dofs, n_dofs))
         d, length, per_um = self._lines(X, U)
         cable = length >= self.shortest_um
         e = d / np.where(length > 0, length, 1.0)[:, None]
         P = per_um[:, None, None] * (np.eye(3)[None] - cable[:, None, None] * e[:, :, None] * e[:, None, :])
         blocks = np.block([[P, -P], [-P, P]])  # (n, 6, 6)
         dofs = self._dofs()
-        return np.repeat(dofs, 6, axis=1).ravel(), np.tile(dofs, (1, 6)).ravel(), blocks.ravel()
-
-    def tangent(self, X: np.ndarray, U: np.ndarray, n_dofs: int) -> sp.csr_matrix:
-        """:meth:`tangent_entries` summed, ``(n_dofs, n_dofs)``."""
-        rows, cols, values = self.tangent_entries(X, U)
-        return sp.csr_matrix((values, (rows, cols)), shape=(n_dofs, n_dofs))
+        rows = np.repeat(dofs, 6, axis=1).ravel()
+        cols = np.tile(dofs, (1, 6)).ravel()
+        return sp.csr_matrix((blocks.ravel(), (rows, cols)), shape=(n_dofs, n_dofs))
 
 
 class CellTension:
@@ -124,9 +120,11 @@ class CellTension:
         pattern, and its factorisation's analysis. At 1 the pattern had been after's alone, so a
         stabilised time step taken in two went through three patterns: three analyses (0.7 s each
         against 0.27 s for a numerical factorisation on the nominal culture's 242,064 dofs)."""
-        ra, ca, va = self.after.tangent_entries(self.X, U)
-        rb, cb, vb = self.before.tangent_entries(self.X, U)
-        values = np.concatenate([lam * va, (1.0 - lam) * vb]) if lam < 1.0 else np.concatenate([va, 0.0 * vb])
-        keys = (np.concatenate([ra, rb]), np.concatenate([ca, cb]))
-        K = sp.coo_matrix((values, keys), shape=(self.n_dofs, self.n_dofs)).tocsr()  # explicit zeros kept
-        return K
+        after = self.after.tangent(self.X, U, self.n_dofs).tocoo()
+        before = self.before.tangent(self.X, U, self.n_dofs).tocoo()
+        # each key holds at most one entry of each, so the sum is scipy's lam A + (1 - lam) B
+        # entry for entry, and at 1 it is A's own values
+        weights = (lam, 1.0 - lam) if lam < 1.0 else (1.0, 0.0)
+        values = np.concatenate([weights[0] * after.data, weights[1] * before.data])
+        keys = (np.concatenate([after.row, before.row]), np.concatenate([after.col, before.col]))
+        return sp.coo_matrix((values, keys), shape=(self.n_dofs, self.n_dofs)).tocsr()  # explicit zeros kept
