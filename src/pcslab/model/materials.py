@@ -10,7 +10,7 @@ from pcslab.errors import InputError, positive_number
 
 def check_elastic_constants(E_MPa: float, nu: float) -> None:
     """Young's modulus positive and finite, Poisson's ratio in (-1, 0.5)."""
-    positive_number("strut modulus E_MPa", E_MPa, "MPa")
+    positive_number("strut modulus", E_MPa, "MPa")
     if isinstance(nu, bool) or not isinstance(nu, numbers.Real) or not (-1.0 < nu < 0.5):
         raise InputError(f"poisson_ratio must lie in (-1, 0.5), got {nu}")
 

@@ -29,7 +29,7 @@ class CircularSection:
     inner_diameter_um: float = 0.0
 
     def __post_init__(self):
-        d = positive_number("section diameter_um", self.diameter_um, "um")
+        d = positive_number("section diameter", self.diameter_um, "um")
         di = self.inner_diameter_um
         if isinstance(di, bool) or not isinstance(di, numbers.Real) or not (0.0 <= di < d):
             raise InputError(f"inner diameter {di} um must lie in [0, outer diameter {d} um)")
