@@ -22,15 +22,17 @@ def squeezed(m, bottom):
     return pl.Constraints().fix(bottom).prescribe(top, "uy", -1.0).fix(top, ["ux", "uz", "rx", "ry", "rz"])
 
 
-def test_a_boolean_node_mask_is_read_as_the_nodes_it_marks():
+def test_a_boolean_node_mask_is_refused_not_read_as_node_ids():
+    # cast to integers, a mask over the y = 0 nodes had fixed the nodes 0 and 1 (the 2^3 cube's top
+    # reaction -0.354 against -1.590 uN); without the model's node count a mask of the wrong length
+    # would pass, so a mask is refused with what to give instead, and its node ids solve
     m = cube()
     mask = m.nodes[:, 1] == 0
-    by_mask = pl.solve_linear(m, squeezed(m, mask)).reactions[pl.face(m, "y_max"), 1].sum()
-    by_ids = pl.solve_linear(m, squeezed(m, np.flatnonzero(mask))).reactions[pl.face(m, "y_max"), 1].sum()
-    # the same supports either way (before, the mask was read as the nodes 0 and 1: -0.354 against
-    # -1.590 uN); the 2^3 cube under rough plates, so the two numbers are the same solve
-    assert by_mask == pytest.approx(by_ids, rel=1e-12, abs=0.0)
-    assert by_ids < -1.0
+    with pytest.raises(InputError, match=r"got booleans: for a mask over the nodes give np.flatnonzero\(mask\)"):
+        squeezed(m, mask)
+    with pytest.raises(InputError, match="got booleans"):
+        pl.Constraints().fix(True)
+    assert pl.solve_linear(m, squeezed(m, np.flatnonzero(mask))).reactions[pl.face(m, "y_max"), 1].sum() < -1.0
 
 
 @pytest.mark.parametrize(
@@ -39,7 +41,8 @@ def test_a_boolean_node_mask_is_read_as_the_nodes_it_marks():
         (lambda: pl.Loads().force([2.7], fy=1.0), "whole numbers, got 2.7"),
         (lambda: pl.Loads().force([-1], fy=1.0), "non-negative, got -1"),
         (lambda: pl.Loads().force([3], fy=np.nan), "finite"),
-        (lambda: pl.Constraints().fix(["a"]), "integers or a boolean mask"),
+        (lambda: pl.Constraints().fix(["a"]), "must be integer ids"),
+        (lambda: pl.Loads().force([1e30], fy=1.0), "at most 2\\^53, got 1e"),
     ],
 )
 def test_node_ids_and_loads_are_checked(call, words):
@@ -194,17 +197,69 @@ def test_a_bad_seed_is_named():
         study.run_one(-1)
 
 
-def test_the_thickness_inverses_default_to_the_configs_definition():
-    # the config's relative_density_definition is periodic for a lattice with a period, exact for
-    # one without (docs/conventions.md); the Python inverses had defaulted to exact (11 % thinner
-    # struts on this lattice at rho = 0.005)
-    from pcslab.geometry.density import periodic_relative_density, relative_density
+def test_the_thickness_inverses_default_to_the_lattices_own_box():
+    # exact by default (docs/conventions.md): the config's periodic default resolves on the lattice
+    # as built, but a lattice given here may be perturbed, and imperfect_lattice keeps the period
+    # its copies no longer repeat: taken as periodic, every strut had counted as one period's
+    # (1.46 against 7.6 um, a density of 0.00074 for 0.02)
+    from pcslab.geometry.density import relative_density
+    from pcslab.geometry.imperfections import imperfect_lattice
 
-    kelvin = pl.kelvin_lattice(150.0, 2)
-    t = pl.thickness_for_relative_density(kelvin, 0.005)
-    assert periodic_relative_density(kelvin, t) == pytest.approx(0.005, rel=1e-12)
-    frame = pl.custom_lattice([[0, 0, 0], [100, 0, 0], [0, 100, 0]], [[0, 1], [0, 2]])
-    assert relative_density(frame, pl.thickness_for_porosity(frame, 99.0)) == pytest.approx(0.01, rel=1e-12)
+    bowed = imperfect_lattice(pl.kelvin_lattice(150.0, 3), 150 / 220, 0)
+    t = pl.thickness_for_relative_density(bowed, 0.02)
+    assert relative_density(bowed, t) == pytest.approx(0.02, rel=1e-12)
+    assert relative_density(bowed, pl.thickness_for_porosity(bowed, 98.0)) == pytest.approx(0.02, rel=1e-12)
+
+
+def test_numbers_may_be_numpy_scalars_or_0d_arrays():
+    assert pl.CircularSection(np.array(3.0), np.array(1.0)).diameter_um == 3.0
+    assert pl.LinearElastic(np.float32(5.0), np.array(0.3)).nu == pytest.approx(0.3)
+    assert pl.SphereZone((0, 0, 0), np.int64(5)).radius_um == 5.0
+    with pytest.raises(InputError, match="radius_um must be a finite number"):
+        pl.SphereZone((0, 0, 0), "5")
+    with pytest.raises(InputError, match="must be a finite number"):
+        pl.CircularSection(10**400)
+
+
+@pytest.mark.parametrize(
+    "struts, words",
+    [
+        ([[0, 1.7], [0, 2]], "must be whole numbers, got 1.7"),
+        ([[0, 1], [1, 0], [0, 2]], r"strut 0 \(vertices \[0, 1\]\) is given more than once"),
+    ],
+)
+def test_custom_lattice_struts_are_checked(struts, words):
+    with pytest.raises(InputError, match=words):
+        pl.custom_lattice([[0, 0, 0], [1, 0, 0], [0, 1, 0]], struts)
+
+
+def test_a_zero_length_strut_is_refused():
+    with pytest.raises(InputError, match="strut 1 has length 0"):
+        pl.custom_lattice([[0, 0, 0], [1, 0, 0], [1, 0, 0]], [[0, 1], [1, 2]])
+
+
+def test_an_inverted_box_fine_zone_names_the_config_keys():
+    from pcslab.scaffold import ScaffoldConfig, build_mesh
+
+    cfg = ScaffoldConfig(cells=2, fine_zone="box", fine_divisions=2, fine_zone_lower_um=(250.0, 250.0, 250.0))
+    with pytest.raises(InputError, match=r"fine_zone_lower_um \[250.0.*must lie below fine_zone_upper_um.*given"):
+        build_mesh(cfg)
+
+
+def test_out_of_range_supports_and_loads_name_the_node():
+    with pytest.raises(InputError, match="a support on node -1, outside"):
+        pl.Constraints(np.array([-3, 5]), np.zeros(2)).resolved(60)
+    with pytest.raises(InputError, match="a load on node -1, outside"):
+        pl.Loads(np.array([-1]), np.array([1.0])).vector(60)
+
+
+def test_sizes_are_whole_numbers():
+    from pcslab.scaffold import ScaffoldConfig
+
+    with pytest.raises(InputError, match="must be whole numbers, got 2.5"):
+        pl.size_effect(ScaffoldConfig(), sizes=[2.5, 3])
+    with pytest.raises(InputError, match="a list of whole numbers"):
+        pl.size_effect(ScaffoldConfig(), sizes="23")
 
 
 def test_the_compress_help_tells_the_large_strain_defaults(capsys):

@@ -302,3 +302,13 @@ def test_a_thickness_equal_to_the_default_with_a_density_target_is_refused(tmp_p
         keys = [str(path)]
     line = one_line_error(capsys, ["compress", *keys, "--specimen", "periodic", "--out", str(tmp_path / "o")])
     assert "give strut_thickness_um (3" in line and "relative_density_target (0.01), not both" in line
+
+
+def test_a_sweep_base_thickness_with_a_varied_density_target_is_refused(tmp_path, capsys):
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        "[base]\ncells = 2\nstrut_thickness_um = 3.0\n[sweep]\nreplicates = 1\n"
+        "[sweep.variables]\nrelative_density_target = [0.01, 0.02]\n"
+    )
+    line = one_line_error(capsys, ["sweep", str(path), "--out", str(tmp_path / "o")])
+    assert "[base] and [sweep]: give strut_thickness_um (3.0) or relative_density_target, not both" in line

@@ -333,6 +333,17 @@ def fine_zone(cfg: ScaffoldConfig, lattice, auto_zone=None):
         margin = min(100.0, float(size.min()) / 4)  # thesis Appendix A.5: 100 um in from each face
         lower = cfg.fine_zone_lower_um or tuple(lattice.bounds_um[0] + margin)
         upper = cfg.fine_zone_upper_um or tuple(lattice.bounds_um[1] - margin)
+        if not all(a < b for a, b in zip(lower, upper, strict=True)):
+            given = [k for k in ("fine_zone_lower_um", "fine_zone_upper_um") if getattr(cfg, k)]
+            rest = (
+                f" ({', '.join(given)} given; the other corner {margin:g} um in from the scaffold's faces)"
+                if len(given) == 1
+                else ""
+            )
+            raise InputError(
+                f"fine_zone_lower_um {[round(float(x), 4) for x in lower]} must lie below fine_zone_upper_um "
+                f"{[round(float(x), 4) for x in upper]} on every axis{rest}"
+            )
         return BoxZone(tuple(lower), tuple(upper))
     return None
 

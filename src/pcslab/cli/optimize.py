@@ -35,6 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from pcslab.cli.sweep import refuse_study_exclusive_keys
     from pcslab.cli.written import results_line
     from pcslab.io.config import build_config, read_toml
     from pcslab.io.progress import progress as shown
@@ -49,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if args.dashboard_port is not None and not args.dashboard:
         raise InputError("--dashboard-port sets the dashboard's port: give --dashboard with it")
     check_execution(args, workers_mean_batch=True)
+    refuse_study_exclusive_keys(values, "optimize", ("variables", "derived"))
     cfg = build_config(OptimizeConfig, values)
     out = Path(args.out)
     console = Console()

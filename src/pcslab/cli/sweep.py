@@ -28,7 +28,23 @@ def load(args: argparse.Namespace):
     values = read_toml(args.config) if args.config else {}
     if args.replicates is not None and isinstance(values.setdefault("sweep", {}), dict):  # else refused below
         values["sweep"]["replicates"] = args.replicates
+    refuse_study_exclusive_keys(values, "sweep", ("variables", "grid"))
     return build_config(SweepConfig, values)
+
+
+def refuse_study_exclusive_keys(values: dict, table: str, varied: tuple) -> None:
+    """A study's ``[base]`` with the keys its ``[table]`` varies, as the user gave them
+    (:func:`~pcslab.io.config.refuse_exclusive_keys`)."""
+    from pcslab.io.config import refuse_exclusive_keys
+    from pcslab.studies.cells import CellsConfig
+
+    base, study = values.get("base"), values.get(table)
+    given = dict(base) if isinstance(base, dict) else {}
+    for name in varied:
+        part = study.get(name) if isinstance(study, dict) else None
+        if isinstance(part, dict):
+            given.update({k: None for k in part})
+    refuse_exclusive_keys(CellsConfig, given, f"[base] and [{table}]: ")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -46,8 +46,9 @@ class Constraints:
 
     def resolved(self, n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
         """Unique constrained dofs (sorted) and their values, the last entry winning."""
-        if len(self.dofs) and (self.dofs.min() < 0 or self.dofs.max() >= n_dofs):
-            raise InputError(f"a support on node {int(self.dofs.max()) // 6}, outside the model's {n_dofs // 6} nodes")
+        outside = self.dofs[(self.dofs < 0) | (self.dofs >= n_dofs)]
+        if len(outside):
+            raise InputError(f"a support on node {int(outside[0]) // 6}, outside the model's {n_dofs // 6} nodes")
         rev_dofs = self.dofs[::-1]
         dofs, first = np.unique(rev_dofs, return_index=True)
         return dofs, self.values[::-1][first]
@@ -74,8 +75,9 @@ class Loads:
         return self.add(nodes, "all", vals)
 
     def vector(self, n_dofs: int) -> np.ndarray:
-        if len(self.dofs) and self.dofs.max() >= n_dofs:
-            raise InputError(f"a load on node {self.dofs.max() // 6}, outside the model's {n_dofs // 6} nodes")
+        outside = self.dofs[(self.dofs < 0) | (self.dofs >= n_dofs)]
+        if len(outside):
+            raise InputError(f"a load on node {int(outside[0]) // 6}, outside the model's {n_dofs // 6} nodes")
         f = np.zeros(n_dofs)
         np.add.at(f, self.dofs, self.values)
         return f

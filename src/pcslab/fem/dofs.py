@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, whole_numbers
 
 DOFS_PER_NODE = 6
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
@@ -26,30 +26,14 @@ def dof_components(dofs) -> list[int]:
 
 
 def node_indices(nodes) -> np.ndarray:
-    """``nodes`` as node ids ``(n,)``: integers, or a boolean mask over the model's nodes (its
-    ``True`` entries). Floats that are not whole numbers and negative ids are refused: cast to
-    integers, a mask would have read as the nodes 0 and 1 and 2.7 as node 2."""
-    a = np.asarray(nodes)
-    if a.dtype == bool:
-        return np.flatnonzero(a.reshape(-1))
-    a = a.reshape(-1)
-    if not len(a):
-        return np.zeros(0, dtype=np.int64)
-    if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
-        raise InputError(f"node ids must be integers or a boolean mask over the nodes, got {a.dtype} values {a[:3]}")
-    if np.issubdtype(a.dtype, np.floating):
-        bad = ~np.isfinite(a) | (a != np.round(a))
-        if bad.any():
-            raise InputError(f"node ids must be whole numbers, got {a[bad][0].item()!r}")
-    a = a.astype(np.int64)
-    if a.min() < 0:
-        raise InputError(f"node ids must be non-negative, got {a.min().item()}")
-    return a
+    """``nodes`` as node ids ``(n,)`` (:func:`~pcslab.errors.whole_numbers`: a boolean mask is
+    refused, since without the model's node count one of the wrong length would pass)."""
+    return whole_numbers("node ids", nodes)
 
 
 def node_dofs(nodes, dofs="all") -> np.ndarray:
-    """Global dof indices of ``dofs`` components at ``nodes`` (ids or a boolean mask,
-    :func:`node_indices`), ``(len(nodes) * len(dofs),)``."""
+    """Global dof indices of ``dofs`` components at ``nodes`` (:func:`node_indices`),
+    ``(len(nodes) * len(dofs),)``."""
     nodes = node_indices(nodes)
     comps = np.asarray(dof_components(dofs), dtype=np.int64)
     return (DOFS_PER_NODE * nodes[:, None] + comps[None, :]).reshape(-1)

@@ -152,7 +152,7 @@ def step_load_factor(
     result = History(success=False, message="")
     step = first_step or 1.0 / steps
     max_step = max_step or 4.0 / steps
-    damped = stabilised_ahead if stabilisation > 0 else 0  # stabilised steps still to take
+    damped = max(0, int(stabilised_ahead)) if stabilisation > 0 else 0  # stabilised steps still to take
     last_beta = 0.0  # the stabilisation of the last converged step
     beta_run = stabilisation  # this stabilised run's (raised after it failed at the smallest step)
     run_step = step  # the step this stabilised run started with

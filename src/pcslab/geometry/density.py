@@ -90,17 +90,18 @@ def _check_fraction(name: str, value: float) -> float:
     return v
 
 
-def thickness_for_relative_density(lattice: Lattice, target: float, definition: str | None = None) -> float:
+def thickness_for_relative_density(lattice: Lattice, target: float, definition: str = "exact") -> float:
     """Strut thickness (um) that gives relative density ``target`` by the chosen definition
-    (``exact``: of the lattice's own box; ``eq13``; ``periodic``: of the infinite lattice whose
-    period it carries, the same for any number of cells). None: as the config key
-    ``relative_density_definition`` defaults, ``periodic`` for a lattice with a period, else ``exact``.
+    (``exact``: of the lattice's own box, the default here; ``eq13``; ``periodic``: of the
+    infinite lattice whose period it carries, the same for any number of cells, and the config key
+    ``relative_density_definition``'s default, which resolves it on the lattice as built). Not
+    ``periodic`` by default here: a lattice given here may have been perturbed
+    (:func:`~pcslab.geometry.imperfections.imperfect_lattice` keeps the period its copies no longer
+    repeat), and its strut length per period would be every strut's.
 
     All are proportional to t^2, so the inverse is closed-form.
     """
     rho = _check_fraction("relative density target", target)
-    if definition is None:
-        definition = "periodic" if lattice.periodic else "exact"
     if definition == "eq13":
         t = lattice.pore_size_um * math.sqrt(rho / EQ13_COEFFICIENT)
     elif definition == "exact":
@@ -115,7 +116,7 @@ def thickness_for_relative_density(lattice: Lattice, target: float, definition: 
     return check_strut_thickness(lattice, t)
 
 
-def thickness_for_porosity(lattice: Lattice, porosity_percent_target: float, definition: str | None = None) -> float:
+def thickness_for_porosity(lattice: Lattice, porosity_percent_target: float, definition: str = "exact") -> float:
     """Strut thickness (um) that gives porosity ``porosity_percent_target`` (in percent), by
     ``definition`` as :func:`thickness_for_relative_density`."""
     p = float(porosity_percent_target)

@@ -18,7 +18,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, whole_numbers
 from pcslab.geometry.unitcells import UnitCell, cubic_cell, kelvin_cell, kelvin_cell_from_strut_length, unit_cell
 
 #: Vertices closer than this fraction of the lattice's length scale are one vertex.
@@ -357,9 +357,10 @@ def mirror_symmetric(lat: Lattice, tolerance: float | None = None) -> bool:
 def custom_lattice(vertices, struts) -> Lattice:
     """A lattice from explicit vertices ``(n, 3)`` um and struts ``(m, 2)``: any frame, no period."""
     v = np.asarray(vertices, dtype=float)
-    s = np.asarray(struts, dtype=np.int64)
-    if v.ndim != 2 or v.shape[1] != 3 or s.ndim != 2 or s.shape[1] != 2:
-        raise InputError(f"vertices must be (n, 3) and struts (m, 2), got {v.shape} and {s.shape}")
+    shape = np.shape(struts)
+    if v.ndim != 2 or v.shape[1] != 3 or len(shape) != 2 or shape[1] != 2:
+        raise InputError(f"vertices must be (n, 3) and struts (m, 2), got {v.shape} and {shape}")
+    s = whole_numbers("strut vertex indices", struts).reshape(shape)
     if not len(s):
         raise InputError(f"a lattice needs at least one strut, got {len(v)} vertices and none")
     if s.min() < 0 or s.max() >= len(v):
@@ -370,6 +371,13 @@ def custom_lattice(vertices, struts) -> Lattice:
     loops = np.flatnonzero(s[:, 0] == s[:, 1])
     if len(loops):
         raise InputError(f"strut {int(loops[0])} joins vertex {int(s[loops[0], 0])} to itself")
+    _, first, count = np.unique(np.sort(s, axis=1), axis=0, return_index=True, return_counts=True)
+    if (count > 1).any():
+        k = int(first[np.flatnonzero(count > 1)[0]])
+        raise InputError(f"strut {k} (vertices {s[k].tolist()}) is given more than once: each strut once")
+    short = np.flatnonzero(np.linalg.norm(v[s[:, 1]] - v[s[:, 0]], axis=1) == 0)
+    if len(short):
+        raise InputError(f"strut {int(short[0])} has length 0: its vertices {s[short[0]].tolist()} coincide")
     unused = np.setdiff1d(np.arange(len(v)), s)
     if len(unused):
         raise InputError(

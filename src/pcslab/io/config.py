@@ -214,10 +214,16 @@ def config_from_args(model: type[BaseModel], args: argparse.Namespace, section: 
     path = getattr(args, "config", None)
     file_values = section_values(model, read_toml(path), section, f"config file {str(path)!r}") if path else {}
     overrides = {name: getattr(args, name, None) for name in model.model_fields}
-    given = set(file_values) | {k for k, v in overrides.items() if v is not None}
-    for keys, what in getattr(model, "EXCLUSIVE_KEYS", ()):  # the config can tell only values from defaults
+    refuse_exclusive_keys(model, {**file_values, **{k: v for k, v in overrides.items() if v is not None}})
+    return build_config(model, file_values, overrides)
+
+
+def refuse_exclusive_keys(model: type[BaseModel], given: dict, where: str = "") -> None:
+    """Refuse two keys of ``model.EXCLUSIVE_KEYS`` both among the keys a user gave (``given``: key
+    -> value, or ``None`` where the values are many, a sweep's): the config itself tells only a
+    value from its default, so an explicit default beside its rival would pass unseen."""
+    for keys, what in getattr(model, "EXCLUSIVE_KEYS", ()):
         both = [k for k in keys if k in given]
         if len(both) > 1:
-            values = {**file_values, **{k: v for k, v in overrides.items() if v is not None}}
-            raise InputError(f"give {' or '.join(f'{k} ({values[k]})' for k in both)}, not both: each sets {what}")
-    return build_config(model, file_values, overrides)
+            told = " or ".join(k if given[k] is None else f"{k} ({given[k]})" for k in both)
+            raise InputError(f"{where}give {told}, not both: each sets {what}")

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, positive_number
 from pcslab.geometry.select import box_mask, sphere_mask
 
 
@@ -26,9 +26,7 @@ class SphereZone:
 
     def __post_init__(self):
         object.__setattr__(self, "center_um", _point("center_um", self.center_um))
-        r = float(self.radius_um)
-        if not (np.isfinite(r) and r > 0):
-            raise InputError(f"a sphere zone's radius_um must be positive, got {self.radius_um!r}")
+        object.__setattr__(self, "radius_um", positive_number("a sphere zone's radius_um", self.radius_um, "um"))
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         return sphere_mask(points, self.center_um, self.radius_um)

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
-from pcslab.errors import InputError, positive_number
+from pcslab.errors import InputError, positive_number, real_number
 
 
 def check_elastic_constants(E_MPa: float, nu: float) -> None:
     """Young's modulus positive and finite, Poisson's ratio in (-1, 0.5)."""
     positive_number("strut modulus", E_MPa, "MPa")
-    if isinstance(nu, bool) or not isinstance(nu, numbers.Real) or not (-1.0 < nu < 0.5):
+    if not (-1.0 < real_number("poisson_ratio", nu) < 0.5):
         raise InputError(f"poisson_ratio must lie in (-1, 0.5), got {nu}")
 
 

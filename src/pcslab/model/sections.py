@@ -15,10 +15,9 @@ which is ``6 (1 + nu) / (7 + 6 nu)`` for the solid circle (m = 0). Shear area ``
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
-from pcslab.errors import InputError, positive_number
+from pcslab.errors import InputError, positive_number, real_number
 
 
 @dataclass(frozen=True)
@@ -30,8 +29,8 @@ class CircularSection:
 
     def __post_init__(self):
         d = positive_number("section diameter", self.diameter_um, "um")
-        di = self.inner_diameter_um
-        if isinstance(di, bool) or not isinstance(di, numbers.Real) or not (0.0 <= di < d):
+        di = real_number("inner diameter", self.inner_diameter_um, "um")
+        if not (0.0 <= di < d):
             raise InputError(f"inner diameter {di} um must lie in [0, outer diameter {d} um)")
 
     @property

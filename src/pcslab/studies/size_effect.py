@@ -11,7 +11,7 @@ import time
 import numpy as np
 from pydantic import model_validator
 
-from pcslab.errors import InputError
+from pcslab.errors import InputError, whole_numbers
 from pcslab.scaffold import ScaffoldConfig, SolverKey, build_model
 from pcslab.studies.compression import compression
 from pcslab.studies.periodic import periodic_properties
@@ -68,10 +68,9 @@ def size_effect(
     axis_index(axis)  # an unknown axis refused, named
     if isinstance(plates, str):
         plates = (plates,)
-    try:
-        sizes = [int(n) for n in sizes]
-    except (TypeError, ValueError):
-        raise InputError(f"sizes must be whole numbers of cells per side, got {sizes!r}") from None
+    if isinstance(sizes, str) or not np.iterable(sizes):
+        raise InputError(f"sizes must be a list of whole numbers of cells per side, got {sizes!r}")
+    sizes = whole_numbers("sizes (cells per side)", list(sizes)).tolist()
     small = [n for n in sizes if n < 2]
     if small:
         raise InputError(
