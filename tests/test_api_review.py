@@ -152,6 +152,7 @@ def test_an_unknown_axis_is_named(call):
         (lambda: pl.relative_density_eq13(0, 3), "pore_size_um must be positive, got 0"),
         (lambda: pl.SphereZone((0, 0, 0), -1.0), "radius_um must be positive, got -1.0"),
         (lambda: pl.SphereZone((0, 0), 10.0), "center_um must be 3 finite coordinates"),
+        (lambda: pl.SphereZone("abc", 10.0), "center_um must be 3 finite coordinates"),
         (lambda: pl.BoxZone((200, 200, 200), (0, 0, 0)), "must lie below its upper_um"),
         (lambda: pl.CircularSection("3"), "section diameter must be a finite number"),
         (lambda: pl.LinearElastic("5"), "strut modulus must be a finite number"),

@@ -11,7 +11,10 @@ from pcslab.geometry.select import box_mask, sphere_mask
 
 
 def _point(name: str, value) -> tuple[float, float, float]:
-    p = np.asarray(value, dtype=float).reshape(-1)
+    try:
+        p = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        p = np.zeros(0)
     if p.shape != (3,) or not np.all(np.isfinite(p)):
         raise InputError(f"{name} must be 3 finite coordinates (um), got {value!r}")
     return tuple(float(x) for x in p)
