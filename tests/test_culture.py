@@ -644,3 +644,25 @@ def test_a_checkpoint_written_before_a_key_existed_resumes(tmp_path):
     rewrite(lambda c: c.update(a_key_of_a_later_version=1))
     with pytest.raises(pl.InputError, match="another config"):
         run_culture(Culture(cfg), out=tmp_path / "again")
+
+
+def test_a_carried_step_control_resumes_bit_for_bit(tmp_path):
+    # the step control goes on from one time step to the next (stabilised_ahead, next_step) and is
+    # in the checkpoint: stopped where a stabilised run is under way, a resumed culture ends as one
+    # that ran through (30 cells of 100 nN in a 2^3 scaffold, whose pulls buckle struts at once)
+    keys = {"cells": 2, "divisions": 2, "cell_count": 30, "cell_force_nn": 100.0, "seeding": "uniform"}
+    keys.update(max_separation_um=60.0, formulation="corotational", steps_per_cycle=2)
+    cfg = CultureConfig(**keys, days=0.25)
+    culture, ahead = Culture(cfg), []
+    state = culture.initial_state()
+    for _ in range(cfg.n_steps):
+        culture.step(state)
+        ahead.append(culture.mechanics.stabilised_ahead)
+    # a checkpoint is written at each cycle's end (2 time steps): the first one inside a stabilised run
+    stop = next(n + 1 for n in range(1, cfg.n_steps - 1, 2) if ahead[n] > 0)
+    whole = run_culture(Culture(cfg), out=tmp_path / "a")
+    run_culture(Culture(cfg), out=tmp_path / "b", stop_after_step=stop)
+    resumed = run_culture(Culture(cfg), out=tmp_path / "b")
+    assert resumed.summary["resumed_at_step"] == stop
+    pd.testing.assert_frame_equal(whole.series, resumed.series, check_exact=True)
+    assert resumed.summary["newton_iterations"] == whole.summary["newton_iterations"]
